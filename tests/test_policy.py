@@ -67,3 +67,22 @@ def test_no_feasible_move_turns_in_place():
     est = np.array([[0.0, 0.0]])
     h = policy.turn_in_place(est, np.array([0.0]), np.array([[0.0, 10.0]]), np.pi)
     assert h[0] == pytest.approx(np.pi / 2)  # toward the goal's side (left)
+
+
+def test_choose_moves_is_fahp_choose_per_robot():
+    """The vectorised eq. 20 agrees with fahp.choose (the per-robot reference) on random
+    scores with exact ties, near ties within TIE_TOL and robots with no feasible move."""
+    rng = np.random.default_rng(3)
+    scores = rng.choice([0.1, 0.2, 0.3], size=(300, 14))  # many exact ties
+    scores[::7, 5] += fahp.TIE_TOL / 2                     # near ties count as ties
+    feasible = rng.random((300, 14)) < 0.6
+    feasible[::11] = False
+    got = policy.choose_moves(_Scored(scores, feasible))
+    want = [fahp.choose(s, f) for s, f in zip(scores, feasible, strict=True)]
+    np.testing.assert_array_equal(got, want)
+    assert (got == -1).sum() >= 300 // 11 and len(set(got.tolist())) > 5
+
+
+class _Scored:  # the two fields of policy.Candidates that choose_moves reads
+    def __init__(self, scores, feasible):
+        self.scores, self.feasible = scores, feasible

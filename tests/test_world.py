@@ -375,3 +375,37 @@ def test_blockwise_evaluation_matches_single_block(monkeypatch):
     for x, y in zip(whole, parts, strict=True):
         np.testing.assert_array_equal(x, y)
     assert np.isinf(whole[2]).any()
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_queries_within_reach_match_all_pairs(monkeypatch, seed):
+    """The k-d tree path (queries limited to obstacles within reach) gives the all-pairs
+    answer bit for bit wherever that answer is within reach, and never less elsewhere."""
+    import fahpnav.world as world_module
+
+    world = random_scene(seed, n_circles=25, n_rects=25, n_polys=25)
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-5, SIZE + 5, (400, 2))  # some inside obstacles, some outside bounds
+    b = a + rng.uniform(-3, 3, (400, 2))
+    ang = rng.uniform(-4, 4, (400, 13))
+    cap, reach = 2.0, 15.0
+    centers, radii = rng.uniform(0, SIZE, (300, 2)), rng.uniform(0.5, 3, 300)
+    exclude = rng.random((400, 300)) < 0.1
+
+    def queries():
+        return (world.clearance(a, cap), world.segment_clearance(a, b, cap),
+                world.raycast(a, ang, reach),
+                raycast_disks(a, ang, centers, radii, exclude, max_range=reach))
+
+    monkeypatch.setattr(world_module, "NEAR_MIN_PAIRS", 10**12)  # every pair
+    full = queries()
+    monkeypatch.setattr(world_module, "NEAR_MIN_PAIRS", 0)  # only pairs within reach
+    near = queries()
+    for f, n in zip(full[:2], near[:2], strict=True):
+        below = f < cap
+        np.testing.assert_array_equal(n[below], f[below])
+        assert (n[~below] >= cap).all() and below.sum() > 20 and (~below).sum() > 20
+        assert (f < 0).any()  # inside obstacles / outside the bounds are covered
+    for f, n in zip(full[2:], near[2:], strict=True):
+        np.testing.assert_array_equal(n, f)
+        assert np.isfinite(f).mean() > 0.2 and np.isinf(f).any()

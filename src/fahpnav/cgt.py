@@ -1,22 +1,37 @@
 """FAHP-CGT: the FAHP step policy plus the cooperative game of section 4.2.
 
-Each cycle, the active robots within ``interaction_range`` of each other (connected
-components, so a chain A-B-C is one game) settle a joint move: strategies are each robot's
-feasible FAHP candidates plus "hold"; payoffs are the FAHP scores (eq. 24); a pair of moves
-is excluded when the two disks would come closer than ``d_min`` at any instant of the
-simultaneous straight-line motion -- continued for ``horizon`` cycles at constant velocity,
-so that robots start to give way before it is too late (eq. 23 checks only the end points of
-one step). The chosen rule (``fahpnav.game.RULES``) picks the joint move exactly. A robot
-alone uses FAHP only. Arrived robots are parked and block as static disks.
+Each cycle, active robots within ``interaction_range`` of each other whose candidate motions
+can conflict settle a joint move: strategies are each robot's feasible FAHP candidates plus
+"hold"; payoffs are the FAHP scores (eq. 24); a pair of moves is excluded when the two disks
+would come closer than ``d_min`` at any instant of the simultaneous straight-line motion --
+continued for ``horizon`` cycles at constant velocity, so that robots start to give way
+before it is too late (eq. 23 checks only the end points of one step). The chosen rule
+(``fahpnav.game.RULES``) picks the joint move exactly. A robot alone uses FAHP only. Arrived
+robots are parked and block as static disks.
 
-Safety between games: robots of different games are more than ``interaction_range`` apart,
-and in one cycle each moves at most one step, so ``interaction_range >= 2 step + d_min``
-guarantees that they cannot come closer than ``d_min`` -- checked at start-up.
+Who plays with whom. The paper forms one game of all robots within interaction range
+(connected components, so a chain A-B-C is one game). We split such a group further, into
+the connected components of its *conflict graph* (an edge joins two robots within range
+when some pair of their strategies conflicts): robots whose motions cannot interfere have
+nothing to settle. For the utilitarian rule this is exactly the same optimum, tie-breaks
+included (the sum and the loss vector separate over independent parts); for the Nash rules
+each part gets its own product, so a robot with nothing to gain in one corner of a crowd no
+longer zeroes the product of robots elsewhere. It is what keeps a 1,000-robot crowd from
+becoming one 1,000-robot game (``docs/benchmarks.md``).
+
+Safety between games: robots of different games either are more than
+``interaction_range`` apart, and in one cycle each moves at most one step, so
+``interaction_range >= 2 step + d_min`` (checked at start-up) keeps them ``d_min`` apart;
+or they are within range but no pair of their strategies conflicts over the horizon, which
+contains the one step actually taken.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 from . import game, policy
 from .planners import FahpPlanner
@@ -35,6 +50,8 @@ __all__ = ["FahpCgtPlanner"]
 PATIENCE: float | None = 0.9
 #: Used only when PATIENCE is None: hold is worth this fraction of the worst safe move.
 HOLD_DISCOUNT = 0.5
+#: Pairs per block of the batched conflict test (bounds its temporaries to ~100 MB).
+PAIR_BLOCK = 4096
 
 
 def _hold_payoff(move_scores, hold_score, held=0):
@@ -45,27 +62,51 @@ def _hold_payoff(move_scores, hold_score, held=0):
     return HOLD_DISCOUNT * float(move_scores.min())
 
 
-def _game(origin, ends, pays, d_min, radii):
-    """The game with eq. 23's exclusion made continuous (``game.motion_conflicts``).
+def _conflicts(origin, disp, strat, radii, pairs, d_min):
+    """(P, S, S) bool: strategies a, b of pair p = (i, j) conflict when the two move by
+    ``disp`` (S strategies each, ``strat`` marks the real ones) simultaneously.
 
-    A pair whose estimated centres are already closer than ``d_min`` (localisation noise
-    can do that) is held to "get no closer than now, and never closer than R_i + R_j":
+    A pair whose estimated centres are already closer than ``d_min`` (localisation noise can
+    do that) is held to "get no closer than now, and never closer than R_i + R_j":
     otherwise even holding conflicts and the game has no solution.
     """
+    out = []
+    for lo in range(0, len(pairs), PAIR_BLOCK):
+        i, j = pairs[lo:lo + PAIR_BLOCK, 0], pairs[lo:lo + PAIR_BLOCK, 1]
+        r0 = origin[i] - origin[j]
+        now = np.hypot(r0[:, 0], r0[:, 1])
+        d = np.minimum(d_min, np.maximum(now * (1 - 1e-9), radii[i] + radii[j]))
+        conf = game.pair_conflicts(r0, disp[i], disp[j], d)
+        out.append(conf & strat[i][:, :, None] & strat[j][:, None, :])
+    s = disp.shape[1]
+    return np.concatenate(out) if out else np.zeros((0, s, s), dtype=bool)
+
+
+def _conflict_components(n, pairs, conf):
+    """[(members, pair indices)] of the conflict graph's components of >= 2 robots, sorted
+    by smallest member (members sorted)."""
+    hit = np.flatnonzero(conf.any(axis=(1, 2)))
+    if not len(hit):
+        return []
+    edges = pairs[hit]
+    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    by_label: dict[int, list[int]] = {}
+    for p, lab in zip(hit.tolist(), labels[edges[:, 0]].tolist(), strict=True):
+        by_label.setdefault(lab, []).append(p)
+    groups = [(np.flatnonzero(labels == lab), np.array(ps)) for lab, ps in by_label.items()]
+    return sorted(groups, key=lambda g: int(g[0][0]))
+
+
+def _build(members, pairs, conf, strat, pays):
+    """The ``game.Game`` of one component (its pairs' conflicts ``conf``)."""
+    local = {int(r): a for a, r in enumerate(members)}
+    opts = [np.flatnonzero(strat[r]) for r in members]
     comp = {}
-    n = len(origin)
-    reach = [float(np.linalg.norm(e - o, axis=1).max()) for o, e in zip(origin, ends,
-                                                                         strict=True)]
-    for i in range(n):
-        for j in range(i + 1, n):
-            now = float(np.linalg.norm(origin[i] - origin[j]))
-            if now >= d_min + reach[i] + reach[j]:
-                continue
-            d = min(d_min, max(now * (1 - 1e-9), radii[i] + radii[j]))
-            ok = ~game.motion_conflicts(origin[i], ends[i], origin[j], ends[j], d)
-            if not ok.all():
-                comp[(i, j)] = ok
-    return game.Game(tuple(pays), comp)
+    for (i, j), c in zip(pairs.tolist(), conf, strict=True):
+        a, b = local[i], local[j]
+        comp[(a, b)] = ~c[np.ix_(opts[a], opts[b])]
+    return game.Game(tuple(pays[r] for r in members), comp)
 
 
 class FahpCgtPlanner(FahpPlanner):
@@ -88,10 +129,9 @@ class FahpCgtPlanner(FahpPlanner):
         self.held = np.zeros(s.n, dtype=int)
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
-                      "game_robot_steps": 0}
+                      "anytime_games": 0, "game_robot_steps": 0}
 
     def plan(self, state, rng):
-        s = self.s
         disp = np.zeros_like(state.est)
         headings = state.headings.copy()
         idx = np.flatnonzero(state.active)
@@ -99,46 +139,62 @@ class FahpCgtPlanner(FahpPlanner):
             return disp, headings
         c = self.candidates(state, rng, idx, np.flatnonzero(~state.active))
         choice = policy.choose_moves(c)
-        h = float(s.horizon)
-        for comp in game.components(c.origin, s.interaction_range):
-            if len(comp) < 2:
-                continue
-            moves = [np.flatnonzero(c.feasible[a]) for a in comp]
-            ends = [np.vstack([c.points[a, m], c.origin[a]]) for a, m in zip(comp, moves,
-                                                                                strict=True)]
-            pays = [np.append(c.scores[a, m], _hold_payoff(c.scores[a, m], c.hold_score[a],
-                                                           self.held[idx[a]]))
-                    for a, m in zip(comp, moves, strict=True)]
-            origin = c.origin[comp]
-            ahead = [o + h * (e - o) for o, e in zip(origin, ends, strict=True)]
-            g = _game(origin, ahead, pays, s.d_min, self.radii[idx[comp]])
-            self.stats["games"] += 1
-            self.game_log.append((state.k, [int(idx[a]) for a in comp]))
-            self.stats["game_robot_steps"] += len(comp)
-            self.stats["largest_game"] = max(self.stats["largest_game"], len(comp))
-            try:
-                sol = game.solve(g, s.rule)
-                picks = sol.choice
-                self.stats["inexact_games"] += not sol.exact
-            except game.InfeasibleGame:
-                if h > 1:  # the horizon was too strict: settle for this one step
-                    g1 = _game(origin, ends, pays, s.d_min, self.radii[idx[comp]])
-                    try:
-                        picks = game.solve(g1, s.rule).choice
-                    except game.InfeasibleGame:
-                        picks = None
-                else:
-                    picks = None
-                if picks is None:  # even holding conflicts (noise): everybody holds
-                    self.stats["infeasible_games"] += 1
-                    picks = [len(m) for m in moves]
-            for a, m, p in zip(comp, moves, picks, strict=True):
-                choice[a] = m[p] if p < len(m) else -2  # -2: hold by the game's decision
-        for a, i in enumerate(idx):
-            if choice[a] >= 0:
-                disp[i] = c.points[a, choice[a]] - c.origin[a]
+        if len(idx) > 1:
+            self._play(state.k, c, idx, choice)
+        moving = choice >= 0
+        disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
         self.held[idx] = np.where(choice < 0, self.held[idx] + 1, 0)
         blocked = idx[choice < 0]  # no safe move, or the game said hold: look elsewhere
         headings[blocked] = policy.turn_in_place(state.est[blocked], headings[blocked],
                                                  self.goals[blocked], self.fov)
         return disp, headings
+
+    def _play(self, k, c, idx, choice) -> None:
+        """Settle the games of this cycle; writes each player's pick into ``choice``
+        (a candidate index, or -2: hold by the game's decision)."""
+        s, n = self.s, len(idx)
+        tree = cKDTree(c.origin)
+        reach = s.d_min + 2 * s.horizon * float(self.steps[idx].max())
+        pairs = tree.query_pairs(max(reach, s.interaction_range), output_type="ndarray")
+        if len(pairs):  # robots play only within one group of mutual interaction range
+            near = tree.query_pairs(s.interaction_range, output_type="ndarray")
+            graph = coo_matrix((np.ones(len(near)), (near[:, 0], near[:, 1])), shape=(n, n))
+            group = connected_components(graph, directed=False)[1]
+            pairs = pairs[group[pairs[:, 0]] == group[pairs[:, 1]]]
+        if not len(pairs):
+            return
+        moves = c.points - c.origin[:, None, :]
+        disp = np.concatenate([moves, np.zeros((n, 1, 2))], axis=1)  # last: hold
+        strat = np.concatenate([c.feasible, np.ones((n, 1), bool)], axis=1)
+        radii = self.radii[idx]
+        conf = _conflicts(c.origin, s.horizon * disp, strat, radii, pairs, s.d_min)
+        pays = {}
+        for members, ps in _conflict_components(n, pairs, conf):
+            for a in members:
+                m = np.flatnonzero(c.feasible[a])
+                pays[int(a)] = np.append(c.scores[a, m], _hold_payoff(
+                    c.scores[a, m], c.hold_score[a], self.held[idx[a]]))
+            g = _build(members, pairs[ps], conf[ps], strat, pays)
+            self.stats["games"] += 1
+            self.game_log.append((k, [int(i) for i in idx[members]]))
+            self.stats["game_robot_steps"] += len(members)
+            self.stats["largest_game"] = max(self.stats["largest_game"], len(members))
+            picks = self._solve(g)
+            if picks is None and s.horizon > 1:  # the horizon was too strict: one step
+                one = _conflicts(c.origin, disp, strat, radii, pairs[ps], s.d_min)
+                picks = self._solve(_build(members, pairs[ps], one, strat, pays))
+            if picks is None:  # even holding conflicts (noise): everybody holds
+                self.stats["infeasible_games"] += 1
+                picks = [len(g.payoffs[a]) - 1 for a in range(g.n)]
+            for a, p in zip(members, picks, strict=True):
+                m = np.flatnonzero(c.feasible[a])
+                choice[a] = m[p] if p < len(m) else -2
+
+    def _solve(self, g):
+        try:
+            sol = game.solve(g, self.s.rule)
+        except game.InfeasibleGame:
+            return None
+        self.stats["inexact_games"] += not sol.exact
+        self.stats["anytime_games"] += g.n > game.MAX_EXACT_ROBOTS
+        return sol.choice

@@ -66,7 +66,7 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "RULES", "TIE_TOL", "Game", "GameSolution", "InfeasibleGame", "components",
-    "motion_conflicts", "solve", "solve_brute_force",
+    "motion_conflicts", "pair_conflicts", "solve", "solve_brute_force", "anytime",
 ]
 
 RULES = ("utilitarian", "nash-bargaining", "nash-loss")
@@ -86,6 +86,15 @@ BUCKET_LIMIT = 40_000
 #: proven already (only the tie-break among optimal choices unfinished).
 NODE_LIMIT = 20_000
 
+#: Games with more robots than this skip the exact search and go to ``anytime``: the
+#: exact key folds every robot's tie-break digits into one integer (``_Quantised``), which
+#: grows as 15 ** (2 n), and a dense game that large could not be searched within a cycle
+#: anyway. Such games only arise in dense crowds: a game is a connected set of robots
+#: whose candidate motions conflict, not every robot within range.
+MAX_EXACT_ROBOTS = 48
+#: Best-response rounds of ``anytime`` after its greedy start.
+ANYTIME_PASSES = 5
+
 
 class _Budget(Exception):
     pass
@@ -95,23 +104,34 @@ class InfeasibleGame(ValueError):
     """No joint choice (for ``nash-bargaining``: no individually rational one) is compatible."""
 
 
+def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
+    """Batched ``motion_conflicts``: ``(P, A, B)`` bool for P pairs at once.
+
+    ``r0`` (P, 2) is p_i - p_j, ``di`` (P, A, 2) and ``dj`` (P, B, 2) the displacements of
+    each pair's two robots, ``d_min`` a scalar or (P,). True where the two come closer than
+    ``d_min`` at some t in [0, 1] of the simultaneous linear motion. Closed form in relative
+    motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``.
+    """
+    r0 = np.asarray(r0, float).reshape(-1, 1, 1, 2)
+    v = np.asarray(di, float)[:, :, None, :] - np.asarray(dj, float)[:, None, :, :]
+    vv = np.einsum("pabk,pabk->pab", v, v)
+    rv = np.einsum("pabk,pqrk->pab", v, r0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(vv > 0, -rv / vv, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    r = r0 + t[..., None] * v
+    d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
+    return np.einsum("pabk,pabk->pab", r, r) < d2
+
+
 def motion_conflicts(p_i, ends_i, p_j, ends_j, d_min: float) -> np.ndarray:
     """``(k_i, k_j)`` bool: True where robots i, j moving ``p -> ends[a]``, ``p -> ends[b]``
-    simultaneously (linear, same duration) come closer than ``d_min`` for some t in [0, 1].
-
-    Closed form in relative motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``.
-    """
+    simultaneously (linear, same duration) come closer than ``d_min`` for some t in [0, 1]
+    (``pair_conflicts`` for one pair)."""
     p_i, p_j = np.asarray(p_i, float), np.asarray(p_j, float)
     di = np.asarray(ends_i, float).reshape(-1, 2) - p_i
     dj = np.asarray(ends_j, float).reshape(-1, 2) - p_j
-    r0 = p_i - p_j
-    v = di[:, None, :] - dj[None, :, :]
-    vv = np.einsum("abk,abk->ab", v, v)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(vv > 0, -(v @ r0) / vv, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    r = r0 + t[..., None] * v
-    return np.einsum("abk,abk->ab", r, r) < float(d_min) ** 2
+    return pair_conflicts((p_i - p_j)[None], di[None], dj[None], float(d_min))[0]
 
 
 def components(positions, interaction_range: float) -> list[list[int]]:
@@ -717,23 +737,67 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
 
 
 def greedy(game: Game) -> tuple[int, ...] | None:
-    """Anytime fallback: everybody holds, then robot by robot (best payoff first) the best
-    strategy compatible with the others' current ones. Feasible by construction (None if
-    even all-hold conflicts); not optimal."""
+    """Everybody holds, then robot by robot (best payoff first) the best strategy compatible
+    with the others' current ones. Feasible by construction (None if even all-hold
+    conflicts); not optimal."""
     choice = [len(u) - 1 for u in game.payoffs]
     if not game.feasible(choice):
         return None
+    nb = _neighbours(game)
+    for i in sorted(range(game.n), key=lambda r: -float(game.payoffs[r].max())):
+        choice[i] = _best_response(game, nb, choice, i)
+    return tuple(choice)
+
+
+def _neighbours(game: Game) -> dict[int, list[tuple[int, np.ndarray, bool]]]:
     nb: dict[int, list[tuple[int, np.ndarray, bool]]] = {i: [] for i in range(game.n)}
     for (i, j), c in game.compatible.items():
         nb[i].append((j, c, True))
         nb[j].append((i, c, False))
-    for i in sorted(range(game.n), key=lambda r: -float(game.payoffs[r].max())):
-        ok = np.ones(len(game.payoffs[i]), bool)
-        for j, c, first in nb[i]:
-            ok &= c[:, choice[j]] if first else c[choice[j], :]
-        cand = np.flatnonzero(ok)
-        choice[i] = int(cand[np.argmax(game.payoffs[i][cand])])
-    return tuple(choice)
+    return nb
+
+
+def _best_response(game: Game, nb, choice, i: int) -> int:
+    """Robot i's best strategy compatible with the others' ``choice`` (its current one is
+    always among them, so a feasible choice stays feasible)."""
+    ok = np.ones(len(game.payoffs[i]), bool)
+    for j, c, first in nb[i]:
+        ok &= c[:, choice[j]] if first else c[choice[j], :]
+    cand = np.flatnonzero(ok)
+    return int(cand[np.argmax(game.payoffs[i][cand])])
+
+
+def anytime(game: Game, rule: str = "utilitarian", passes: int = ANYTIME_PASSES
+            ) -> GameSolution:
+    """The fallback for games too large to solve exactly (``MAX_EXACT_ROBOTS``): ``greedy``,
+    then up to ``passes`` rounds of best responses (robot by robot, each takes its best
+    strategy compatible with the others' current ones) until a round changes nothing.
+
+    Every step keeps the joint choice compatible, so it never admits a colliding joint
+    move; each change raises one robot's payoff and lowers no other's, so the sum of losses
+    never grows (and no robot's gain shrinks). Not optimal: ``exact=False``.
+    Raises ``InfeasibleGame`` if even everybody holding conflicts.
+    """
+    if rule not in RULES:
+        raise ValueError(f"unknown rule {rule!r}; expected one of {RULES}")
+    start = greedy(game)
+    if start is None:
+        raise InfeasibleGame("no feasible joint choice: even holding conflicts")
+    choice, nb = list(start), _neighbours(game)
+    for _ in range(passes):
+        changed = False
+        for i in range(game.n):
+            k = _best_response(game, nb, choice, i)
+            if game.payoffs[i][k] > game.payoffs[i][choice[i]]:
+                choice[i], changed = k, True
+        if not changed:
+            break
+    u = np.array([p[c] for p, c in zip(game.payoffs, choice, strict=True)])
+    loss = np.array([p.max() for p in game.payoffs]) - u
+    hold = np.array([p[-1] for p in game.payoffs])
+    obj = {"utilitarian": loss.sum(), "nash-loss": np.prod(loss)}.get(rule, np.prod(u - hold))
+    return GameSolution(tuple(choice), u, loss, float(obj), rule, 0, exact=False,
+                        optimal=False)
 
 
 def solve(game: Game, rule: str = "utilitarian") -> GameSolution:
@@ -742,8 +806,11 @@ def solve(game: Game, rule: str = "utilitarian") -> GameSolution:
     Raises ``InfeasibleGame`` if no compatible joint choice exists (for
     ``nash-bargaining``: no compatible individually rational one). Past ``NODE_LIMIT``
     nodes in one search it returns the best choice known (``greedy`` if none), with
-    ``exact=False`` (and ``optimal=True`` if only the tie-break was left).
+    ``exact=False`` (and ``optimal=True`` if only the tie-break was left). Games of more
+    than ``MAX_EXACT_ROBOTS`` robots get ``anytime`` (``exact=False``, ``optimal=False``).
     """
+    if game.n > MAX_EXACT_ROBOTS:
+        return anytime(game, rule)
     qz = _Quantised(game, rule)
     q, n = qz.q, game.n
     full = [np.ones(len(x), bool) for x in q]

@@ -55,10 +55,10 @@ class FahpPlanner:
         readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
                         radii=self.radii, exclude=exclude, sigma=state.sigma, rng=rng)
         disks = None
-        if len(static_others):
-            sums = (self.radii[idx][:, None] + self.radii[static_others][None, :]) \
-                * (1.0 + policy.SWEEP_MARGIN / 2)
-            disks = (state.est[static_others], sums, static_others[None, :] == idx[:, None])
+        if len(static_others):  # exclude: where robot i itself is among the disks, or -1
+            where = np.full(s.n, -1)
+            where[static_others] = np.arange(len(static_others))
+            disks = (state.est[static_others], self.radii[static_others], where[idx])
         return policy.evaluate(s.world, est, state.headings[idx], self.goals[idx],
                                self.radii[idx], self.steps[idx], angles, readings,
                                self.ranges[idx], self.w_obj, s.goal_tolerance, disks)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import fahp
+from .spatial import near_pairs
 from .world import World, point_segment_distance
 
 __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_clear",
@@ -71,20 +72,31 @@ def candidate_points(est, headings, goals, steps, angles, goal_tol):
     return pts, reach
 
 
-def disks_clear(origin, points, centers, radii_sum, exclude=None):
-    """(N, K) True where segment origin_i -> points_ik keeps >= radii_sum[i, j] from disk j."""
-    if centers is None or len(centers) == 0:
-        return np.ones(points.shape[:2], dtype=bool)
-    a = origin[:, None, None, :]
-    b = points[:, :, None, :]
-    c = np.asarray(centers, float)[None, None, :, :]
-    d = point_segment_distance(np.broadcast_to(c, (*points.shape[:2], len(centers), 2)),
-                               np.broadcast_to(a, (*points.shape[:2], len(centers), 2)),
-                               np.broadcast_to(b, (*points.shape[:2], len(centers), 2)))
-    ok = d >= radii_sum[:, None, :]
+def disks_clear(origin, points, radii, centers, disk_radii, exclude=None):
+    """(N, K) True where robot i's move origin_i -> points_ik keeps at least
+    ``(radii[i] + disk_radii[j]) * (1 + SWEEP_MARGIN / 2)`` from every disk j (its centre
+    ``centers[j]``) but ``exclude[i]`` (an index, -1 for none: the robot itself).
+
+    Only disks within reach of a move are tested (``fahpnav.spatial.near_pairs``)."""
+    n, k = points.shape[:2]
+    ok = np.ones((n, k), dtype=bool)
+    centers = np.asarray(centers, float).reshape(-1, 2)
+    if not len(centers) or not n:
+        return ok
+    disk_radii = np.asarray(disk_radii, float)
+    scale = 1.0 + SWEEP_MARGIN / 2
+    move = float(np.linalg.norm(points - origin[:, None, :], axis=-1).max(initial=0.0))
+    i, j = near_pairs(origin, centers, move + scale * float(radii.max() + disk_radii.max()))
     if exclude is not None:
-        ok = ok | exclude[:, None, :]
-    return ok.all(axis=2)
+        keep = j != np.asarray(exclude)[i]
+        i, j = i[keep], j[keep]
+    if not len(i):
+        return ok
+    d = point_segment_distance(centers[j][:, None, :], origin[i][:, None, :], points[i])
+    blocked = d < (scale * (radii[i] + disk_radii[j]))[:, None]  # (P, K)
+    hit = np.zeros((n, k), dtype=np.intp)
+    np.add.at(hit, i, blocked)
+    return hit == 0
 
 
 def evaluate(world: World, est, headings, goals, radii, steps, angles, readings, ranges,
@@ -93,8 +105,8 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
 
     ``angles`` and ``readings`` (N, R) are the LiDAR rays and their (noisy) ranges;
     ``ranges`` (N,) the LiDAR range; ``static_disks`` an optional ``(centers (M, 2),
-    radii_sum (N, M), exclude (N, M))`` of disks a move must keep clear of (e.g. other robots
-    treated as static by the FAHP-only baseline, parked robots for the game).
+    radii (M,), exclude (N,))`` of disks a move must keep clear of (``disks_clear``: other
+    robots treated as static by the FAHP-only baseline, parked robots for the game).
     """
     est = np.asarray(est, float)
     n = len(est)
@@ -106,12 +118,13 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     # goal within R (1 + margin) of a wall): it may move as long as it gets no closer and
     # never closer than R itself.
     inflated = radii * (1.0 + SWEEP_MARGIN)
-    need = np.minimum(inflated, np.maximum(world.clearance(est), radii))
-    seg = world.segment_clearance(flat0, flat1).reshape(n, k)
+    cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
+    need = np.minimum(inflated, np.maximum(world.clearance(est, cap), radii))
+    seg = world.segment_clearance(flat0, flat1, cap).reshape(n, k)
     feas = seg >= need[:, None]
     if static_disks is not None:
-        centers, sums, exclude = static_disks
-        feas &= disks_clear(est, pts, centers, sums, exclude=exclude)
+        centers, disk_radii, exclude = static_disks
+        feas &= disks_clear(est, pts, radii, centers, disk_radii, exclude)
 
     # LiDAR hit points (N, R, 2); misses are far away
     dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
@@ -160,6 +173,12 @@ def turn_in_place(est, headings, goals, fov):
 
 
 def choose_moves(c: Candidates) -> np.ndarray:
-    """Eq. 20 per robot: the index of the best feasible move, or -1 (hold) if none is."""
-    return np.array([fahp.choose(c.scores[i], c.feasible[i]) for i in range(len(c.scores))],
-                    dtype=int)
+    """Eq. 20 per robot: the index of the best feasible move, or -1 (hold) if none is
+    (``fahp.choose`` for all robots at once: ties within ``fahp.TIE_TOL`` go to the lowest
+    index)."""
+    t = np.where(c.feasible, c.scores, -np.inf)
+    if t.shape[1] == 0:
+        return np.full(len(t), -1, dtype=int)
+    best = t.max(axis=1)
+    pick = np.argmax(t >= (best - fahp.TIE_TOL)[:, None], axis=1)
+    return np.where(np.isfinite(best), pick, -1).astype(int)

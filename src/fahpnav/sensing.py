@@ -36,10 +36,11 @@ def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
     """
     p = np.asarray(positions, dtype=float)
     a = np.asarray(angles, dtype=float)
-    d = world.raycast(p, a)
+    reach = float(np.max(max_range)) if np.size(max_range) else np.inf
+    d = world.raycast(p, a, reach)
     if others is not None and len(others):
         d = np.minimum(d, raycast_disks(p, a, np.asarray(others, float),
-                                        np.asarray(radii, float), exclude))
+                                        np.asarray(radii, float), exclude, max_range=reach))
     rmax = np.broadcast_to(np.asarray(max_range, dtype=float).reshape(-1, 1), d.shape)
     d = np.where(d <= rmax, d, np.inf)
     if sigma > 0:

@@ -8,9 +8,11 @@ obstacle and wall (swept disk) and every pair of robots (closest approach of two
 moving disks). Any overlap is recorded with its depth; nothing is rounded away.
 
 A robot arrives when it is within ``goal_tolerance`` of its goal and is then parked (an
-obstacle for the others). A robot that has not come ``R/4`` closer to its goal in
-``stuck_steps`` cycles is reported stuck and parked. The run ends when no robot is active or
-at ``time_limit``.
+obstacle for the others). Clearances to obstacles are computed exactly up to the LiDAR
+range (``min_clearance`` beyond it reads "at least the range"; walls are always exact), so
+a large map costs only the obstacles near each robot. A robot that has not come ``R/4``
+closer to its goal in ``stuck_steps`` cycles is reported stuck and parked. The run ends
+when no robot is active or at ``time_limit``.
 """
 
 from __future__ import annotations
@@ -207,6 +209,9 @@ def simulate(scenario: Scenario, planner, *, seed: int | None = None,
     planner.reset(scenario)
     tol = scenario.goal_tolerance
     reach = 2 * radii.max() + 2 * steps.max()
+    # obstacle clearances are exact up to this (the safety score saturates at 2 R)
+    reach_obstacles = max(max(r.lidar.range for r in scenario.robots), 2 * radii.max()) \
+        + radii.max()
     max_steps = int(math.ceil(scenario.time_limit / scenario.dt))
     t0 = time.perf_counter()
     plan_s = 0.0
@@ -229,7 +234,7 @@ def simulate(scenario: Scenario, planner, *, seed: int | None = None,
         new = pos + disp
 
         # robot vs static world: swept disk, true state
-        seg = scenario.world.segment_clearance(pos, new)
+        seg = scenario.world.segment_clearance(pos, new, reach_obstacles)
         edge = seg - radii
         min_clear = np.minimum(min_clear, edge)
         for i in np.flatnonzero(edge < -COLLISION_TOL * radii):

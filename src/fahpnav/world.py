@@ -8,8 +8,11 @@ Points are ``(N, 2)`` float arrays, segments ``(..., 2, 2)`` as ``[[x0, y0], [x1
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
+
+from .spatial import min_by_row, near_pairs
 
 __all__ = [
     "Circle", "Rect", "Polygon", "Obstacle", "World", "raycast_disks",
@@ -25,6 +28,9 @@ EDGE_PARAM_EPS = 1e-9
 # Work in row blocks so each (rows x edges [x rays]) temporary stays near this many elements:
 # bounds memory for large scenes while keeping numpy's per-call overhead negligible.
 CHUNK_ELEMS = 1 << 17
+# Above this many (query x object) pairs, a query with a finite reach asks a k-d tree which
+# objects are within reach (``fahpnav.spatial``) instead of testing every pair.
+NEAR_MIN_PAIRS = 4096
 # A polygon whose |area| is below this fraction of its squared bounding-box diagonal is
 # degenerate (collinear vertices); relative so it works for both pixels and metres.
 AREA_REL_EPS = 1e-12
@@ -159,8 +165,13 @@ def segment_segment_distance(a0, a1, b0, b1) -> np.ndarray:
 
 def _edge_crossings(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """(N, E) bool: does the +x ray from each point cross each edge (even-odd rule)."""
-    px, py = points[:, None, 0], points[:, None, 1]
-    ax, ay, bx, by = (edges[None, :, i, j] for i in (0, 1) for j in (0, 1))
+    return _crossings(points[:, None], edges[None])
+
+
+def _crossings(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """``_edge_crossings`` broadcast: points (..., 2) against edges (..., 2, 2)."""
+    px, py = points[..., 0], points[..., 1]
+    ax, ay, bx, by = (edges[..., i, j] for i in (0, 1) for j in (0, 1))
     straddle = (ay > py) != (by > py)
     with np.errstate(divide="ignore", invalid="ignore"):
         x_at = ax + (py - ay) * (bx - ax) / (by - ay)
@@ -195,40 +206,60 @@ def _directions(angles, n: int) -> np.ndarray:
     return np.stack([np.cos(a), np.sin(a)], axis=-1)
 
 
-def _ray_disks(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray, exclude) -> np.ndarray:
-    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against disks c (M,2), r (M,)."""
-    oc = o[:, None, :] - c[None]  # (N, M, 2)
-    b = (d[:, :, None, :] * oc[:, None]).sum(-1)  # (N, R, M): d . (o - c)
-    cc = ((oc * oc).sum(-1) - r * r)[:, None, :]  # (N, 1, M): > 0 when outside the disk
+def _ray_disk_t(oc: np.ndarray, d: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Distance along unit rays d (..., R, 2) from origins at offset oc = o - c (..., 1, 2) to
+    disks of radius r (..., 1): inf on a miss, 0 from inside."""
+    b = (d * oc).sum(-1)  # d . (o - c)
+    cc = (oc * oc).sum(-1) - r * r  # > 0 when outside the disk
     disc = b * b - cc
     hit = (disc >= 0) & (b < 0) & (cc > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
         # near root -b - sqrt(disc), in the cancellation-free form cc / (-b + sqrt(disc))
         t = np.where(hit, cc / (-b + np.sqrt(np.maximum(disc, 0.0))), np.inf)
-    t = np.where(cc <= 0, 0.0, t)
+    return np.where(cc <= 0, 0.0, t)
+
+
+def _ray_disks(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray, exclude) -> np.ndarray:
+    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against disks c (M,2), r (M,)."""
+    oc = o[:, None, :] - c[None]  # (N, M, 2)
+    t = _ray_disk_t(oc[:, None, :, :], d[:, :, None, :], r)  # (N, R, M)
     if exclude is not None:
         t = np.where(np.asarray(exclude, dtype=bool)[:, None, :], np.inf, t)
     return t.min(axis=-1, initial=np.inf)
 
 
-def _ray_segments(o: np.ndarray, d: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against edges (E,2,2).
+def _ray_disks_near(o, d, c, r, exclude, max_range: float) -> np.ndarray:
+    """``_ray_disks`` over only the disks that can be hit within ``max_range``."""
+    i, j = near_pairs(o, c, max_range + float(r.max()))
+    if exclude is not None:
+        keep = ~exclude[i, j]
+        i, j = i[keep], j[keep]
+    t = _ray_disk_t((o[i] - c[j])[:, None, :], d[i], r[j][:, None])  # (P, R)
+    return min_by_row(i, t, len(o))
+
+
+def _ray_segment_t(wx, wy, dx, dy, ex, ey) -> np.ndarray:
+    """Distance along unit rays (dx, dy) to edges a -> a + e, with w = a - o; broadcast.
 
     Solves o + t d = a + s e; conditions are tested on numerators scaled by sign(denom)
     so that only the hits need a division.
     """
-    ax, ay = edges[:, 0, 0], edges[:, 0, 1]
-    ex, ey = edges[:, 1, 0] - ax, edges[:, 1, 1] - ay  # (E,)
-    wx, wy = ax - o[:, 0, None], ay - o[:, 1, None]  # (N, E)
-    dx, dy = d[..., 0, None], d[..., 1, None]  # (N, R, 1)
-    denom = dx * ey - dy * ex  # (N, R, E)
+    denom = dx * ey - dy * ex
     sign = np.where(denom < 0, -1.0, 1.0)
-    tn = (wx * ey - wy * ex)[:, None, :] * sign
-    sn = (wx[:, None] * dy - wy[:, None] * dx) * sign
+    tn = (wx * ey - wy * ex) * sign
+    sn = (wx * dy - wy * dx) * sign
     denom = np.abs(denom)
     hit = (denom > PARALLEL_EPS * np.hypot(ex, ey)) & (tn >= 0)
     hit &= (sn >= -EDGE_PARAM_EPS * denom) & (sn <= (1 + EDGE_PARAM_EPS) * denom)
-    t = np.divide(tn, denom, out=np.full(denom.shape, np.inf), where=hit)
+    return np.divide(tn, denom, out=np.full(denom.shape, np.inf), where=hit)
+
+
+def _ray_segments(o: np.ndarray, d: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against edges (E,2,2)."""
+    ax, ay = edges[:, 0, 0], edges[:, 0, 1]
+    ex, ey = edges[:, 1, 0] - ax, edges[:, 1, 1] - ay  # (E,)
+    wx, wy = (ax - o[:, 0, None])[:, None], (ay - o[:, 1, None])[:, None]  # (N, 1, E)
+    t = _ray_segment_t(wx, wy, d[..., 0, None], d[..., 1, None], ex, ey)  # (N, R, E)
     return t.min(axis=-1, initial=np.inf)
 
 
@@ -238,6 +269,8 @@ def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.in
     origins (N, 2), angles (N, R) absolute radians, centers (M, 2), radii (M,),
     exclude (N, M) bool or None (True: origin i ignores disk j, e.g. a robot itself).
     A ray whose origin lies inside a (non-excluded) disk reads 0. Returns (N, R).
+    With a finite ``max_range`` only the disks within reach are tested (a k-d tree query),
+    so a crowd costs (robots x neighbours), not (robots x robots); same result.
     """
     o = _as_points(origins, "origins")
     d = _directions(angles, len(o))
@@ -245,7 +278,11 @@ def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.in
     r = np.asarray(radii, dtype=float).reshape(len(c))
     if exclude is not None and np.shape(exclude) != (len(o), len(c)):
         raise ValueError(f"exclude must have shape {(len(o), len(c))}, got {np.shape(exclude)}")
-    t = _ray_disks(o, d, c, r, exclude)
+    ex = None if exclude is None else np.asarray(exclude, dtype=bool)
+    if np.isfinite(max_range) and len(c) and len(o) * len(c) > NEAR_MIN_PAIRS:
+        t = _ray_disks_near(o, d, c, r, ex, float(max_range))
+    else:
+        t = _ray_disks(o, d, c, r, ex)
     return np.where(t > max_range, np.inf, t)
 
 
@@ -345,13 +382,17 @@ class World:
         x, y = p[:, 0], p[:, 1]
         return np.minimum(np.minimum(x - x0, x1 - x), np.minimum(y - y0, y1 - y))
 
-    def clearance(self, points) -> np.ndarray:
+    def clearance(self, points, cap: float = np.inf) -> np.ndarray:
         """(N,) signed distance from points (N, 2) to the nearest obstacle surface or wall.
 
         Positive in free space; negative (minus penetration depth into the deepest
         obstacle, or distance past the wall) inside an obstacle or outside the bounds.
+        With a finite ``cap`` the value is exact wherever it is below ``cap`` and otherwise
+        only known to be at least ``cap`` (then only obstacles within reach are tested).
         """
         p = _as_points(points)
+        if self._go_near(len(p), cap):
+            return self._near_clearance(p, float(cap))
         if (out := _blockwise(self.clearance, (p,), self._n_parts)) is not None:
             return out
         d = self._wall_clearance(p)
@@ -366,15 +407,18 @@ class World:
             d = np.minimum(d, np.where(inside, -per_poly, per_poly).min(axis=1))
         return d
 
-    def segment_clearance(self, p0, p1) -> np.ndarray:
+    def segment_clearance(self, p0, p1, cap: float = np.inf) -> np.ndarray:
         """(N,) minimum distance from each segment p0 -> p1 (both (N, 2)) to obstacles/walls.
 
         0 when a segment touches or crosses an obstacle, negative when an endpoint is
-        inside one (or outside the bounds). p0 == p1 gives the point clearance.
+        inside one (or outside the bounds). p0 == p1 gives the point clearance. ``cap``
+        as in ``clearance``: exact below it, at least ``cap`` otherwise.
         """
         a, b = _as_points(p0, "p0"), _as_points(p1, "p1")
         if a.shape != b.shape:
             raise ValueError(f"p0 and p1 must have the same shape, got {a.shape}, {b.shape}")
+        if self._go_near(len(a), cap):
+            return self._near_segment_clearance(a, b, float(cap))
         if (out := _blockwise(self.segment_clearance, (a, b), self._n_parts)) is not None:
             return out
         # Endpoints carry the sign; walls need nothing more, since distance to the boundary
@@ -394,6 +438,17 @@ class World:
         """(N,) bool: a disk of ``radius`` translating p0 -> p1 touches nothing."""
         return self.segment_clearance(p0, p1) >= radius
 
+    def _wall_rays(self, o: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """Slab method for a point inside an axis-aligned box (handles infinite bounds)."""
+        x0, y0, x1, y1 = self.bounds
+        t = np.full(d.shape[:2], np.inf)
+        for k, (lo, hi) in enumerate(((x0, x1), (y0, y1))):
+            dk, ok = d[..., k], o[:, None, k]
+            wall = np.where(dk > 0, hi - ok, lo - ok)
+            tk = np.divide(wall, dk, out=np.full(t.shape, np.inf), where=dk != 0)
+            t = np.minimum(t, tk)
+        return t
+
     def raycast(self, origins, angles, max_range: float = np.inf) -> np.ndarray:
         """(N, R) distance along each ray to the first obstacle or wall hit.
 
@@ -403,23 +458,109 @@ class World:
         """
         o, angles = _as_points(origins, "origins"), np.asarray(angles, dtype=float)
         d = _directions(angles, len(o))
+        if self._go_near(len(o), max_range):
+            return self._near_raycast(o, d, float(max_range))
         per_row = d.shape[1] * self._n_parts
         out = _blockwise(lambda o_, a_: self.raycast(o_, a_, max_range), (o, angles), per_row)
         if out is not None:
             return out
-        # walls: slab method for a point inside an axis-aligned box (handles infinite bounds)
-        x0, y0, x1, y1 = self.bounds
-        t = np.full(d.shape[:2], np.inf)
-        for k, (lo, hi) in enumerate(((x0, x1), (y0, y1))):
-            dk, ok = d[..., k], o[:, None, k]
-            wall = np.where(dk > 0, hi - ok, lo - ok)
-            tk = np.divide(wall, dk, out=np.full(t.shape, np.inf), where=dk != 0)
-            t = np.minimum(t, tk)
+        t = self._wall_rays(o, d)
         if len(self.circle_radii):
             t = np.minimum(t, _ray_disks(o, d, self.circle_centers, self.circle_radii, None))
         if self.n_obstacle_segments:
             t = np.minimum(t, _ray_segments(o, d, self._edges))
         t = np.where((self.clearance(o) < 0)[:, None], 0.0, np.maximum(t, 0.0))
+        return np.where(t > max_range, np.inf, t)
+
+    # ------------------------------------------------ queries limited to what is in reach
+    # The same per-pair formulas as above, on only the (query, obstacle) pairs a k-d tree
+    # finds within reach of each other (``fahpnav.spatial``): the minimum over those pairs is
+    # the minimum over all obstacles wherever it is within reach, bit for bit.
+
+    def _go_near(self, n: int, reach: float) -> bool:
+        return bool(np.isfinite(reach)) and n * (self._n_parts - 1) > NEAR_MIN_PAIRS
+
+    @cached_property
+    def _poly_bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per polygon: bounding-circle centre (P, 2), radius (P,), edge count (P,)."""
+        e, starts = self._edges, self._poly_starts
+        counts = np.diff(np.append(starts, len(e))).astype(np.intp)
+        lo = np.minimum.reduceat(e[:, 0], starts, axis=0) if len(e) else np.zeros((0, 2))
+        hi = np.maximum.reduceat(e[:, 0], starts, axis=0) if len(e) else np.zeros((0, 2))
+        center = (lo + hi) / 2
+        dist = np.hypot(*(e[:, 0] - np.repeat(center, counts, axis=0)).T) if len(e) else e
+        radius = np.maximum.reduceat(dist, starts) if len(e) else np.zeros(0)
+        return center, radius, counts
+
+    def _near_circles(self, p: np.ndarray, reach: float):
+        """(query, circle) pairs with the circle's surface within ``reach`` of p."""
+        r = self.circle_radii
+        if not len(r):
+            return np.zeros(0, np.intp), np.zeros(0, np.intp)
+        return near_pairs(p, self.circle_centers, reach + float(r.max()))
+
+    def _near_edges(self, p: np.ndarray, reach):
+        """(query, edge) pairs over every edge of each polygon whose bounding circle is
+        within ``reach`` (scalar or per query) of p; rows sorted, grouped by polygon.
+        Returns (rows, edges, group starts)."""
+        center, radius, counts = self._poly_bounds
+        if not len(center):
+            z = np.zeros(0, np.intp)
+            return z, z, z
+        reach = np.broadcast_to(np.asarray(reach, float), (len(p),))
+        i, k = near_pairs(p, center, float(reach.max() + radius.max()))
+        keep = np.hypot(*(p[i] - center[k]).T) <= reach[i] + radius[k]
+        i, k = i[keep], k[keep]
+        cnt = counts[k]
+        first = np.cumsum(cnt) - cnt
+        e = np.arange(cnt.sum()) - np.repeat(first, cnt) + np.repeat(self._poly_starts[k], cnt)
+        return np.repeat(i, cnt), e, first
+
+    def _near_clearance(self, p: np.ndarray, cap: float) -> np.ndarray:
+        d = self._wall_clearance(p)
+        i, j = self._near_circles(p, cap)
+        if len(i):
+            dc = np.hypot(*(p[i] - self.circle_centers[j]).T) - self.circle_radii[j]
+            d = np.minimum(d, min_by_row(i, dc, len(p)))
+        rows, e, first = self._near_edges(p, cap)
+        if len(rows):
+            edges = self._edges[e]
+            dist = point_segment_distance(p[rows], edges[:, 0], edges[:, 1])
+            inside = np.logical_xor.reduceat(_crossings(p[rows], edges), first)
+            per = np.minimum.reduceat(dist, first)
+            d = np.minimum(d, min_by_row(rows[first], np.where(inside, -per, per), len(p)))
+        return d
+
+    def _near_segment_clearance(self, a: np.ndarray, b: np.ndarray, cap: float) -> np.ndarray:
+        d = np.minimum(self._near_clearance(a, cap), self._near_clearance(b, cap))
+        mid, half = (a + b) / 2, np.hypot(*(b - a).T) / 2
+        i, j = self._near_circles(mid, cap + float(half.max(initial=0.0)))
+        if len(i):
+            dc = point_segment_distance(self.circle_centers[j], a[i], b[i]) - self.circle_radii[j]
+            d = np.minimum(d, min_by_row(i, np.maximum(dc, 0.0), len(a)))
+        rows, e, _ = self._near_edges(mid, cap + half)
+        if len(rows):
+            edges = self._edges[e]
+            ds = segment_segment_distance(a[rows], b[rows], edges[:, 0], edges[:, 1])
+            d = np.minimum(d, min_by_row(rows, ds, len(a)))
+        return d
+
+    def _near_raycast(self, o: np.ndarray, d: np.ndarray, max_range: float) -> np.ndarray:
+        t = self._wall_rays(o, d)
+        i, j = self._near_circles(o, max_range)
+        if len(i):
+            tc = _ray_disk_t((o[i] - self.circle_centers[j])[:, None, :], d[i],
+                             self.circle_radii[j][:, None])
+            t = np.minimum(t, min_by_row(i, tc, len(o)))
+        rows, e, _ = self._near_edges(o, max_range)
+        if len(rows):
+            edges = self._edges[e]
+            ax, ay = edges[:, 0, 0], edges[:, 0, 1]
+            ex, ey = (edges[:, 1, 0] - ax)[:, None], (edges[:, 1, 1] - ay)[:, None]
+            wx, wy = (ax - o[rows, 0])[:, None], (ay - o[rows, 1])[:, None]
+            ts = _ray_segment_t(wx, wy, d[rows, :, 0], d[rows, :, 1], ex, ey)
+            t = np.minimum(t, min_by_row(rows, ts, len(o)))
+        t = np.where((self._near_clearance(o, 0.0) < 0)[:, None], 0.0, np.maximum(t, 0.0))
         return np.where(t > max_range, np.inf, t)
 
     def nearby(self, center, radius: float) -> World:

@@ -1,0 +1,42 @@
+"""Neighbour queries for large scenes: which (point, thing) pairs are close enough to matter.
+
+The geometry of ``fahpnav.world`` is exact for every pair it is given; these helpers only
+decide which pairs to give it, through ``scipy.spatial.cKDTree``, so that the cost of a step
+grows with the number of nearby pairs instead of (robots x robots) or (robots x obstacles).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+__all__ = ["near_pairs", "min_by_row"]
+
+
+def near_pairs(points, centers, radius) -> tuple[np.ndarray, np.ndarray]:
+    """Index arrays ``(i, j)`` of every pair with ``|points[i] - centers[j]| <= radius``,
+    sorted by ``i`` then ``j``."""
+    p = np.asarray(points, float).reshape(-1, 2)
+    c = np.asarray(centers, float).reshape(-1, 2)
+    if not len(p) or not len(c) or not np.isfinite(radius):
+        if len(p) and len(c):  # an infinite radius: every pair
+            i, j = np.divmod(np.arange(len(p) * len(c)), len(c))
+            return i, j
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
+    m = cKDTree(p).sparse_distance_matrix(cKDTree(c), float(radius), output_type="ndarray")
+    order = np.lexsort((m["j"], m["i"]))
+    return m["i"][order].astype(np.intp), m["j"][order].astype(np.intp)
+
+
+def min_by_row(rows, values, n: int, fill=np.inf) -> np.ndarray:
+    """``out[r] = min(values[rows == r])`` (``fill`` where no value); ``rows`` sorted.
+
+    ``values`` is (P, ...): the minimum is taken over the first axis only.
+    """
+    values = np.asarray(values, float)
+    out = np.full((n, *values.shape[1:]), fill, dtype=float)
+    if len(rows):
+        starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+        out[rows[starts]] = np.minimum(np.minimum.reduceat(values, starts, axis=0),
+                                       out[rows[starts]])
+    return out
