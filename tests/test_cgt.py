@@ -68,3 +68,17 @@ def test_node_budget_falls_back_to_a_feasible_choice(monkeypatch):
     assert exact.exact and not cheap.exact
     assert g.feasible(cheap.choice)
     assert cheap.losses.sum() >= exact.losses.sum() - 1e-12
+
+
+@pytest.mark.parametrize("seed", range(0, 200, 10))
+def test_anytime_games_never_overlap(monkeypatch, seed):
+    """With every game of 3+ robots sent to the anytime method, random scenes still never
+    overlap and always end (the anytime method is feasible by construction)."""
+    monkeypatch.setattr(game, "MAX_EXACT_ROBOTS", 2)
+    s = _random_scene(seed)
+    p = make_planner("fahp-cgt")
+    r = simulate(s, p)
+    assert not r.collisions and not r.obstacle_collisions
+    assert np.all(r.arrived | r.stuck | (r.steps * s.dt >= s.time_limit - 1e-9))
+    if p.stats["largest_game"] > 2:
+        assert p.stats["anytime_games"] > 0 and p.stats["inexact_games"] > 0

@@ -403,3 +403,34 @@ def test_integer_code_orders_choices_like_the_key():
         qz = fg._Quantised(g, "utilitarian")
         choices = [tuple(int(rng.integers(u.size)) for u in g.payoffs) for _ in range(40)]
         assert sorted(choices, key=qz.lex) == sorted(choices, key=qz.tail)
+
+
+@settings(max_examples=150, deadline=None)
+@given(games_with_feasible_hold())
+def test_anytime_is_feasible_and_never_beats_the_optimum(g):
+    """The anytime fallback (parallel greedy) admits no conflicting pair, never does better
+    than the exact optimum (brute force) and never worse than everybody holding."""
+    a = fg.anytime(g)
+    assert g.feasible(a.choice) and not a.exact
+    best = solve_brute_force(g)
+    assert a.losses.sum() >= best.losses.sum() - 1e-12
+    assert a.losses.sum() <= sum(u.max() - u[-1] for u in g.payoffs) + 1e-12
+
+
+def test_anytime_greedy_order_on_a_chain():
+    """Three robots in a row, each wanting the move that blocks its neighbour's: by hand,
+    priority by best payoff (robot 1, then 0 and 2 tie at 0.5 -> lower index) gives robot 1
+    its move; 0 and 2 are left with what is compatible with it."""
+    pay = (np.array([0.5, 0.2, 0.1]), np.array([0.9, 0.1]), np.array([0.5, 0.3, 0.0]))
+    c01 = np.array([[False, True], [True, True], [True, True]])   # 0's move 0 vs 1's move 0
+    c12 = np.array([[False, True, True], [True, True, True]])     # 1's move 0 vs 2's move 0
+    g = Game(pay, {(0, 1): c01, (1, 2): c12})
+    assert fg.anytime(g).choice == (1, 0, 1)
+    assert solve(g).choice == (1, 0, 1)  # here greedy happens to be optimal
+
+
+def test_games_above_the_exact_size_go_to_anytime(monkeypatch):
+    g = dense_swap()
+    monkeypatch.setattr(fg, "MAX_EXACT_ROBOTS", 6)
+    s = solve(g)
+    assert not s.exact and not s.optimal and g.feasible(s.choice) and s.nodes == 0

@@ -188,6 +188,10 @@ def test_raycast_disks_exclude():
     assert (t == 0).all()  # each origin is inside its own disk
     t = raycast_disks(centers, ang, centers, radii, exclude=np.eye(2, dtype=bool))
     np.testing.assert_allclose(t, [[4.0, np.inf], [4.0, np.inf]])
+    by_index = raycast_disks(centers, ang, centers, radii, exclude=np.array([0, 1]))
+    np.testing.assert_array_equal(by_index, t)
+    np.testing.assert_array_equal(raycast_disks(centers, ang, centers, radii,
+                                                exclude=np.array([-1, -1])), 0.0)
     t = raycast_disks(centers, ang, centers, radii, np.eye(2, dtype=bool), max_range=3.5)
     assert np.isinf(t).all()
     with pytest.raises(ValueError):
@@ -391,11 +395,13 @@ def test_queries_within_reach_match_all_pairs(monkeypatch, seed):
     cap, reach = 2.0, 15.0
     centers, radii = rng.uniform(0, SIZE, (300, 2)), rng.uniform(0.5, 3, 300)
     exclude = rng.random((400, 300)) < 0.1
+    own = rng.integers(-1, 300, 400)  # one ignored disk per origin (-1: none)
 
     def queries():
         return (world.clearance(a, cap), world.segment_clearance(a, b, cap),
                 world.raycast(a, ang, reach),
-                raycast_disks(a, ang, centers, radii, exclude, max_range=reach))
+                raycast_disks(a, ang, centers, radii, exclude, max_range=reach),
+                raycast_disks(a, ang, centers, radii, own, max_range=reach))
 
     monkeypatch.setattr(world_module, "NEAR_MIN_PAIRS", 10**12)  # every pair
     full = queries()

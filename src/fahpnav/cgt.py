@@ -98,15 +98,29 @@ def _conflict_components(n, pairs, conf):
     return sorted(groups, key=lambda g: int(g[0][0]))
 
 
-def _build(members, pairs, conf, strat, pays):
-    """The ``game.Game`` of one component (its pairs' conflicts ``conf``)."""
-    local = {int(r): a for a, r in enumerate(members)}
+def _settle(members, pairs, conf, strat, pay, rule):
+    """Columns (strategy per member; the last column is hold) of one component's game, or
+    None if it has no feasible joint choice; and whether the choice is exact.
+
+    ``pay`` (n, S) payoffs over all columns. Up to ``game.MAX_EXACT_ROBOTS`` members the
+    game is solved exactly (``game.solve``); beyond, by the anytime ``parallel_greedy``.
+    """
+    local = np.full(len(strat), -1)
+    local[members] = np.arange(len(members))
+    lp = local[pairs]
+    if len(members) > game.MAX_EXACT_ROBOTS:
+        p = np.where(strat[members], pay[members], -np.inf)
+        return game.parallel_greedy(p, lp, conf), False
     opts = [np.flatnonzero(strat[r]) for r in members]
-    comp = {}
-    for (i, j), c in zip(pairs.tolist(), conf, strict=True):
-        a, b = local[i], local[j]
-        comp[(a, b)] = ~c[np.ix_(opts[a], opts[b])]
-    return game.Game(tuple(pays[r] for r in members), comp)
+    comp = {(a, b): ~c[np.ix_(opts[a], opts[b])]
+            for (a, b), c in zip(lp.tolist(), conf, strict=True)}
+    try:
+        sol = game.solve(game.Game(tuple(pay[r, o] for r, o in zip(members, opts,
+                                                                       strict=True)), comp),
+                         rule)
+    except game.InfeasibleGame:
+        return None, True
+    return np.array([o[k] for o, k in zip(opts, sol.choice, strict=True)]), sol.exact
 
 
 class FahpCgtPlanner(FahpPlanner):
@@ -163,38 +177,30 @@ class FahpCgtPlanner(FahpPlanner):
             pairs = pairs[group[pairs[:, 0]] == group[pairs[:, 1]]]
         if not len(pairs):
             return
-        moves = c.points - c.origin[:, None, :]
-        disp = np.concatenate([moves, np.zeros((n, 1, 2))], axis=1)  # last: hold
+        kk = c.points.shape[1]  # column kk: hold
+        disp = np.concatenate([c.points - c.origin[:, None, :], np.zeros((n, 1, 2))], axis=1)
         strat = np.concatenate([c.feasible, np.ones((n, 1), bool)], axis=1)
         radii = self.radii[idx]
         conf = _conflicts(c.origin, s.horizon * disp, strat, radii, pairs, s.d_min)
-        pays = {}
-        for members, ps in _conflict_components(n, pairs, conf):
+        games = _conflict_components(n, pairs, conf)
+        if not games:
+            return
+        pay = np.concatenate([c.scores, np.zeros((n, 1))], axis=1)
+        for members, ps in games:
             for a in members:
-                m = np.flatnonzero(c.feasible[a])
-                pays[int(a)] = np.append(c.scores[a, m], _hold_payoff(
-                    c.scores[a, m], c.hold_score[a], self.held[idx[a]]))
-            g = _build(members, pairs[ps], conf[ps], strat, pays)
+                pay[a, kk] = _hold_payoff(c.scores[a, c.feasible[a]], c.hold_score[a],
+                                          self.held[idx[a]])
             self.stats["games"] += 1
             self.game_log.append((k, [int(i) for i in idx[members]]))
             self.stats["game_robot_steps"] += len(members)
             self.stats["largest_game"] = max(self.stats["largest_game"], len(members))
-            picks = self._solve(g)
-            if picks is None and s.horizon > 1:  # the horizon was too strict: one step
+            self.stats["anytime_games"] += len(members) > game.MAX_EXACT_ROBOTS
+            cols, exact = _settle(members, pairs[ps], conf[ps], strat, pay, s.rule)
+            if cols is None and s.horizon > 1:  # the horizon was too strict: one step
                 one = _conflicts(c.origin, disp, strat, radii, pairs[ps], s.d_min)
-                picks = self._solve(_build(members, pairs[ps], one, strat, pays))
-            if picks is None:  # even holding conflicts (noise): everybody holds
+                cols, exact = _settle(members, pairs[ps], one, strat, pay, s.rule)
+            if cols is None:  # even holding conflicts (noise): everybody holds
                 self.stats["infeasible_games"] += 1
-                picks = [len(g.payoffs[a]) - 1 for a in range(g.n)]
-            for a, p in zip(members, picks, strict=True):
-                m = np.flatnonzero(c.feasible[a])
-                choice[a] = m[p] if p < len(m) else -2
-
-    def _solve(self, g):
-        try:
-            sol = game.solve(g, self.s.rule)
-        except game.InfeasibleGame:
-            return None
-        self.stats["inexact_games"] += not sol.exact
-        self.stats["anytime_games"] += g.n > game.MAX_EXACT_ROBOTS
-        return sol.choice
+                cols, exact = np.full(len(members), kk), True
+            self.stats["inexact_games"] += not exact
+            choice[members] = np.where(cols < kk, cols, -2)

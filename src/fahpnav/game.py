@@ -92,8 +92,6 @@ NODE_LIMIT = 20_000
 #: anyway. Such games only arise in dense crowds: a game is a connected set of robots
 #: whose candidate motions conflict, not every robot within range.
 MAX_EXACT_ROBOTS = 48
-#: Best-response rounds of ``anytime`` after its greedy start.
-ANYTIME_PASSES = 5
 
 
 class _Budget(Exception):
@@ -112,16 +110,18 @@ def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
     ``d_min`` at some t in [0, 1] of the simultaneous linear motion. Closed form in relative
     motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``.
     """
-    r0 = np.asarray(r0, float).reshape(-1, 1, 1, 2)
-    v = np.asarray(di, float)[:, :, None, :] - np.asarray(dj, float)[:, None, :, :]
-    vv = np.einsum("pabk,pabk->pab", v, v)
-    rv = np.einsum("pabk,pqrk->pab", v, r0)
+    r0 = np.asarray(r0, float).reshape(-1, 2)
+    di, dj = np.asarray(di, float), np.asarray(dj, float)
+    rx, ry = r0[:, 0, None, None], r0[:, 1, None, None]
+    vx = di[:, :, None, 0] - dj[:, None, :, 0]  # (P, A, B), component by component:
+    vy = di[:, :, None, 1] - dj[:, None, :, 1]  # several times faster than einsum here
+    vv = vx * vx + vy * vy
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(vv > 0, -rv / vv, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    r = r0 + t[..., None] * v
+        t = np.where(vv > 0, -(vx * rx + vy * ry) / vv, 0.0)
+    np.clip(t, 0.0, 1.0, out=t)
+    cx, cy = rx + t * vx, ry + t * vy
     d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
-    return np.einsum("pabk,pabk->pab", r, r) < d2
+    return cx * cx + cy * cy < d2
 
 
 def motion_conflicts(p_i, ends_i, p_j, ends_j, d_min: float) -> np.ndarray:
@@ -743,61 +743,80 @@ def greedy(game: Game) -> tuple[int, ...] | None:
     choice = [len(u) - 1 for u in game.payoffs]
     if not game.feasible(choice):
         return None
-    nb = _neighbours(game)
-    for i in sorted(range(game.n), key=lambda r: -float(game.payoffs[r].max())):
-        choice[i] = _best_response(game, nb, choice, i)
-    return tuple(choice)
-
-
-def _neighbours(game: Game) -> dict[int, list[tuple[int, np.ndarray, bool]]]:
     nb: dict[int, list[tuple[int, np.ndarray, bool]]] = {i: [] for i in range(game.n)}
     for (i, j), c in game.compatible.items():
         nb[i].append((j, c, True))
         nb[j].append((i, c, False))
-    return nb
+    for i in sorted(range(game.n), key=lambda r: -float(game.payoffs[r].max())):
+        ok = np.ones(len(game.payoffs[i]), bool)
+        for j, c, first in nb[i]:
+            ok &= c[:, choice[j]] if first else c[choice[j], :]
+        cand = np.flatnonzero(ok)
+        choice[i] = int(cand[np.argmax(game.payoffs[i][cand])])
+    return tuple(choice)
 
 
-def _best_response(game: Game, nb, choice, i: int) -> int:
-    """Robot i's best strategy compatible with the others' ``choice`` (its current one is
-    always among them, so a feasible choice stays feasible)."""
-    ok = np.ones(len(game.payoffs[i]), bool)
-    for j, c, first in nb[i]:
-        ok &= c[:, choice[j]] if first else c[choice[j], :]
-    cand = np.flatnonzero(ok)
-    return int(cand[np.argmax(game.payoffs[i][cand])])
+def parallel_greedy(payoffs, pairs, conflict) -> np.ndarray | None:
+    """The anytime method, vectorised over robots: ``greedy`` in rounds.
 
-
-def anytime(game: Game, rule: str = "utilitarian", passes: int = ANYTIME_PASSES
-            ) -> GameSolution:
-    """The fallback for games too large to solve exactly (``MAX_EXACT_ROBOTS``): ``greedy``,
-    then up to ``passes`` rounds of best responses (robot by robot, each takes its best
-    strategy compatible with the others' current ones) until a round changes nothing.
-
-    Every step keeps the joint choice compatible, so it never admits a colliding joint
-    move; each change raises one robot's payoff and lowers no other's, so the sum of losses
-    never grows (and no robot's gain shrinks). Not optimal: ``exact=False``.
-    Raises ``InfeasibleGame`` if even everybody holding conflicts.
+    ``payoffs`` (n, S): -inf for strategies a robot lacks, the last column is hold;
+    ``pairs`` (P, 2) of robot indices, ``conflict`` (P, S, S) True where the pair's two
+    strategies conflict. Everybody starts holding (None if that already conflicts). Each
+    round, every undecided robot proposes its best strategy compatible with everyone's
+    current one; where two proposals conflict the robot of lower priority (smaller best
+    payoff, then larger index) withdraws and holds for this round; the others are decided.
+    The current joint choice stays compatible throughout, and the undecided robot of highest
+    priority always succeeds, so it ends within n rounds (a few in practice).
     """
+    pay = np.asarray(payoffs, float)
+    n, s = pay.shape
+    i, j = (np.asarray(pairs, np.intp).reshape(-1, 2).T)
+    cur = np.full(n, s - 1)
+    if conflict[:, s - 1, s - 1].any():
+        return None
+    rank = np.empty(n, np.intp)
+    rank[np.lexsort((np.arange(n), -pay.max(axis=1)))] = np.arange(n)
+    open_ = np.ones(n, bool)
+    while open_.any():
+        blocked = np.zeros((n, s), np.intp)
+        np.add.at(blocked, i, conflict[np.arange(len(i)), :, cur[j]])
+        np.add.at(blocked, j, conflict[np.arange(len(i)), cur[i], :])
+        prop = np.argmax(np.where(blocked == 0, pay, -np.inf), axis=1)
+        prop = np.where(open_, prop, cur)
+        clash = open_[i] & open_[j] & conflict[np.arange(len(i)), prop[i], prop[j]]
+        lose = np.zeros(n, bool)
+        lose[np.where(rank[i] > rank[j], i, j)[clash]] = True
+        win = open_ & ~lose
+        cur[win] = prop[win]
+        open_ &= ~win
+    return cur
+
+
+def anytime(game: Game, rule: str = "utilitarian") -> GameSolution:
+    """The fallback for games too large to solve exactly (``MAX_EXACT_ROBOTS``):
+    ``parallel_greedy`` on the game. It never admits a colliding joint move; it is not
+    optimal (``exact=False``). Raises ``InfeasibleGame`` if even everybody holding
+    conflicts."""
     if rule not in RULES:
         raise ValueError(f"unknown rule {rule!r}; expected one of {RULES}")
-    start = greedy(game)
-    if start is None:
+    s = max(len(u) for u in game.payoffs)
+    cols = [np.r_[np.arange(len(u) - 1), s - 1] for u in game.payoffs]  # hold -> last
+    pay = np.full((game.n, s), -np.inf)
+    for r, u in enumerate(game.payoffs):
+        pay[r, cols[r]] = u
+    pairs = np.array(list(game.compatible), dtype=np.intp).reshape(-1, 2)
+    conf = np.zeros((len(pairs), s, s), bool)
+    for p, ((a, b), c) in enumerate(game.compatible.items()):
+        conf[p][np.ix_(cols[a], cols[b])] = ~c
+    cur = parallel_greedy(pay, pairs, conf)
+    if cur is None:
         raise InfeasibleGame("no feasible joint choice: even holding conflicts")
-    choice, nb = list(start), _neighbours(game)
-    for _ in range(passes):
-        changed = False
-        for i in range(game.n):
-            k = _best_response(game, nb, choice, i)
-            if game.payoffs[i][k] > game.payoffs[i][choice[i]]:
-                choice[i], changed = k, True
-        if not changed:
-            break
+    choice = tuple(int(np.flatnonzero(cols[r] == c)[0]) for r, c in enumerate(cur))
     u = np.array([p[c] for p, c in zip(game.payoffs, choice, strict=True)])
     loss = np.array([p.max() for p in game.payoffs]) - u
     hold = np.array([p[-1] for p in game.payoffs])
     obj = {"utilitarian": loss.sum(), "nash-loss": np.prod(loss)}.get(rule, np.prod(u - hold))
-    return GameSolution(tuple(choice), u, loss, float(obj), rule, 0, exact=False,
-                        optimal=False)
+    return GameSolution(choice, u, loss, float(obj), rule, 0, exact=False, optimal=False)
 
 
 def solve(game: Game, rule: str = "utilitarian") -> GameSolution:

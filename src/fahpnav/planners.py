@@ -50,10 +50,8 @@ class FahpPlanner:
         s = self.s
         est = state.est[idx]
         angles = ray_angles(state.headings[idx], self.rays, self.fov)
-        exclude = np.zeros((len(idx), s.n), dtype=bool)
-        exclude[np.arange(len(idx)), idx] = True
         readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
-                        radii=self.radii, exclude=exclude, sigma=state.sigma, rng=rng)
+                        radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng)
         disks = None
         if len(static_others):  # exclude: where robot i itself is among the disks, or -1
             where = np.full(s.n, -1)

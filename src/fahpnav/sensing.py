@@ -31,7 +31,8 @@ def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
     """Range readings (N, R): first hit of each ray on the world or on another robot's disk.
 
     ``others`` (M, 2) and ``radii`` (M,) are robots seen as disks; ``exclude[i, j]`` True
-    hides disk j from robot i (itself). Readings beyond ``max_range`` (scalar or (N,)) are
+    hides disk j from robot i, or ``exclude[i]`` (ints) is the one disk robot i ignores
+    (itself). Readings beyond ``max_range`` (scalar or (N,)) are
     ``inf``. With ``sigma > 0`` each finite reading is scaled by (1 + N(0, sigma^2)).
     """
     p = np.asarray(positions, dtype=float)

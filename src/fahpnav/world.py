@@ -232,7 +232,7 @@ def _ray_disks_near(o, d, c, r, exclude, max_range: float) -> np.ndarray:
     """``_ray_disks`` over only the disks that can be hit within ``max_range``."""
     i, j = near_pairs(o, c, max_range + float(r.max()))
     if exclude is not None:
-        keep = ~exclude[i, j]
+        keep = j != exclude[i] if exclude.ndim == 1 else ~exclude[i, j]
         i, j = i[keep], j[keep]
     t = _ray_disk_t((o[i] - c[j])[:, None, :], d[i], r[j][:, None])  # (P, R)
     return min_by_row(i, t, len(o))
@@ -267,7 +267,8 @@ def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.in
     """Distance along each ray to the first disk hit; ``np.inf`` if none within ``max_range``.
 
     origins (N, 2), angles (N, R) absolute radians, centers (M, 2), radii (M,),
-    exclude (N, M) bool or None (True: origin i ignores disk j, e.g. a robot itself).
+    exclude (N, M) bool or None (True: origin i ignores disk j, e.g. a robot itself), or
+    (N,) int: the one disk each origin ignores (-1 for none).
     A ray whose origin lies inside a (non-excluded) disk reads 0. Returns (N, R).
     With a finite ``max_range`` only the disks within reach are tested (a k-d tree query),
     so a crowd costs (robots x neighbours), not (robots x robots); same result.
@@ -276,12 +277,19 @@ def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.in
     d = _directions(angles, len(o))
     c = _as_points(centers, "centers")
     r = np.asarray(radii, dtype=float).reshape(len(c))
-    if exclude is not None and np.shape(exclude) != (len(o), len(c)):
-        raise ValueError(f"exclude must have shape {(len(o), len(c))}, got {np.shape(exclude)}")
-    ex = None if exclude is None else np.asarray(exclude, dtype=bool)
+    ex = None
+    if exclude is not None and np.ndim(exclude) == 1 and len(exclude) == len(o):
+        ex = np.asarray(exclude, dtype=np.intp)
+    elif exclude is not None:
+        if np.shape(exclude) != (len(o), len(c)):
+            raise ValueError(f"exclude must have shape {(len(o), len(c))} or ({len(o)},), "
+                             f"got {np.shape(exclude)}")
+        ex = np.asarray(exclude, dtype=bool)
     if np.isfinite(max_range) and len(c) and len(o) * len(c) > NEAR_MIN_PAIRS:
         t = _ray_disks_near(o, d, c, r, ex, float(max_range))
     else:
+        if ex is not None and ex.ndim == 1:
+            ex = ex[:, None] == np.arange(len(c))[None, :]
         t = _ray_disks(o, d, c, r, ex)
     return np.where(t > max_range, np.inf, t)
 
