@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fahpnav import game
+from fahpnav import cgt, game
 from fahpnav.io import load_scenario
 from fahpnav.planners import make_planner
 from fahpnav.scenario import from_dict
@@ -82,3 +82,60 @@ def test_anytime_games_never_overlap(monkeypatch, seed):
     assert np.all(r.arrived | r.stuck | (r.steps * s.dt >= s.time_limit - 1e-9))
     if p.stats["largest_game"] > 2:
         assert p.stats["anytime_games"] > 0 and p.stats["inexact_games"] > 0
+
+
+def _group_game_reference(planner, c, idx, choice, seen):
+    """One game over each whole range group (the paper's reading), built pair by pair with
+    game.motion_conflicts: what the growing games must reproduce."""
+    s = planner.s
+    h = float(s.horizon)
+    ref = choice.copy()
+    for group in game.components(c.origin, s.interaction_range):
+        if len(group) < 2:
+            continue
+        opts = [np.flatnonzero(c.feasible[a]) for a in group]
+        ends = [np.vstack([c.points[a, m], c.origin[a]]) for a, m in zip(group, opts,
+                                                                           strict=True)]
+        pays = []
+        for a, m in zip(group, opts, strict=True):
+            hold = c.hold_score[a] * (cgt.PATIENCE ** planner.held[idx[a]] if len(m) else 1)
+            pays.append(np.append(c.scores[a, m], hold))
+        comp = {}
+        for x in range(len(group)):
+            for y in range(x + 1, len(group)):
+                i, j = group[x], group[y]
+                now = float(np.hypot(*(c.origin[i] - c.origin[j])))
+                d = min(s.d_min, max(now * (1 - 1e-9), 2 * planner.radii[idx[i]]))
+                ahead_i = c.origin[i] + h * (ends[x] - c.origin[i])
+                ahead_j = c.origin[j] + h * (ends[y] - c.origin[j])
+                ok = ~game.motion_conflicts(c.origin[i], ahead_i, c.origin[j], ahead_j, d)
+                if not ok.all():
+                    comp[(x, y)] = ok
+        try:
+            sol = game.solve(game.Game(tuple(pays), comp), s.rule)
+        except game.InfeasibleGame:
+            return None  # the one-step fallbacks differ by design: not compared
+        for a, m, p in zip(group, opts, sol.choice, strict=True):
+            ref[a] = m[p] if p < len(m) else -2
+    seen.append(1)
+    return ref
+
+
+@pytest.mark.parametrize("name", ["sim2-8", "sim2-12", "sim3-3"])
+@pytest.mark.parametrize("noise", [0.0, None])
+def test_growing_games_equal_one_game_per_range_group(monkeypatch, name, noise):
+    """The planner's games grow from conflicts; the choice must be the optimum of one game
+    over each whole range group, cycle by cycle (utilitarian, the default rule)."""
+    seen, mismatches = [], []
+    play = cgt.FahpCgtPlanner._play
+
+    def checked(self, k, c, idx, choice):
+        before = choice.copy()
+        play(self, k, c, idx, choice)
+        ref = _group_game_reference(self, c, idx, before, seen)
+        if ref is not None and not np.array_equal(ref, choice):
+            mismatches.append(k)
+
+    monkeypatch.setattr(cgt.FahpCgtPlanner, "_play", checked)
+    r = simulate(load_scenario(name), make_planner("fahp-cgt"), seed=1, noise=noise)
+    assert r.success and not mismatches and len(seen) > 20, (mismatches, len(seen))

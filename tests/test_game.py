@@ -51,7 +51,9 @@ def outcome(game: Game, rule: str, fn):
 
 
 @pytest.mark.parametrize("rule", RULES)
-def test_solve_equals_brute_force_on_random_games(rule):
+@pytest.mark.parametrize("enumerate_limit", [0, fg.ENUMERATE_LIMIT])  # search / enumeration
+def test_solve_equals_brute_force_on_random_games(monkeypatch, rule, enumerate_limit):
+    monkeypatch.setattr(fg, "ENUMERATE_LIMIT", enumerate_limit)
     rng = np.random.default_rng(12345)
     infeasible = 0
     for _ in range(250):
@@ -67,6 +69,7 @@ def test_cached_search_stays_exact_without_bucket_elimination(monkeypatch, limit
     # Tiny bucket tables rule bucket elimination out (or leave it to the smallest games):
     # the cached branch and bound, with real backtracking, must give the same answers.
     monkeypatch.setattr(fg, "BUCKET_LIMIT", limit)
+    monkeypatch.setattr(fg, "ENUMERATE_LIMIT", 0)  # the searches, not the enumeration
     rng = np.random.default_rng(limit)
     for _ in range(60):
         g = random_game(rng, max_robots=6, max_k=4)
@@ -75,7 +78,9 @@ def test_cached_search_stays_exact_without_bucket_elimination(monkeypatch, limit
 
 
 @pytest.mark.parametrize("make", [bench.all_meet, bench.random_crowd, bench.jam])
-def test_solve_equals_brute_force_on_geometric_games(make):
+@pytest.mark.parametrize("enumerate_limit", [0, fg.ENUMERATE_LIMIT])
+def test_solve_equals_brute_force_on_geometric_games(monkeypatch, make, enumerate_limit):
+    monkeypatch.setattr(fg, "ENUMERATE_LIMIT", enumerate_limit)
     for seed in range(2):
         g = make(2, seed) if make is bench.jam else make(3, seed)
         assert g.compatible  # the crowd is constrained

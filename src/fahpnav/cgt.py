@@ -10,20 +10,24 @@ before it is too late (eq. 23 checks only the end points of one step). The chose
 robots are parked and block as static disks.
 
 Who plays with whom. The paper forms one game of all robots within interaction range
-(connected components, so a chain A-B-C is one game). We split such a group further, into
-the connected components of its *conflict graph* (an edge joins two robots within range
-when some pair of their strategies conflicts): robots whose motions cannot interfere have
-nothing to settle. For the utilitarian rule this is exactly the same optimum, tie-breaks
-included (the sum and the loss vector separate over independent parts); for the Nash rules
-each part gets its own product, so a robot with nothing to gain in one corner of a crowd no
-longer zeroes the product of robots elsewhere. It is what keeps a 1,000-robot crowd from
-becoming one 1,000-robot game (``docs/benchmarks.md``).
+(connected components, so a chain A-B-C is one game). We compute the same optimum without
+building that game: games grow from actual conflicts (``FahpCgtPlanner._play``): everybody
+starts at its own best strategy, robots whose choices conflict play a game, and a game whose
+settled moves conflict with an outsider takes it in, until nothing conflicts. For the
+utilitarian rule (the default) the group's optimum separates over such independent parts,
+tie-breaks included, so the choice is the same as one game over the group (tested cycle by
+cycle on sim2-8, sim2-12 and sim3-3, exact and noisy) and a 1,000-robot crowd costs only the
+games that exist (``docs/benchmarks.md``). For the Nash rules each game has its own
+product: over a whole group, any robot left untouched by the conflict has zero loss and
+zeroes nash-loss's product for everybody, so only the per-game reading lets those rules
+decide anything. A game larger than ``game.MAX_EXACT_ROBOTS`` is settled by the anytime
+``game.parallel_greedy`` and counted.
 
 Safety between games: robots of different games either are more than
 ``interaction_range`` apart, and in one cycle each moves at most one step, so
 ``interaction_range >= 2 step + d_min`` (checked at start-up) keeps them ``d_min`` apart;
-or they are within range but no pair of their strategies conflicts over the horizon, which
-contains the one step actually taken.
+or they are within range and the growth loop has checked that their chosen moves do not
+conflict over the horizon, which contains the one step actually taken.
 """
 
 from __future__ import annotations
@@ -62,6 +66,15 @@ def _hold_payoff(move_scores, hold_score, held=0):
     return HOLD_DISCOUNT * float(move_scores.min())
 
 
+def _hold_payoffs(scores, feasible, hold_score, held):
+    """``_hold_payoff`` of every robot at once."""
+    if PATIENCE is not None:
+        out = hold_score * PATIENCE ** held.astype(float)
+    else:
+        out = HOLD_DISCOUNT * np.where(feasible, scores, np.inf).min(axis=1)
+    return np.where(feasible.any(axis=1), out, hold_score)
+
+
 def _conflicts(origin, disp, strat, radii, pairs, d_min):
     """(P, S, S) bool: strategies a, b of pair p = (i, j) conflict when the two move by
     ``disp`` (S strategies each, ``strat`` marks the real ones) simultaneously.
@@ -73,29 +86,18 @@ def _conflicts(origin, disp, strat, radii, pairs, d_min):
     out = []
     for lo in range(0, len(pairs), PAIR_BLOCK):
         i, j = pairs[lo:lo + PAIR_BLOCK, 0], pairs[lo:lo + PAIR_BLOCK, 1]
-        r0 = origin[i] - origin[j]
-        now = np.hypot(r0[:, 0], r0[:, 1])
-        d = np.minimum(d_min, np.maximum(now * (1 - 1e-9), radii[i] + radii[j]))
+        r0, d = _pair_offsets(origin, radii, i, j, d_min)
         conf = game.pair_conflicts(r0, disp[i], disp[j], d)
         out.append(conf & strat[i][:, :, None] & strat[j][:, None, :])
     s = disp.shape[1]
     return np.concatenate(out) if out else np.zeros((0, s, s), dtype=bool)
 
 
-def _conflict_components(n, pairs, conf):
-    """[(members, pair indices)] of the conflict graph's components of >= 2 robots, sorted
-    by smallest member (members sorted)."""
-    hit = np.flatnonzero(conf.any(axis=(1, 2)))
-    if not len(hit):
-        return []
-    edges = pairs[hit]
-    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
-    by_label: dict[int, list[int]] = {}
-    for p, lab in zip(hit.tolist(), labels[edges[:, 0]].tolist(), strict=True):
-        by_label.setdefault(lab, []).append(p)
-    groups = [(np.flatnonzero(labels == lab), np.array(ps)) for lab, ps in by_label.items()]
-    return sorted(groups, key=lambda g: int(g[0][0]))
+def _pair_offsets(origin, radii, i, j, d_min):
+    """p_i - p_j and the pair's separation to keep (see ``_conflicts``)."""
+    r0 = origin[i] - origin[j]
+    now = np.hypot(r0[:, 0], r0[:, 1])
+    return r0, np.minimum(d_min, np.maximum(now * (1 - 1e-9), radii[i] + radii[j]))
 
 
 def _settle(members, pairs, conf, strat, pay, rule):
@@ -113,11 +115,10 @@ def _settle(members, pairs, conf, strat, pay, rule):
         return game.parallel_greedy(p, lp, conf), False
     opts = [np.flatnonzero(strat[r]) for r in members]
     comp = {(a, b): ~c[np.ix_(opts[a], opts[b])]
-            for (a, b), c in zip(lp.tolist(), conf, strict=True)}
+            for (a, b), c in zip(lp.tolist(), conf, strict=True) if c.any()}
+    g = game.Game(tuple(pay[r, o] for r, o in zip(members, opts, strict=True)), comp)
     try:
-        sol = game.solve(game.Game(tuple(pay[r, o] for r, o in zip(members, opts,
-                                                                       strict=True)), comp),
-                         rule)
+        sol = game.solve(g, rule)
     except game.InfeasibleGame:
         return None, True
     return np.array([o[k] for o, k in zip(opts, sol.choice, strict=True)]), sol.exact
@@ -163,44 +164,138 @@ class FahpCgtPlanner(FahpPlanner):
                                                  self.goals[blocked], self.fov)
         return disp, headings
 
-    def _play(self, k, c, idx, choice) -> None:
-        """Settle the games of this cycle; writes each player's pick into ``choice``
-        (a candidate index, or -2: hold by the game's decision)."""
-        s, n = self.s, len(idx)
-        tree = cKDTree(c.origin)
+    def _pairs(self, origin, idx) -> np.ndarray:
+        """Pairs that may play together: both in one group of mutual interaction range
+        (connected components, a chain counts), and close enough to meet within the
+        horizon; and each robot's range group."""
+        s, n = self.s, len(origin)
+        tree = cKDTree(origin)
         reach = s.d_min + 2 * s.horizon * float(self.steps[idx].max())
         pairs = tree.query_pairs(max(reach, s.interaction_range), output_type="ndarray")
-        if len(pairs):  # robots play only within one group of mutual interaction range
-            near = tree.query_pairs(s.interaction_range, output_type="ndarray")
-            graph = coo_matrix((np.ones(len(near)), (near[:, 0], near[:, 1])), shape=(n, n))
-            group = connected_components(graph, directed=False)[1]
-            pairs = pairs[group[pairs[:, 0]] == group[pairs[:, 1]]]
+        near = tree.query_pairs(s.interaction_range, output_type="ndarray")
+        graph = coo_matrix((np.ones(len(near)), (near[:, 0], near[:, 1])), shape=(n, n))
+        group = connected_components(graph, directed=False)[1]
+        return pairs[group[pairs[:, 0]] == group[pairs[:, 1]]], group
+
+    def _play(self, k, c, idx, choice) -> None:
+        """Settle the games of this cycle; writes each player's pick into ``choice``
+        (a candidate index, or -2: hold by the game's decision).
+
+        Games grow from the conflicts of what robots would do alone: everybody starts at its
+        best strategy (zero loss: its best move, or holding when the patience-scored hold
+        is worth more); robots whose choices conflict (over the horizon) form a game, solved
+        exactly; where a game's settled moves conflict with a robot outside it, that robot
+        (or that other game) joins, and the larger game is solved again, until no pair
+        conflicts. Each game's optimum ignores the robots outside it, and the combination
+        is compatible with all of them, so it is the optimum of one game over the whole
+        group (the sum of losses, or the product, separates over independent parts, and a
+        robot outside every game has zero loss), at the cost of only the games that exist:
+        full (strategy x strategy) conflict tables are computed only for pairs in a game.
+        """
+        s, n = self.s, len(idx)
+        pairs, group = self._pairs(c.origin, idx)
         if not len(pairs):
             return
-        kk = c.points.shape[1]  # column kk: hold
+        kk, h = c.points.shape[1], float(s.horizon)  # column kk: hold
         disp = np.concatenate([c.points - c.origin[:, None, :], np.zeros((n, 1, 2))], axis=1)
         strat = np.concatenate([c.feasible, np.ones((n, 1), bool)], axis=1)
-        radii = self.radii[idx]
-        conf = _conflicts(c.origin, s.horizon * disp, strat, radii, pairs, s.d_min)
-        games = _conflict_components(n, pairs, conf)
-        if not games:
-            return
         pay = np.concatenate([c.scores, np.zeros((n, 1))], axis=1)
-        for members, ps in games:
-            for a in members:
-                pay[a, kk] = _hold_payoff(c.scores[a, c.feasible[a]], c.hold_score[a],
-                                          self.held[idx[a]])
+        pay[:, kk] = _hold_payoffs(c.scores, c.feasible, c.hold_score, self.held[idx])
+        ctx = _Round(c.origin, disp, strat, self.radii[idx], pairs, pay, s.d_min, h, s.rule)
+        cur = _zero_loss(np.where(strat, pay, -np.inf), group)
+        label = np.full(n, -1)  # the game each robot is in
+        level = np.full(n, h)   # the horizon its game's conflicts were judged over
+        solved: dict[tuple, tuple] = {}
+        a, b = pairs[:, 0], pairs[:, 1]
+        while True:
+            inside = (label[a] >= 0) & (label[a] == label[b])
+            ps = np.flatnonzero(~inside)
+            clash = ctx.clash(ps, cur, np.minimum(level[a[ps]], level[b[ps]]))
+            if not clash.any():
+                break
+            edges = np.vstack([pairs[ps[clash]], pairs[inside]])
+            graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+            lab = connected_components(graph, directed=False)[1]
+            in_game = np.zeros(n, bool)
+            in_game[edges.ravel()] = True
+            label = np.where(in_game, lab, -1)
+            level[:] = h
+            for members in _groups(label):
+                key = tuple(members.tolist())
+                if key not in solved:
+                    solved[key] = ctx.settle(members)
+                cur[members], level[members] = solved[key][0], solved[key][2]
+        grouped = np.zeros(n, bool)
+        grouped[pairs.ravel()] = True  # in a range group with others: the game's choice
+        choice[grouped] = np.where(cur[grouped] < kk, cur[grouped], -2)
+        for members in _groups(label):
+            cols, exact, _, infeasible = solved[tuple(members.tolist())]
             self.stats["games"] += 1
-            self.game_log.append((k, [int(i) for i in idx[members]]))
+            self.game_log.append((k, [int(r) for r in idx[members]]))
             self.stats["game_robot_steps"] += len(members)
             self.stats["largest_game"] = max(self.stats["largest_game"], len(members))
             self.stats["anytime_games"] += len(members) > game.MAX_EXACT_ROBOTS
-            cols, exact = _settle(members, pairs[ps], conf[ps], strat, pay, s.rule)
-            if cols is None and s.horizon > 1:  # the horizon was too strict: one step
-                one = _conflicts(c.origin, disp, strat, radii, pairs[ps], s.d_min)
-                cols, exact = _settle(members, pairs[ps], one, strat, pay, s.rule)
-            if cols is None:  # even holding conflicts (noise): everybody holds
-                self.stats["infeasible_games"] += 1
-                cols, exact = np.full(len(members), kk), True
             self.stats["inexact_games"] += not exact
+            self.stats["infeasible_games"] += infeasible
             choice[members] = np.where(cols < kk, cols, -2)
+
+
+def _zero_loss(pay, group) -> np.ndarray:
+    """Each robot's best strategy as the group's game ranks them: the lowest index whose
+    loss quantises to 0 (``game.TIE_TOL`` x the largest |payoff| in the group)."""
+    top = pay.max(axis=1)
+    scale = np.zeros(group.max() + 1)
+    np.maximum.at(scale, group, np.abs(np.where(np.isfinite(pay), pay, 0.0)).max(axis=1))
+    tol = game.TIE_TOL * np.where(scale > 0, scale, 1.0)[group]
+    zero = np.rint((top[:, None] - pay) / tol[:, None]) == 0
+    return np.argmax(zero, axis=1)
+
+
+def _groups(label) -> list[np.ndarray]:
+    """Members (sorted) of each label >= 0, by smallest member."""
+    order = np.argsort(label, kind="stable")
+    order = order[label[order] >= 0]
+    if not len(order):
+        return []
+    cuts = np.flatnonzero(np.diff(label[order])) + 1
+    return sorted(np.split(order, cuts), key=lambda m: int(m[0]))
+
+
+class _Round:
+    """One cycle's candidates, pairs and payoffs; conflict tables computed once per pair."""
+
+    def __init__(self, origin, disp, strat, radii, pairs, pay, d_min, horizon, rule):
+        self.origin, self.disp, self.strat, self.radii = origin, disp, strat, radii
+        self.pairs, self.pay, self.d_min, self.h, self.rule = pairs, pay, d_min, horizon, rule
+        s = disp.shape[1]
+        self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
+        self.known = np.zeros(len(pairs), bool)
+
+    def clash(self, ps, cur, level) -> np.ndarray:
+        """Do pairs ``ps``' current strategies ``cur`` conflict (over ``level`` cycles)?"""
+        i, j = self.pairs[ps, 0], self.pairs[ps, 1]
+        r0, d = _pair_offsets(self.origin, self.radii, i, j, self.d_min)
+        di = level[:, None] * self.disp[i, cur[i]]
+        dj = level[:, None] * self.disp[j, cur[j]]
+        return game.pair_conflicts(r0, di[:, None], dj[:, None], d)[:, 0, 0]
+
+    def settle(self, members):
+        """(columns, exact, horizon used, infeasible) of the game of ``members``."""
+        inn = np.zeros(len(self.strat), bool)
+        inn[members] = True
+        ps = np.flatnonzero(inn[self.pairs[:, 0]] & inn[self.pairs[:, 1]])
+        new = ps[~self.known[ps]]
+        self.table[new] = _conflicts(self.origin, self.h * self.disp, self.strat, self.radii,
+                                     self.pairs[new], self.d_min)
+        self.known[new] = True
+        sub = self.pairs[ps]
+        cols, exact = _settle(members, sub, self.table[ps], self.strat, self.pay, self.rule)
+        if cols is not None:
+            return cols, exact, self.h, False
+        if self.h > 1:  # the horizon was too strict: settle for this one step
+            one = _conflicts(self.origin, self.disp, self.strat, self.radii, sub, self.d_min)
+            cols, exact = _settle(members, sub, one, self.strat, self.pay, self.rule)
+            if cols is not None:
+                return cols, exact, 1.0, False
+        # even holding conflicts (noise): everybody holds
+        return np.full(len(members), self.disp.shape[1] - 1), True, 1.0, True

@@ -86,6 +86,10 @@ BUCKET_LIMIT = 40_000
 #: proven already (only the tie-break among optimal choices unfinished).
 NODE_LIMIT = 20_000
 
+#: Games with at most this many joint choices are solved by enumerating them all at once
+#: (``_enumerate``, numpy): faster than any search below it (two robots: 15 x 15).
+ENUMERATE_LIMIT = 4096
+
 #: Games with more robots than this skip the exact search and go to ``anytime``: the
 #: exact key folds every robot's tie-break digits into one integer (``_Quantised``), which
 #: grows as 15 ** (2 n), and a dense game that large could not be searched within a cycle
@@ -307,6 +311,33 @@ def solve_brute_force(game: Game, rule: str = "utilitarian") -> GameSolution:
     if best is None:
         raise InfeasibleGame(f"no feasible joint choice under {rule!r}")
     return qz.solution(best[1], 0)
+
+
+def _enumerate(game: Game, qz: _Quantised, rule: str) -> tuple[int, ...] | None:
+    """``solve_brute_force``'s choice, vectorised: every joint choice at once (numpy), for
+    games of at most ``ENUMERATE_LIMIT`` joint choices (most games in a crowd: two or three
+    robots). Same keys, compared exactly (products as Python integers)."""
+    sizes = [u.size for u in game.payoffs]
+    grid = np.indices(sizes).reshape(len(sizes), -1).T  # (M, n), lexicographic order
+    ok = np.ones(len(grid), bool)
+    for (i, j), c in game.compatible.items():
+        ok &= c[grid[:, i], grid[:, j]]
+    q = np.stack([np.asarray(qi, np.int64)[grid[:, r]] for r, qi in enumerate(qz.q)], axis=1)
+    if rule == "nash-bargaining":
+        ok &= (q <= np.asarray(qz.hold, np.int64)).all(axis=1)
+    rows = np.flatnonzero(ok)
+    if not len(rows):
+        return None
+    q, grid = q[rows], grid[rows]
+    if rule != "utilitarian":  # the product first, exactly
+        x = q if rule == "nash-loss" else np.asarray(qz.hold, np.int64) - q
+        prod = [math.prod(r) for r in x.astype(object)]
+        top = min(prod) if rule == "nash-loss" else max(prod)
+        keep = np.array([p == top for p in prod])
+        q, grid = q[keep], grid[keep]
+    keys = [grid[:, r] for r in reversed(range(grid.shape[1]))]
+    keys += [q[:, r] for r in reversed(range(q.shape[1]))] + [q.sum(axis=1)]
+    return tuple(int(c) for c in grid[np.lexsort(keys)[0]])
 
 
 def _elimination_order(n: int, edges: set[tuple[int, int]],
@@ -831,6 +862,11 @@ def solve(game: Game, rule: str = "utilitarian") -> GameSolution:
     if game.n > MAX_EXACT_ROBOTS:
         return anytime(game, rule)
     qz = _Quantised(game, rule)
+    if game.n and math.prod(u.size for u in game.payoffs) <= ENUMERATE_LIMIT:
+        choice = _enumerate(game, qz, rule)
+        if choice is None:
+            raise InfeasibleGame(f"no feasible joint choice under {rule!r}")
+        return qz.solution(choice, 0)
     q, n = qz.q, game.n
     full = [np.ones(len(x), bool) for x in q]
     nodes, status = 0, _EXACT
