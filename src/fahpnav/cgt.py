@@ -220,10 +220,15 @@ class FahpCgtPlanner(FahpPlanner):
             in_game[edges.ravel()] = True
             label = np.where(in_game, lab, -1)
             level[:] = h
-            for members in _groups(label):
+            games = _groups(label)
+            fresh = [m for m in games if tuple(m.tolist()) not in solved]
+            two = [m for m in fresh if len(m) == 2] if s.rule == "utilitarian" else []
+            solved.update(ctx.settle_two(two))
+            for members in fresh:
+                if tuple(members.tolist()) not in solved:
+                    solved[tuple(members.tolist())] = ctx.settle(members)
+            for members in games:
                 key = tuple(members.tolist())
-                if key not in solved:
-                    solved[key] = ctx.settle(members)
                 cur[members], level[members] = solved[key][0], solved[key][2]
         grouped = np.zeros(n, bool)
         grouped[pairs.ravel()] = True  # in a range group with others: the game's choice
@@ -279,17 +284,36 @@ class _Round:
         dj = level[:, None] * self.disp[j, cur[j]]
         return game.pair_conflicts(r0, di[:, None], dj[:, None], d)[:, 0, 0]
 
+    def _tables(self, ps):
+        """Horizon conflict tables of pairs ``ps``, computed once per pair and cycle."""
+        new = ps[~self.known[ps]]
+        self.table[new] = _conflicts(self.origin, self.h * self.disp, self.strat, self.radii,
+                                     self.pairs[new], self.d_min)
+        self.known[new] = True
+        return self.table[ps]
+
+    def settle_two(self, games) -> dict:
+        """``settle`` for many two-robot games at once (utilitarian: ``game.solve_pairs``);
+        the ones with no feasible choice are left out (``settle`` does their fallback)."""
+        if not games:
+            return {}
+        m = np.array([g.tolist() for g in games])
+        code = self.pairs[:, 0] * len(self.strat) + self.pairs[:, 1]
+        order = np.argsort(code)
+        ps = order[np.searchsorted(code[order], m[:, 0] * len(self.strat) + m[:, 1])]
+        ok = ~self._tables(ps) & self.strat[m[:, 0]][:, :, None] & self.strat[m[:, 1]][:, None]
+        pay = np.where(self.strat[m], self.pay[m], -np.inf)  # (G, 2, S)
+        cols = game.solve_pairs(pay, ok)
+        return {tuple(g): (c, True, self.h, False)
+                for g, c in zip(m.tolist(), cols, strict=True) if c[0] >= 0}
+
     def settle(self, members):
         """(columns, exact, horizon used, infeasible) of the game of ``members``."""
         inn = np.zeros(len(self.strat), bool)
         inn[members] = True
         ps = np.flatnonzero(inn[self.pairs[:, 0]] & inn[self.pairs[:, 1]])
-        new = ps[~self.known[ps]]
-        self.table[new] = _conflicts(self.origin, self.h * self.disp, self.strat, self.radii,
-                                     self.pairs[new], self.d_min)
-        self.known[new] = True
         sub = self.pairs[ps]
-        cols, exact = _settle(members, sub, self.table[ps], self.strat, self.pay, self.rule)
+        cols, exact = _settle(members, sub, self._tables(ps), self.strat, self.pay, self.rule)
         if cols is not None:
             return cols, exact, self.h, False
         if self.h > 1:  # the horizon was too strict: settle for this one step

@@ -66,7 +66,8 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "RULES", "TIE_TOL", "Game", "GameSolution", "InfeasibleGame", "components",
-    "motion_conflicts", "pair_conflicts", "solve", "solve_brute_force", "anytime",
+    "motion_conflicts", "pair_conflicts", "solve", "solve_brute_force", "solve_pairs",
+    "anytime", "parallel_greedy",
 ]
 
 RULES = ("utilitarian", "nash-bargaining", "nash-loss")
@@ -311,6 +312,34 @@ def solve_brute_force(game: Game, rule: str = "utilitarian") -> GameSolution:
     if best is None:
         raise InfeasibleGame(f"no feasible joint choice under {rule!r}")
     return qz.solution(best[1], 0)
+
+
+def solve_pairs(payoffs, compatible) -> np.ndarray:
+    """The utilitarian ``solve`` of G two-robot games at once (numpy over games).
+
+    ``payoffs`` (G, 2, S): -inf where a robot lacks a strategy; ``compatible`` (G, S, S).
+    Returns (G, 2) strategy columns; (-1, -1) where a game has no compatible choice. Same
+    quantised keys and tie-breaks as ``solve`` (sum of losses, robot 0's loss, then the
+    smaller indices), the integers held exactly in float64 (they stay below 2 ** 53).
+    """
+    pay = np.asarray(payoffs, float)
+    g, _, s = pay.shape
+    real = np.isfinite(pay)
+    scale = np.where(real, np.abs(np.where(real, pay, 0.0)), 0.0).max(axis=(1, 2))
+    tol = TIE_TOL * np.where(scale > 0, scale, 1.0)
+    top = pay.max(axis=2)
+    with np.errstate(invalid="ignore"):
+        q = np.rint((top[..., None] - pay) / tol[:, None, None])
+    ok = np.asarray(compatible, bool) & real[:, 0, :, None] & real[:, 1, None, :]
+    q0 = np.broadcast_to(q[:, 0, :, None], ok.shape)
+    total = np.where(ok, q0 + q[:, 1, None, :], np.inf)
+    best = total == total.min(axis=(1, 2), keepdims=True)
+    first = np.where(best, q0, np.inf)
+    best &= first == first.min(axis=(1, 2), keepdims=True)
+    a, b = np.divmod(np.argmax(best.reshape(g, -1), axis=1), s)
+    out = np.stack([a, b], axis=1)
+    out[~ok.any(axis=(1, 2))] = -1
+    return out
 
 
 def _enumerate(game: Game, qz: _Quantised, rule: str) -> tuple[int, ...] | None:

@@ -119,8 +119,9 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     # never closer than R itself.
     inflated = radii * (1.0 + SWEEP_MARGIN)
     cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
-    need = np.minimum(inflated, np.maximum(world.clearance(est, cap), radii))
-    seg = world.segment_clearance(flat0, flat1, cap).reshape(n, k)
+    here = world.clearance(est, cap)
+    need = np.minimum(inflated, np.maximum(here, radii))
+    seg = world.segment_clearance(flat0, flat1, cap, np.repeat(here, k)).reshape(n, k)
     feas = seg >= need[:, None]
     if static_disks is not None:
         centers, disk_radii, exclude = static_disks
@@ -130,8 +131,10 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
     hits = est[:, None, :] + np.where(np.isfinite(readings), readings, 0.0)[..., None] * dirs
     all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
-    gap = np.linalg.norm(all_pts[:, :, None, :] - hits[:, None, :, :], axis=-1)
-    gap = np.where(np.isfinite(readings)[:, None, :], gap, np.inf).min(axis=2)
+    dx = all_pts[:, :, None, 0] - hits[:, None, :, 0]
+    dy = all_pts[:, :, None, 1] - hits[:, None, :, 1]
+    gap2 = np.where(np.isfinite(readings)[:, None, :], dx * dx + dy * dy, np.inf)
+    gap = np.sqrt(gap2.min(axis=2))  # sqrt is monotone: the nearest hit's distance
     span = np.maximum(ranges - radii, 1e-12)
     safety = np.clip((gap - radii[:, None]) / span[:, None], 0.0, 1.0)
 

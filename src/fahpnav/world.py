@@ -415,23 +415,26 @@ class World:
             d = np.minimum(d, np.where(inside, -per_poly, per_poly).min(axis=1))
         return d
 
-    def segment_clearance(self, p0, p1, cap: float = np.inf) -> np.ndarray:
+    def segment_clearance(self, p0, p1, cap: float = np.inf, p0_clearance=None
+                          ) -> np.ndarray:
         """(N,) minimum distance from each segment p0 -> p1 (both (N, 2)) to obstacles/walls.
 
         0 when a segment touches or crosses an obstacle, negative when an endpoint is
         inside one (or outside the bounds). p0 == p1 gives the point clearance. ``cap``
-        as in ``clearance``: exact below it, at least ``cap`` otherwise.
+        as in ``clearance``: exact below it, at least ``cap`` otherwise. ``p0_clearance``:
+        ``clearance(p0, cap)`` if the caller has it already (many segments, one start).
         """
         a, b = _as_points(p0, "p0"), _as_points(p1, "p1")
         if a.shape != b.shape:
             raise ValueError(f"p0 and p1 must have the same shape, got {a.shape}, {b.shape}")
         if self._go_near(len(a), cap):
-            return self._near_segment_clearance(a, b, float(cap))
+            return self._near_segment_clearance(a, b, float(cap), p0_clearance)
         if (out := _blockwise(self.segment_clearance, (a, b), self._n_parts)) is not None:
             return out
         # Endpoints carry the sign; walls need nothing more, since distance to the boundary
         # of the (convex) bounds is concave along a segment and so is least at an endpoint.
-        d = np.minimum(self.clearance(a), self.clearance(b))
+        ca = self.clearance(a) if p0_clearance is None else np.asarray(p0_clearance, float)
+        d = np.minimum(ca, self.clearance(b))
         if len(self.circle_radii):
             c = self.circle_centers[None]
             dc = point_segment_distance(c, a[:, None], b[:, None]) - self.circle_radii
@@ -539,8 +542,9 @@ class World:
             d = np.minimum(d, min_by_row(rows[first], np.where(inside, -per, per), len(p)))
         return d
 
-    def _near_segment_clearance(self, a: np.ndarray, b: np.ndarray, cap: float) -> np.ndarray:
-        d = np.minimum(self._near_clearance(a, cap), self._near_clearance(b, cap))
+    def _near_segment_clearance(self, a, b, cap: float, a_clearance=None) -> np.ndarray:
+        ca = self._near_clearance(a, cap) if a_clearance is None else a_clearance
+        d = np.minimum(ca, self._near_clearance(b, cap))
         mid, half = (a + b) / 2, np.hypot(*(b - a).T) / 2
         i, j = self._near_circles(mid, cap + float(half.max(initial=0.0)))
         if len(i):
