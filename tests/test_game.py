@@ -441,29 +441,31 @@ def test_games_above_the_exact_size_go_to_anytime(monkeypatch):
     assert not s.exact and not s.optimal and g.feasible(s.choice) and s.nodes == 0
 
 
-def test_solve_pairs_equals_solve_on_random_two_robot_games():
-    """The batched two-robot solver is ``solve`` (utilitarian) game by game: payoffs drawn
-    from a few values (exact ties) plus near ties below the quantum, random compatibility,
-    robots lacking some strategies; infeasible games flagged (-1)."""
-    rng = np.random.default_rng(8)
-    g, s = 400, 6
-    pay = rng.choice([0.2, 0.5, 0.7], size=(g, 2, s)) + rng.choice([0.0, 1e-14], (g, 2, s))
-    real = rng.random((g, 2, s)) < 0.8
+@pytest.mark.parametrize("n", [2, 3])
+def test_solve_batch_equals_solve_on_random_games(n):
+    """The batched solver is ``solve`` (utilitarian) game by game: payoffs drawn from a few
+    values (exact ties) plus near ties below the quantum, random compatibility (some pairs
+    unconstrained), robots lacking some strategies; infeasible games flagged (-1)."""
+    rng = np.random.default_rng(8 + n)
+    g, s = 300, 5
+    pay = rng.choice([0.2, 0.5, 0.7], size=(g, n, s)) + rng.choice([0.0, 1e-14], (g, n, s))
+    real = rng.random((g, n, s)) < 0.8
     real[:, :, -1] = True  # hold
     pay = np.where(real, pay, -np.inf)
-    ok = rng.random((g, s, s)) < 0.5
-    ok[::20] = False
-    got = fg.solve_pairs(pay, ok)
+    comp = {(a, b): rng.random((g, s, s)) < 0.6
+            for a, b in itertools.combinations(range(n), 2) if rng.random() < 0.8 or b == 1}
+    comp[(0, 1)][::20] = False
+    got = fg.solve_batch(pay, comp)
     infeasible = 0
     for k in range(g):
-        opts = [np.flatnonzero(real[k, r]) for r in range(2)]
-        game = Game((pay[k, 0, opts[0]], pay[k, 1, opts[1]]),
-                    {(0, 1): ok[k][np.ix_(opts[0], opts[1])]})
+        opts = [np.flatnonzero(real[k, r]) for r in range(n)]
+        game = Game(tuple(pay[k, r, opts[r]] for r in range(n)),
+                    {(a, b): c[k][np.ix_(opts[a], opts[b])] for (a, b), c in comp.items()})
         try:
             want = solve(game).choice
         except fg.InfeasibleGame:
             infeasible += 1
-            assert tuple(got[k]) == (-1, -1)
+            assert (got[k] == -1).all()
             continue
-        assert tuple(got[k]) == (opts[0][want[0]], opts[1][want[1]])
-    assert 0 < infeasible < g // 4
+        assert tuple(got[k]) == tuple(int(opts[r][want[r]]) for r in range(n))
+    assert 0 < infeasible < g // 3

@@ -32,6 +32,8 @@ conflict over the horizon, which contains the one step actually taken.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -54,6 +56,9 @@ __all__ = ["FahpCgtPlanner"]
 PATIENCE: float | None = 0.9
 #: Used only when PATIENCE is None: hold is worth this fraction of the worst safe move.
 HOLD_DISCOUNT = 0.5
+#: Games of up to this many robots are solved together, one batch per size and cycle
+#: (``game.solve_batch``: 15 ** 3 joint choices per game at most).
+BATCH_ROBOTS = 3
 #: Pairs per block of the batched conflict test (bounds its temporaries to ~100 MB).
 PAIR_BLOCK = 4096
 
@@ -222,8 +227,9 @@ class FahpCgtPlanner(FahpPlanner):
             level[:] = h
             games = _groups(label)
             fresh = [m for m in games if tuple(m.tolist()) not in solved]
-            two = [m for m in fresh if len(m) == 2] if s.rule == "utilitarian" else []
-            solved.update(ctx.settle_two(two))
+            if s.rule == "utilitarian":  # small games of one size: all at once
+                for size in range(2, BATCH_ROBOTS + 1):
+                    solved.update(ctx.settle_batch([m for m in fresh if len(m) == size]))
             for members in fresh:
                 if tuple(members.tolist()) not in solved:
                     solved[tuple(members.tolist())] = ctx.settle(members)
@@ -292,18 +298,27 @@ class _Round:
         self.known[new] = True
         return self.table[ps]
 
-    def settle_two(self, games) -> dict:
-        """``settle`` for many two-robot games at once (utilitarian: ``game.solve_pairs``);
-        the ones with no feasible choice are left out (``settle`` does their fallback)."""
+    def settle_batch(self, games) -> dict:
+        """``settle`` for many games of the same size at once (utilitarian:
+        ``game.solve_batch``); those with no feasible choice are left out (``settle`` does
+        their fallback)."""
         if not games:
             return {}
-        m = np.array([g.tolist() for g in games])
-        code = self.pairs[:, 0] * len(self.strat) + self.pairs[:, 1]
+        m = np.array([g.tolist() for g in games])  # (G, n)
+        n, width = m.shape[1], len(self.strat)
+        code = self.pairs[:, 0] * width + self.pairs[:, 1]
         order = np.argsort(code)
-        ps = order[np.searchsorted(code[order], m[:, 0] * len(self.strat) + m[:, 1])]
-        ok = ~self._tables(ps) & self.strat[m[:, 0]][:, :, None] & self.strat[m[:, 1]][:, None]
-        pay = np.where(self.strat[m], self.pay[m], -np.inf)  # (G, 2, S)
-        cols = game.solve_pairs(pay, ok)
+        comp = {}
+        for a, b in itertools.combinations(range(n), 2):
+            want = m[:, a] * width + m[:, b]
+            at = np.minimum(np.searchsorted(code[order], want), len(code) - 1)
+            ps = order[at]
+            found = code[ps] == want  # not a pair: too far apart to conflict
+            conf = np.zeros((len(m),) + self.table.shape[1:], bool)
+            conf[found] = self._tables(ps[found])
+            comp[(a, b)] = ~conf
+        pay = np.where(self.strat[m], self.pay[m], -np.inf)  # (G, n, S)
+        cols = game.solve_batch(pay, comp)
         return {tuple(g): (c, True, self.h, False)
                 for g, c in zip(m.tolist(), cols, strict=True) if c[0] >= 0}
 

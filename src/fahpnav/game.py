@@ -66,7 +66,7 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "RULES", "TIE_TOL", "Game", "GameSolution", "InfeasibleGame", "components",
-    "motion_conflicts", "pair_conflicts", "solve", "solve_brute_force", "solve_pairs",
+    "motion_conflicts", "pair_conflicts", "solve", "solve_brute_force", "solve_batch",
     "anytime", "parallel_greedy",
 ]
 
@@ -314,31 +314,43 @@ def solve_brute_force(game: Game, rule: str = "utilitarian") -> GameSolution:
     return qz.solution(best[1], 0)
 
 
-def solve_pairs(payoffs, compatible) -> np.ndarray:
-    """The utilitarian ``solve`` of G two-robot games at once (numpy over games).
+def solve_batch(payoffs, compatible: dict) -> np.ndarray:
+    """The utilitarian ``solve`` of G games of n robots each at once (numpy over games and
+    all S ** n joint choices: small n).
 
-    ``payoffs`` (G, 2, S): -inf where a robot lacks a strategy; ``compatible`` (G, S, S).
-    Returns (G, 2) strategy columns; (-1, -1) where a game has no compatible choice. Same
-    quantised keys and tie-breaks as ``solve`` (sum of losses, robot 0's loss, then the
-    smaller indices), the integers held exactly in float64 (they stay below 2 ** 53).
+    ``payoffs`` (G, n, S): -inf where a robot lacks a strategy; ``compatible[(a, b)]``
+    (G, S, S) for robot pairs a < b (a missing pair: all compatible). Returns (G, n)
+    strategy columns, -1 rows where a game has no compatible choice. Same quantised keys
+    and tie-breaks as ``solve`` (sum of losses, then the loss vector, then the indices),
+    the integers held exactly in float64 (they stay below 2 ** 53).
     """
     pay = np.asarray(payoffs, float)
-    g, _, s = pay.shape
+    g, n, s = pay.shape
     real = np.isfinite(pay)
     scale = np.where(real, np.abs(np.where(real, pay, 0.0)), 0.0).max(axis=(1, 2))
     tol = TIE_TOL * np.where(scale > 0, scale, 1.0)
-    top = pay.max(axis=2)
     with np.errstate(invalid="ignore"):
-        q = np.rint((top[..., None] - pay) / tol[:, None, None])
-    ok = np.asarray(compatible, bool) & real[:, 0, :, None] & real[:, 1, None, :]
-    q0 = np.broadcast_to(q[:, 0, :, None], ok.shape)
-    total = np.where(ok, q0 + q[:, 1, None, :], np.inf)
-    best = total == total.min(axis=(1, 2), keepdims=True)
-    first = np.where(best, q0, np.inf)
-    best &= first == first.min(axis=(1, 2), keepdims=True)
-    a, b = np.divmod(np.argmax(best.reshape(g, -1), axis=1), s)
-    out = np.stack([a, b], axis=1)
-    out[~ok.any(axis=(1, 2))] = -1
+        q = np.rint((pay.max(axis=2)[..., None] - pay) / tol[:, None, None])
+
+    def axis(r, x):  # x (G, S) laid along robot r's axis of the (G, S, ..., S) grid
+        return x.reshape((g,) + (1,) * r + (s,) + (1,) * (n - 1 - r))
+
+    ok = np.ones((g,) + (s,) * n, bool)
+    for r in range(n):
+        ok &= axis(r, real[:, r])
+    for (a, b), c in compatible.items():
+        shape = [g] + [1] * n
+        shape[1 + a] = shape[1 + b] = s
+        ok &= np.asarray(c, bool).reshape(shape)
+    total = sum(axis(r, q[:, r]) for r in range(n))
+    keep = ok & (total == np.where(ok, total, np.inf).min(axis=tuple(range(1, n + 1)),
+                                                           keepdims=True))
+    for r in range(n - 1):  # the loss vector, robot 0 first (the last one is then fixed)
+        qr = np.where(keep, axis(r, q[:, r]), np.inf)
+        keep &= qr == qr.min(axis=tuple(range(1, n + 1)), keepdims=True)
+    flat = np.argmax(keep.reshape(g, -1), axis=1)  # row-major: the smallest indices
+    out = np.stack(np.unravel_index(flat, (s,) * n), axis=1)
+    out[~ok.reshape(g, -1).any(axis=1)] = -1
     return out
 
 
