@@ -228,7 +228,7 @@ class FahpCgtPlanner(FahpPlanner):
             games = _groups(label)
             fresh = [m for m in games if tuple(m.tolist()) not in solved]
             if s.rule == "utilitarian":  # small games of one size: all at once
-                for size in range(2, BATCH_ROBOTS + 1):
+                for size in range(2, min(BATCH_ROBOTS, game.MAX_EXACT_ROBOTS) + 1):
                     solved.update(ctx.settle_batch([m for m in fresh if len(m) == size]))
             for members in fresh:
                 if tuple(members.tolist()) not in solved:
