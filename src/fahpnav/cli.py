@@ -240,6 +240,35 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_generate(args) -> int:
+    from . import generate
+    from .io import atomic_write, scenario_yaml
+
+    kw = {"robots": args.robots}
+    if args.radius is not None:
+        kw["radius"] = args.radius
+    if args.kind != "circle":
+        kw["seed"] = args.seed
+    if args.kind == "random-swap":
+        kw["obstacles"] = args.obstacles
+    d = generate.KINDS[args.kind](**kw)
+    command = " ".join(["fahpnav generate", args.kind]
+                       + [f"--{k} {v:g}" if isinstance(v, float) else f"--{k} {v}"
+                          for k, v in kw.items()])
+    text = scenario_yaml(d, header=f"{command}  (this command writes this file again)")
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    try:
+        with atomic_write(args.out) as fh:
+            fh.write(text)
+    except OSError as exc:
+        raise UsageError(f"cannot write {args.out}: {exc.strerror}") from None
+    print(f"wrote {args.out}: {len(d['robots'])} robot(s), "
+          f"{len(d['world']['obstacles'])} obstacle(s)")
+    return 0
+
+
 # --------------------------------------------------------------------------- parser
 
 
@@ -295,6 +324,23 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--seeds", type=int, default=5, help="noise seeds per scenario (default 5)")
     rp.add_argument("--out", default="out/reproduce", help="output directory")
     rp.set_defaults(func=cmd_reproduce)
+
+    g = sub.add_parser("generate", help="write a scenario file of any size")
+    kinds = g.add_subparsers(dest="kind", required=True, parser_class=_Parser)
+    for kind, text in (("circle", "robots on a ring swap with the antipode"),
+                       ("random-swap", "random trips in a box with random obstacles"),
+                       ("warehouse", "shelf-to-shelf tasks in a grid of shelves")):
+        k = kinds.add_parser(kind, help=text)
+        k.add_argument("--robots", type=int, required=True, help="number of robots N >= 1")
+        k.add_argument("--radius", type=float, help="robot radius R (default "
+                       + ("1.1, as sim3-*)" if kind == "warehouse" else "20, as sim2-*)"))
+        if kind != "circle":
+            k.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+        if kind == "random-swap":
+            k.add_argument("--obstacles", type=int, default=0,
+                           help="number of random obstacles M >= 0 (default 0)")
+        k.add_argument("--out", help="write the scenario here (default: standard output)")
+        k.set_defaults(func=cmd_generate)
 
     d = sub.add_parser("demo", help="the main job of `make demo`")
     d.add_argument("--out", default="out/demo", help="output directory")

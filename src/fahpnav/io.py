@@ -13,7 +13,8 @@ import yaml
 
 from .scenario import Scenario, ScenarioError, from_dict
 
-__all__ = ["load_scenario", "bundled", "atomic_write", "write_json", "read_yaml", "jsonable"]
+__all__ = ["load_scenario", "bundled", "atomic_write", "write_json", "read_yaml", "jsonable",
+           "scenario_yaml"]
 
 _PKG = "fahpnav.scenarios"
 
@@ -30,8 +31,8 @@ def bundled() -> dict[str, str]:
 
 
 def read_yaml(text: str, source: str):
-    try:
-        return yaml.safe_load(text)
+    try:  # libyaml's loader when built in: a 5,000-robot file in a fraction of a second
+        return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -63,6 +64,33 @@ def load_scenario(ref: str | os.PathLike) -> Scenario:
     if not isinstance(d, dict):
         raise ScenarioError(f"{source}: expected a mapping at the top level")
     return from_dict(d, source)
+
+
+class _Flow(dict):
+    """A mapping written on one line (``{start: [x, y], goal: [x, y]}``)."""
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Dumper.add_representer(_Flow, lambda d, v: d.represent_mapping("tag:yaml.org,2002:map",
+                                                                 v.items(), flow_style=True))
+
+
+def scenario_yaml(d: dict, header: str = "") -> str:
+    """A scenario mapping as YAML in the bundled files' layout: one line per robot and per
+    obstacle, keys in the given order; ``header`` lines become leading comments."""
+    d = dict(d)
+    if "world" in d:
+        d["world"] = {**d["world"], "obstacles": [
+            {k: _Flow(v) if isinstance(v, dict) else v for k, v in o.items()}
+            for o in d["world"].get("obstacles", [])]}
+    if "robots" in d:
+        d["robots"] = [_Flow(r) for r in d["robots"]]
+    body = yaml.dump(d, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=1 << 20)
+    lead = "".join(f"# {line}\n".replace("# \n", "#\n") for line in header.splitlines())
+    return lead + body
 
 
 @contextlib.contextmanager

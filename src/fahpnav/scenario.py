@@ -194,6 +194,36 @@ def _preference(v, where):
     return tuple(tuple(float(x) for x in row) for row in m), "custom"
 
 
+def _check_placement(world: World, robots: list[RobotSpec], source: str) -> None:
+    """Starts and goals inside the bounds and off the obstacles, starts not overlapping.
+
+    Vectorised (fleets of thousands): all points in one clearance query, the start pairs
+    through a cKDTree; the first problem in robot order (start before goal) is reported."""
+    from scipy.spatial import cKDTree
+
+    starts = np.array([r.start for r in robots])
+    radii = np.array([r.radius for r in robots])
+    pts = np.stack([starts, np.array([r.goal for r in robots])], axis=1).reshape(-1, 2)
+    rad = np.repeat(radii, 2)
+    lo, hi = np.array(world.bounds[:2]), np.array(world.bounds[2:])
+    outside = ((pts < lo + rad[:, None]) | (pts > hi - rad[:, None])).any(axis=1)
+    blocked = ~outside & (world.clearance(pts) < rad)
+    for k in np.flatnonzero(outside | blocked)[:1]:
+        where = f"{source}: robots[{k // 2}].{('start', 'goal')[k % 2]} {pts[k].tolist()}"
+        if outside[k]:
+            raise ScenarioError(f"{where} is outside the bounds (with the robot radius "
+                                f"{rad[k]:g})")
+        raise ScenarioError(f"{where}: the robot disk overlaps an obstacle")
+    pairs = cKDTree(starts).query_pairs(2 * float(radii.max()), output_type="ndarray")
+    if len(pairs):
+        pairs = np.sort(pairs, axis=1)
+        i, j = pairs[:, 0], pairs[:, 1]
+        bad = np.linalg.norm(starts[i] - starts[j], axis=1) < radii[i] + radii[j]
+        if bad.any():
+            i, j = min(zip(i[bad].tolist(), j[bad].tolist(), strict=True))
+            raise ScenarioError(f"{source}: robots[{i}] and robots[{j}] overlap at the start")
+
+
 def from_dict(d: dict, source: str = "scenario") -> Scenario:
     """Validate a scenario mapping into a ``Scenario``; errors name ``source`` and the key."""
     _keys(d, _TOP, source)
@@ -244,22 +274,9 @@ def from_dict(d: dict, source: str = "scenario") -> Scenario:
         )
         if lidar.fov > 2 * math.pi:
             raise ScenarioError(f"{where}.lidar.fov: at most 2 pi, got {lidar.fov:g}")
-        for label, p in (("start", start), ("goal", goal)):
-            pt = np.array([p])
-            if not world.inside_bounds(pt, margin=radius)[0]:
-                raise ScenarioError(f"{where}.{label} {list(p)} is outside the bounds (with "
-                                    f"the robot radius {radius:g})")
-            if world.clearance(pt)[0] < radius:
-                raise ScenarioError(f"{where}.{label} {list(p)}: the robot disk overlaps an "
-                                    f"obstacle")
         robots.append(RobotSpec(start, goal, radius, speed, heading, lidar))
-
-    starts = np.array([r.start for r in robots])
+    _check_placement(world, robots, source)
     radii = np.array([r.radius for r in robots])
-    for i in range(len(robots)):
-        for j in range(i + 1, len(robots)):
-            if np.hypot(*(starts[i] - starts[j])) < radii[i] + radii[j]:
-                raise ScenarioError(f"{source}: robots[{i}] and robots[{j}] overlap at the start")
 
     rmax = float(radii.max())
     straight = max(math.dist(r.start, r.goal) for r in robots)
