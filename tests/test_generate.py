@@ -14,6 +14,7 @@ from fahpnav.io import load_scenario, scenario_yaml
 from fahpnav.planners import make_planner
 from fahpnav.scenario import from_dict
 from fahpnav.sim import simulate
+from fahpnav.world import Circle
 
 
 def scene(kind, n, seed=0):
@@ -49,6 +50,27 @@ def test_generated_scenes_are_valid(kind, n, seed):
         side = s.world.bounds[2]
         assert (trip >= side * g.MIN_TRIP - rounded(R)).all()
         assert side >= math.sqrt(n * g.AREA_PER_ROBOT) * R
+
+
+def test_random_obstacles_leave_passages():
+    s = from_dict(g.random_swap(300, obstacles=150, seed=9))
+    R, side = s.robots[0].radius, s.world.bounds[2]
+    small, big = g.OBSTACLE_SIZE[0] * R - 1e-3, g.OBSTACLE_SIZE[1] * R + 1e-3
+    c, b = [], []
+    for o in s.world.obstacles:  # centre and bounding radius, from the file's shapes
+        if isinstance(o, Circle):
+            c.append(o.center), b.append(o.radius)
+            assert small <= o.radius <= big
+        else:
+            lo, hi = np.array(o.min), np.array(o.max)
+            c.append((lo + hi) / 2), b.append(np.linalg.norm(hi - lo) / 2)
+            assert small <= min(hi - lo) / 2 and max(hi - lo) / 2 <= big
+    c, b = np.array(c), np.array(b)
+    gap = pdist(c) - pdist(b[:, None], lambda u, v: u[0] + v[0])
+    assert gap.min() >= g.PASSAGE * R - 1e-2
+    wall = np.minimum(c, side - c).min(axis=1) - b
+    assert wall.min() >= g.PASSAGE * R - 1e-2
+    assert {type(o).__name__ for o in s.world.obstacles} == {"Circle", "Rect"}
 
 
 def test_warehouse_tasks_go_shelf_to_shelf():

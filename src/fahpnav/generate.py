@@ -29,9 +29,9 @@ Design rules (lengths in R):
     between them and along the walls: two robots pass each other beside a robot waiting at a
     shelf. Each long face of a shelf has ``SLOTS_PER_FACE`` pick slots ``SLOT_PITCH`` apart,
     ``SLOT_OFFSET`` from the face. Shelves: at least ``2 N / (4 SLOT_USE)`` = N, so that
-    at most half the slots get a start or a goal; the grid is about square. A
-    task: start at a random free slot, goal at another random slot of a different shelf;
-    no two starts (or two goals) share a slot.
+    at most half the slots get a start or a goal; the grid is about square. A task: start
+    at a random slot, goal at a random slot of another shelf; no slot holds two starts, two
+    goals, or a start and a goal.
 """
 
 from __future__ import annotations
