@@ -13,9 +13,10 @@ from scipy.spatial import cKDTree
 __all__ = ["near_pairs", "min_by_row"]
 
 
-def near_pairs(points, centers, radius) -> tuple[np.ndarray, np.ndarray]:
+def near_pairs(points, centers, radius, tree=None) -> tuple[np.ndarray, np.ndarray]:
     """Index arrays ``(i, j)`` of every pair with ``|points[i] - centers[j]| <= radius``,
-    sorted by ``i`` then ``j``."""
+    sorted by ``i`` (``j`` in no particular order within one ``i``). ``tree``: a
+    ``cKDTree`` of ``centers`` if the caller keeps one."""
     p = np.asarray(points, float).reshape(-1, 2)
     c = np.asarray(centers, float).reshape(-1, 2)
     if not len(p) or not len(c) or not np.isfinite(radius):
@@ -23,8 +24,9 @@ def near_pairs(points, centers, radius) -> tuple[np.ndarray, np.ndarray]:
             i, j = np.divmod(np.arange(len(p) * len(c)), len(c))
             return i, j
         return np.zeros(0, np.intp), np.zeros(0, np.intp)
-    m = cKDTree(p).sparse_distance_matrix(cKDTree(c), float(radius), output_type="ndarray")
-    order = np.lexsort((m["j"], m["i"]))
+    tree = cKDTree(c) if tree is None else tree
+    m = cKDTree(p).sparse_distance_matrix(tree, float(radius), output_type="ndarray")
+    order = np.argsort(m["i"], kind="stable")
     return m["i"][order].astype(np.intp), m["j"][order].astype(np.intp)
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .spatial import min_by_row, near_pairs
 
@@ -503,12 +504,19 @@ class World:
         radius = np.maximum.reduceat(dist, starts) if len(e) else np.zeros(0)
         return center, radius, counts
 
+    @cached_property
+    def _trees(self):
+        """k-d trees of the circle centres and of the polygons' bounding-circle centres."""
+        def tree(c):
+            return cKDTree(c) if len(c) else None
+        return tree(self.circle_centers), tree(self._poly_bounds[0])
+
     def _near_circles(self, p: np.ndarray, reach: float):
         """(query, circle) pairs with the circle's surface within ``reach`` of p."""
         r = self.circle_radii
         if not len(r):
             return np.zeros(0, np.intp), np.zeros(0, np.intp)
-        return near_pairs(p, self.circle_centers, reach + float(r.max()))
+        return near_pairs(p, self.circle_centers, reach + float(r.max()), self._trees[0])
 
     def _near_edges(self, p: np.ndarray, reach):
         """(query, edge) pairs over every edge of each polygon whose bounding circle is
@@ -519,7 +527,7 @@ class World:
             z = np.zeros(0, np.intp)
             return z, z, z
         reach = np.broadcast_to(np.asarray(reach, float), (len(p),))
-        i, k = near_pairs(p, center, float(reach.max() + radius.max()))
+        i, k = near_pairs(p, center, float(reach.max() + radius.max()), self._trees[1])
         keep = np.hypot(*(p[i] - center[k]).T) <= reach[i] + radius[k]
         i, k = i[keep], k[keep]
         cnt = counts[k]
