@@ -13,7 +13,8 @@ import yaml
 
 from .scenario import Scenario, ScenarioError, from_dict
 
-__all__ = ["load_scenario", "bundled", "atomic_write", "write_json", "read_yaml", "jsonable"]
+__all__ = ["load_scenario", "scenario_mapping", "bundled", "atomic_write", "write_json",
+           "read_yaml", "jsonable"]
 
 _PKG = "fahpnav.scenarios"
 
@@ -40,8 +41,9 @@ def read_yaml(text: str, source: str):
         raise ScenarioError(f"{source}: YAML error: {exc}") from None
 
 
-def load_scenario(ref: str | os.PathLike) -> Scenario:
-    """A scenario by bundled name (``sim1-dist``) or by file path."""
+def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
+    """The scenario mapping as written (bundled name or file path) and its source label, not
+    yet validated: ``sweep`` applies ``--set`` overrides to it before ``from_dict``."""
     ref = str(ref)
     path = Path(ref)
     if path.is_file():
@@ -49,7 +51,6 @@ def load_scenario(ref: str | os.PathLike) -> Scenario:
             text = path.read_text()
         except OSError as exc:
             raise ScenarioError(f"{ref}: cannot read: {exc.strerror}") from None
-        source = ref
     else:
         f = resources.files(_PKG) / f"{ref}.yaml"
         if not f.is_file():
@@ -58,16 +59,25 @@ def load_scenario(ref: str | os.PathLike) -> Scenario:
             names = ", ".join(bundled())
             raise ScenarioError(f"unknown scenario {ref!r}: not a file nor a bundled "
                                 f"scenario ({names})")
-        text, source = f.read_text(), ref
-    d = read_yaml(text, source)
+        text = f.read_text()
+    d = read_yaml(text, ref)
     if not isinstance(d, dict):
-        raise ScenarioError(f"{source}: expected a mapping at the top level")
-    return from_dict(d, source)
+        raise ScenarioError(f"{ref}: expected a mapping at the top level")
+    return d, ref
+
+
+def load_scenario(ref: str | os.PathLike) -> Scenario:
+    """A scenario by bundled name (``sim1-dist``) or by file path."""
+    return from_dict(*scenario_mapping(ref))
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode="w"):
-    """Write to a temporary file beside ``path`` and rename it into place on success."""
+def atomic_write(path, mode="w", durable: bool = False):
+    """Write to a temporary file beside ``path`` and rename it into place on success.
+
+    ``durable``: also fsync the file before the rename and the directory after it, so that
+    once this returns the file survives a crash or power loss (the sweep's per-run parts).
+    """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     umask = os.umask(0)
@@ -76,7 +86,16 @@ def atomic_write(path, mode="w"):
     try:
         with os.fdopen(fd, mode) as fh:
             yield fh
+            if durable:
+                fh.flush()
+                os.fsync(fh.fileno())
         os.replace(tmp, path)
+        if durable:
+            dfd = os.open(path.parent, os.O_RDONLY)
+            try:
+                os.fsync(dfd)
+            finally:
+                os.close(dfd)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
