@@ -240,6 +240,74 @@ def cmd_compare(args) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- sweeps
+
+
+def cmd_sweep(args) -> int:
+    from .compare import parse_planners
+    from .io import scenario_mapping
+    from .sweep import SweepError, expand, parse_set, run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    if args.address and args.executor != "ray":
+        raise UsageError("--address goes with --executor ray")
+    sets = [parse_set(text) for text in args.set]
+    planners = parse_planners(args.planners) if args.planners else None
+    specs = expand([(ref, scenario_mapping(ref)[0]) for ref in args.scenario], sets, args.seeds,
+                   planners)
+    describe = {"scenarios": args.scenario, "planners": planners, "seeds": args.seeds,
+                "set": [[k, v] for k, v in sets]}
+    try:
+        res = run_sweep(specs, args.out, executor=args.executor, workers=args.workers,
+                        address=args.address, resume=args.resume, describe=describe)
+    except SweepError as exc:
+        raise UsageError(str(exc)) from None
+    except KeyboardInterrupt:
+        from .sweep_store import read_rows
+
+        done = len(read_rows(args.out)[0])
+        print(f"fahpnav: sweep interrupted with {done} of {len(specs)} runs recorded in "
+              f"{args.out}; continue with --resume", file=sys.stderr)
+        raise
+    print(f"{res['runs']} runs ({res['ran']} now, {res['skipped']} recorded before, "
+          f"{res['failed']} failed) in {res['seconds']:.1f} s on the {args.executor} executor")
+    print(f"wrote {', '.join(f'{args.out}/{f}' for f in res['files'])}")
+    return 0
+
+
+def cmd_plot_sweep(args) -> int:
+    from pathlib import Path
+
+    from .sweep import METRICS, SweepError
+    from .sweep_store import read_rows, series
+
+    try:
+        rows, params = read_rows(args.dir)
+    except SweepError as exc:
+        raise UsageError(str(exc)) from None
+    if not rows:
+        raise UsageError(f"{args.dir}: no finished run yet")
+    columns = ["scenario", "planner", "seed", *params, *METRICS]
+    for opt, name in (("--x", args.x), ("--hue", args.hue), ("--y", args.y)):
+        if name is not None and name not in columns:
+            raise UsageError(f"{opt} {name!r}: not a column of this sweep; choose one of "
+                             f"{', '.join(columns)}")
+    if args.y not in METRICS:
+        raise UsageError(f"--y {args.y!r}: a metric, one of {', '.join(METRICS)}")
+    data = series(rows, args.x, args.y, args.hue)
+    if not any(xs for _, xs, *_ in data):
+        raise UsageError(f"--y {args.y}: no finished run gives a value")
+    from .plotting import plot_sweep, save_figure
+
+    pooled = [k for k in ["scenario", "planner", *params] if k not in (args.x, args.hue)
+              and len({r[k] for r in rows}) > 1]
+    out = Path(args.out) if args.out else Path(args.dir) / f"{args.y}-vs-{args.x}.png"
+    save_figure(plot_sweep(data, args.x, args.y, args.hue, pooled), out)
+    print(f"wrote {out}")
+    return 0
+
+
 # --------------------------------------------------------------------------- parser
 
 
@@ -295,6 +363,37 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--seeds", type=int, default=5, help="noise seeds per scenario (default 5)")
     rp.add_argument("--out", default="out/reproduce", help="output directory")
     rp.set_defaults(func=cmd_reproduce)
+
+    sw = sub.add_parser("sweep", help="scenarios x planners x parameter values x seeds, "
+                        "locally or on a Ray cluster")
+    sw.add_argument("scenario", nargs="+", help="scenario files or bundled names")
+    sw.add_argument("--planners", help="comma-separated planner names (default: each "
+                    "scenario's own)")
+    sw.add_argument("--seeds", type=int, default=1, help="noise seeds 0..K-1 per grid point "
+                    "(default 1)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2",
+                    help="a scenario parameter by its dotted name and the values to sweep, "
+                    "e.g. planner.rule=nash-loss,utilitarian or fahp.spread=0.5,1,2 "
+                    "(repeatable)")
+    sw.add_argument("--workers", type=int, help="local: processes (default: one per core); "
+                    "ray: CPUs of the local instance it starts")
+    sw.add_argument("--executor", choices=("local", "ray"), default="local",
+                    help="local process pool (default) or Ray")
+    sw.add_argument("--address", help="with --executor ray: the cluster to join (auto: the "
+                    "one this machine belongs to); default: start a local instance")
+    sw.add_argument("--resume", action="store_true",
+                    help="continue the sweep already in --out: runs only what is not recorded")
+    sw.add_argument("--out", required=True, help="output directory (runs.parquet, "
+                    "aggregate.csv, aggregate.md)")
+    sw.set_defaults(func=cmd_sweep)
+
+    ps = sub.add_parser("plot-sweep", help="a metric against a parameter from a sweep")
+    ps.add_argument("dir", help="a sweep's output directory")
+    ps.add_argument("--x", required=True, help="a parameter (or scenario, planner, robots)")
+    ps.add_argument("--y", required=True, help="a metric, e.g. mean_increase_pct")
+    ps.add_argument("--hue", help="one line per value of this parameter")
+    ps.add_argument("--out", help="the PNG to write (default DIR/Y-vs-X.png)")
+    ps.set_defaults(func=cmd_plot_sweep)
 
     d = sub.add_parser("demo", help="the main job of `make demo`")
     d.add_argument("--out", default="out/demo", help="output directory")

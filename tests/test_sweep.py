@@ -1,0 +1,299 @@
+"""`fahpnav sweep` and `plot-sweep`: the grid, durable rows, resume after a kill, failed runs,
+the same rows on every executor and worker count, and one-line errors."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from fahpnav import cli
+from fahpnav.executors import LocalPool
+from fahpnav.io import scenario_mapping
+from fahpnav.scenario import ScenarioError
+from fahpnav.sweep import TIMING, SweepError, apply_override, expand, parse_set, run_sweep
+from fahpnav.sweep_store import aggregate, read_rows
+
+RULES = ("planner.rule", ["utilitarian", "nash-loss"])
+
+
+def _specs(seeds=3, sets=(RULES,), scenario="sim2-2"):
+    return expand([(scenario, scenario_mapping(scenario)[0])], list(sets), seeds)
+
+
+def _strip(rows):
+    """Rows without the measured times: what must be equal bit for bit."""
+    return [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted sweep, in this process (workers=1)."""
+    out = tmp_path_factory.mktemp("ref") / "sweep"
+    run_sweep(_specs(), out, workers=1, progress=False)
+    return out, read_rows(out)[0]
+
+
+# --------------------------------------------------------------------------- pure parts
+
+
+def test_parse_set_reads_numbers_words_and_yaml():
+    assert parse_set("fahp.spread=0.5,1,2") == ("fahp.spread", [0.5, 1, 2])
+    assert parse_set("planner.rule=nash-loss, utilitarian") == \
+        ("planner.rule", ["nash-loss", "utilitarian"])
+    assert parse_set("noise.sigma=0,3e-2") == ("noise.sigma", [0, 0.03])
+    key, vals = parse_set("fahp.preference=dist,'1,2,4;1/2,1,1;1/4,1,1',[[1,2],[0.5,1]]")
+    assert vals == ["dist", "1,2,4;1/2,1,1;1/4,1,1", [[1, 2], [0.5, 1]]]
+    assert parse_set("robots.0.goal=[100,100]") == ("robots.0.goal", [[100, 100]])
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("fahp.spread", "expected key=value"),
+    ("=1,2", "expected key=value"),
+    ("fahp.spread=1,,2", "empty value"),
+    ("fahp.spread=1,1.0", "listed twice"),
+    ("fahp.preference=[[1,2]", "unbalanced"),
+    ("planner.name=fahp", "--planners"),
+    ("seed=1,2", "not a scenario parameter"),
+    ("fahp spread=1", "dotted name"),
+])
+def test_parse_set_rejects(text, needle):
+    with pytest.raises(ValueError, match=needle):
+        parse_set(text)
+
+
+def test_apply_override_dotted_indexed_and_robot_wide():
+    d = {"robot": {"radius": 20}, "robots": [{"start": [0, 0], "goal": [1, 1]},
+                                             {"start": [5, 5], "goal": [2, 2], "radius": 10}]}
+    r = apply_override(d, "robot.radius", 30)
+    assert r["robot"]["radius"] == 30 and r["robots"][1]["radius"] == 30  # every robot
+    assert "radius" not in r["robots"][0] and d["robots"][1]["radius"] == 10  # copy
+    assert apply_override(d, "robots.1.goal", [9, 9])["robots"][1]["goal"] == [9, 9]
+    assert apply_override(d, "fahp.spread", 2)["fahp"] == {"spread": 2}  # new section
+    with pytest.raises(ScenarioError, match="not an index"):
+        apply_override(d, "robots.7.goal", [0, 0])
+    with pytest.raises(ScenarioError, match="not a section"):
+        apply_override(d, "robot.radius.x", 1)
+
+
+def test_expand_order_identity_and_validation():
+    specs = _specs(seeds=2, sets=[RULES, ("fahp.spread", [0.5, 2])])
+    assert len(specs) == 2 * 2 * 2
+    assert [(dict(s.params)["planner.rule"], dict(s.params)["fahp.spread"], s.seed)
+            for s in specs[:3]] == [("utilitarian", 0.5, 0), ("utilitarian", 0.5, 1),
+                                    ("utilitarian", 2, 0)]
+    assert specs[0].content["planner"]["rule"] == "utilitarian"
+    assert specs[2].content["fahp"]["spread"] == 2.0
+    ids = [s.run_id for s in specs]
+    assert len(set(ids)) == len(ids) and ids == [s.run_id for s in _specs(
+        seeds=2, sets=[RULES, ("fahp.spread", [0.5, 2])])]
+    with pytest.raises(ScenarioError, match="did you mean 'rule'"):
+        _specs(sets=[("planner.rul", ["nash-loss"])])
+    with pytest.raises(ScenarioError, match="fahp.spread: expected a number"):
+        _specs(sets=[("fahp.spread", ["wide"])])
+
+
+def test_aggregate_by_hand():
+    rows = [{"p": 1, "status": "ok", "m": 1.0}, {"p": 1, "status": "ok", "m": 3.0},
+            {"p": 1, "status": "ok", "m": None}, {"p": 1, "status": "failed", "m": None},
+            {"p": 2, "status": "ok", "m": 5.0}]
+    a = aggregate(rows, ["p"], metrics=("m",))
+    assert a[0] == {"p": 1, "metric": "m", "runs": 4, "failed": 1, "n": 2, "mean": 2.0,
+                    "std": 1.0, "min": 1.0, "max": 3.0}
+    assert a[1]["n"] == 1 and a[1]["std"] == 0.0 and a[1]["runs"] == 1
+
+
+# --------------------------------------------------------------------------- executors
+
+
+def test_same_rows_for_one_and_two_workers(reference, tmp_path):
+    ref_out, ref_rows = reference
+    run_sweep(_specs(), tmp_path / "w2", workers=2, progress=False)
+    rows = read_rows(tmp_path / "w2")[0]
+    assert len(rows) == 6 and all(r["status"] == "ok" for r in rows)
+    assert _strip(rows) == _strip(ref_rows)
+    assert (tmp_path / "w2" / "aggregate.csv").read_bytes() == \
+        (ref_out / "aggregate.csv").read_bytes()
+    # the noise seeds really differ, so equality is not a constant
+    assert len({r["mean_path_length"] for r in rows}) > 2
+
+
+def test_same_rows_on_ray(reference, tmp_path):
+    ray = pytest.importorskip("ray", reason="ray is not installed (pip install fahpnav[ray])")
+    ref_out, ref_rows = reference
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="WARNING")
+    try:
+        run_sweep(_specs(), tmp_path / "ray", executor="ray", progress=False)
+    finally:
+        ray.shutdown()
+    assert _strip(read_rows(tmp_path / "ray")[0]) == _strip(ref_rows)
+    assert (tmp_path / "ray" / "aggregate.csv").read_bytes() == \
+        (ref_out / "aggregate.csv").read_bytes()
+
+
+def test_ray_missing_is_one_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    with pytest.raises(SweepError, match=r"pip install 'fahpnav\[ray\]'"):
+        run_sweep(_specs(seeds=1), tmp_path / "o", executor="ray", progress=False)
+
+
+def _die(_):
+    os._exit(3)
+
+
+def test_killed_worker_stops_the_pool_with_resume_hint():
+    with pytest.raises(SweepError, match="worker process died.*--resume"):  # noqa: SIM117
+        with LocalPool(2) as pool:
+            list(pool.map_unordered(_die, range(4)))
+
+
+# --------------------------------------------------------------------------- durability
+
+
+def _sweep_cmd(out, *extra):
+    return [sys.executable, "-m", "fahpnav.cli", "sweep", "sim2-2", "--set",
+            "planner.rule=utilitarian,nash-loss", *extra, "--out", str(out)]
+
+
+def _start_and_stop(out, sig, seeds=10, parts=3):
+    """Start a real sweep subprocess, wait until ``parts`` runs are on disk, send ``sig``
+    (to the whole process group: the workers too)."""
+    p = subprocess.Popen(_sweep_cmd(out, "--seeds", str(seeds), "--workers", "2"),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    deadline = time.monotonic() + 60
+    while len(list((out / "parts").glob("*.parquet"))) < parts:
+        assert p.poll() is None and time.monotonic() < deadline, p.communicate()[1]
+        time.sleep(0.01)
+    os.killpg(p.pid, sig) if sig == signal.SIGKILL else p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    return p.returncode, err
+
+
+def test_resume_after_sigkill_loses_nothing_and_repeats_nothing(tmp_path):
+    out = tmp_path / "s"
+    seeds = 10
+    code, _ = _start_and_stop(out, signal.SIGKILL, seeds)
+    assert code == -signal.SIGKILL
+    before = {r["run_id"]: r for r in read_rows(out)[0]}
+    assert 3 <= len(before) < 2 * seeds and not (out / "runs.parquet").exists()
+
+    p = subprocess.run(_sweep_cmd(out, "--seeds", str(seeds), "--workers", "2", "--resume"),
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert f"({2 * seeds - len(before)} now, {len(before)} recorded before, 0 failed)" \
+        in p.stdout
+    table = pq.read_table(out / "runs.parquet").to_pylist()
+    ids = [r["run_id"] for r in table]
+    assert len(ids) == len(set(ids)) == 2 * seeds
+    # runs finished before the kill were not run again: their measured times are untouched
+    for r in table:
+        if r["run_id"] in before:
+            assert r["wall_s"] == before[r["run_id"]]["wall_s"]
+    # and the rows equal an uninterrupted sweep's, in the same order
+    ref = tmp_path / "ref"
+    specs = expand([("sim2-2", scenario_mapping("sim2-2")[0])],
+                   [("planner.rule", ["utilitarian", "nash-loss"])], seeds)
+    run_sweep(specs, ref, workers=2, progress=False)
+    assert _strip(table) == _strip(read_rows(ref)[0])
+    assert (out / "aggregate.csv").read_bytes() == (ref / "aggregate.csv").read_bytes()
+
+
+def test_ctrl_c_exits_130_with_a_resume_hint(tmp_path):
+    code, err = _start_and_stop(tmp_path / "s", signal.SIGINT)
+    assert code == 130
+    note = [ln for ln in err.splitlines() if "interrupted with" in ln]
+    assert len(note) == 1 and "continue with --resume" in note[0]
+    done = len(read_rows(tmp_path / "s")[0])
+    assert f"with {done} of 20 runs recorded" in note[0] and not list(
+        (tmp_path / "s" / "parts").glob(".*.tmp"))
+
+
+def test_failing_run_is_recorded_and_the_rest_complete(tmp_path, capsys):
+    # interaction_range 50 passes validation but the planner refuses it at start-up
+    # (below 2 x step + d_min = 62): those runs fail, the others must still run
+    out = tmp_path / "f"
+    code = cli.main(["sweep", "sim2-2", "--seeds", "2", "--workers", "2", "--set",
+                     "planner.interaction_range=50,200", "--out", str(out)])
+    assert code == 0
+    assert "(4 now, 0 recorded before, 2 failed)" in capsys.readouterr().out
+    rows, _ = read_rows(out)
+    bad = [r for r in rows if r["planner.interaction_range"] == 50]
+    good = [r for r in rows if r["planner.interaction_range"] == 200]
+    assert [r["status"] for r in bad] == ["failed", "failed"]
+    assert all("ValueError" in r["error"] and "interaction_range" in r["error"] for r in bad)
+    assert all(r["mean_path_length"] is None for r in bad)
+    assert [r["status"] for r in good] == ["ok", "ok"] and all(r["arrived"] == 2 for r in good)
+    md = (out / "aggregate.md").read_text()
+    assert "## Failed runs" in md and md.count("ValueError") == 2
+
+
+# --------------------------------------------------------------------------- the CLI
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--set", "planner.rul=nash-loss"], "unknown key 'rul'; did you mean 'rule'?"),
+    (["--set", "plannr.rule=nash-loss"], "did you mean 'planner'?"),
+    (["--set", "fahp.spread=wide"], "fahp.spread: expected a number, got 'wide'"),
+    (["--set", "noise.sigma=0,-1"], "noise.sigma: must be >= 0"),
+    (["--set", "fahp.spread"], "expected key=value"),
+    (["--set", "fahp.spread=1", "--set", "fahp.spread=2"], "given twice"),
+    (["--planners", "fahp,rrt"], "unknown planner 'rrt'"),
+    (["--seeds", "0"], "--seeds must be >= 1"),
+    (["--workers", "0"], "--workers must be >= 1"),
+    (["--address", "auto"], "--address goes with --executor ray"),
+])
+def test_sweep_usage_errors_are_one_line(args, needle, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert cli.main(["sweep", "sim2-2", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err, err
+    assert not out.exists() or not any(out.iterdir())  # nothing ran, nothing written
+
+
+def test_out_dir_must_be_empty_unless_resuming(reference, tmp_path, capsys):
+    ref_out, _ = reference
+    (tmp_path / "junk").write_text("x")
+    assert cli.main(["sweep", "sim2-2", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is not empty: add --resume" in err
+    assert cli.main(["sweep", "sim2-2", "--resume", "--out", str(tmp_path)]) == 2
+    assert "holds no sweep" in capsys.readouterr().err
+    # resuming with another grid is refused; with the same grid it runs nothing
+    assert cli.main(["sweep", "sim2-2", "--seeds", "4", "--set",
+                     "planner.rule=utilitarian,nash-loss", "--resume", "--out",
+                     str(ref_out)]) == 2
+    assert "holds another sweep" in capsys.readouterr().err
+    assert cli.main(["sweep", "sim2-2", "--seeds", "3", "--set",
+                     "planner.rule=utilitarian,nash-loss", "--resume", "--out",
+                     str(ref_out)]) == 0
+    assert "(0 now, 6 recorded before, 0 failed)" in capsys.readouterr().out
+
+
+def test_plot_sweep_writes_a_png_and_names_bad_columns(reference, tmp_path, capsys):
+    ref_out, rows = reference
+    png = tmp_path / "p.png"
+    assert cli.main(["plot-sweep", str(ref_out), "--x", "planner.rule", "--y",
+                     "mean_increase_pct", "--hue", "scenario", "--out", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*.tmp"))
+    assert cli.main(["plot-sweep", str(ref_out), "--x", "fahp.spread", "--y",
+                     "mean_increase_pct"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--x 'fahp.spread': not a column" in err
+    assert cli.main(["plot-sweep", str(ref_out), "--x", "seed", "--y", "planner"]) == 2
+    assert "--y 'planner': a metric" in capsys.readouterr().err
+
+
+def test_series_means_match_rows(reference):
+    from fahpnav.sweep_store import series
+
+    _, rows = reference
+    (h, xs, means, stds, ns), = series(rows, "planner.rule", "mean_path_length")
+    assert h is None and xs == ["utilitarian", "nash-loss"] and ns == [3, 3]
+    util = [r["mean_path_length"] for r in rows if r["planner.rule"] == "utilitarian"]
+    assert means[0] == pytest.approx(np.mean(util)) and stds[0] == pytest.approx(np.std(util))
