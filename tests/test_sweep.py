@@ -49,6 +49,7 @@ def test_parse_set_reads_numbers_words_and_yaml():
     key, vals = parse_set("fahp.preference=dist,'1,2,4;1/2,1,1;1/4,1,1',[[1,2],[0.5,1]]")
     assert vals == ["dist", "1,2,4;1/2,1,1;1/4,1,1", [[1, 2], [0.5, 1]]]
     assert parse_set("robots.0.goal=[100,100]") == ("robots.0.goal", [[100, 100]])
+    assert parse_set("name=2020-01-01") == ("name", ["2020-01-01"])  # not a YAML date
 
 
 @pytest.mark.parametrize("text, needle", [

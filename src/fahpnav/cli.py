@@ -266,7 +266,10 @@ def cmd_sweep(args) -> int:
     except KeyboardInterrupt:
         from .sweep_store import read_rows
 
-        done = len(read_rows(args.out)[0])
+        try:
+            done = len(read_rows(args.out)[0])
+        except SweepError:  # stopped before the sweep's directory was laid out
+            done = 0
         print(f"fahpnav: sweep interrupted with {done} of {len(specs)} runs recorded in "
               f"{args.out}; continue with --resume", file=sys.stderr)
         raise
@@ -300,8 +303,11 @@ def cmd_plot_sweep(args) -> int:
         raise UsageError(f"--y {args.y}: no finished run gives a value")
     from .plotting import plot_sweep, save_figure
 
-    pooled = [k for k in ["scenario", "planner", *params] if k not in (args.x, args.hue)
-              and len({r[k] for r in rows}) > 1]
+    point = {}  # the values of every other parameter behind each plotted point
+    for r in rows:
+        for k in ["scenario", "planner", *params]:
+            point.setdefault((r[args.x], r[args.hue] if args.hue else None, k), set()).add(r[k])
+    pooled = list(dict.fromkeys(k for (_, _, k), vals in point.items() if len(vals) > 1))
     out = Path(args.out) if args.out else Path(args.dir) / f"{args.y}-vs-{args.x}.png"
     save_figure(plot_sweep(data, args.x, args.y, args.hue, pooled), out)
     print(f"wrote {out}")

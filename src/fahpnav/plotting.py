@@ -93,6 +93,8 @@ def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=()):
                     label=None if hue is None else f"{hue} = {h}")
     if not numeric:
         ax.set_xticks(range(len(values)), [str(v) for v in values])
+    elif len(values) <= 12:
+        ax.set_xticks(values, [f"{v:g}" for v in values])
     ax.set_xlabel(x)
     ax.set_ylabel(f"{y} (mean +- std)")
     ax.set_title(f"{y} vs {x}" + (f" (pooled over {', '.join(pooled)})" if pooled else ""),

@@ -95,9 +95,13 @@ def _value(token: str):
     import yaml
 
     try:
-        return yaml.safe_load(token)
+        value = yaml.safe_load(token)
+        json.dumps(value)
     except yaml.YAMLError:
         raise ValueError(f"cannot read the value {token!r}") from None
+    except TypeError:  # YAML's dates and the like: the text as written
+        return token
+    return value
 
 
 def parse_set(text: str) -> tuple[str, list]:
