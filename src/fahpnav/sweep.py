@@ -250,7 +250,7 @@ def execute(spec: RunSpec) -> dict:
                                         seed=spec.seed)))
     except Exception as exc:  # noqa: BLE001 - recorded as a failed run; the others go on
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-        row.update(status="failed", error=f"{type(exc).__name__}: {msg}".rstrip(": "),
+        row.update(status="failed", error=type(exc).__name__ + (f": {msg}" if msg else ""),
                    wall_s=time.perf_counter() - t0)
     return row
 
@@ -275,15 +275,13 @@ def run_sweep(specs, out, *, executor: str = "local", workers: int | None = None
     done = store.done_ids()
     todo = [s for s in specs if s.run_id not in done]
     t0 = time.monotonic()
-    failed_now = 0
     if todo:
         with make_executor(executor, workers, address) as pool:
             bar = _Bar(len(specs), "sweep", progress, done=len(specs) - len(todo))
             for row in pool.map_unordered(execute, todo):
                 store.append(row)
-                failed_now += row["status"] != "ok"
                 bar.step(f"{row['scenario']} {row['planner']} seed {row['seed']}")
     rows = store.finish()
     return {"runs": len(specs), "ran": len(todo), "skipped": len(specs) - len(todo),
-            "failed": sum(r["status"] != "ok" for r in rows), "failed_now": failed_now,
+            "failed": sum(r["status"] != "ok" for r in rows),
             "seconds": time.monotonic() - t0, "out": str(out), "files": store.outputs()}
