@@ -18,6 +18,7 @@ from fahpnav.game import (
     InfeasibleGame,
     components,
     motion_conflicts,
+    pass_side_ok,
     solve,
     solve_brute_force,
 )
@@ -144,6 +145,44 @@ def test_motion_conflicts_parallel_and_static_cases():
     p_j = np.array([20.0, 50.0])
     assert motion_conflicts(np.zeros(2), ends_i, p_j, ends_j, 50.5)[0, 0]
     assert not motion_conflicts(np.zeros(2), ends_i, p_j, ends_j, 49.5)[0, 0]
+
+
+def test_pass_side_ok_tells_right_from_left_and_is_symmetric():
+    # Head-on along x: i at the origin heading +x, j at (100, 0) heading -x.
+    p_i, p_j = np.zeros(2), np.array([100.0, 0.0])
+    right_i = np.array([[10.0, -3.0], [10.0, 3.0], [10.0, 0.0], [0.0, 0.0]])  # right, left,
+    right_j = p_j + np.array([[-10.0, 3.0], [-10.0, -3.0], [-10.0, 0.0], [0.0, 0.0]])  # ahead, hold
+    ok = pass_side_ok(p_i, right_i, p_j, right_j, 1.0)
+    assert ok[0, 0] and not ok[1, 1]  # both swerve right: allowed; both left: not
+    assert ok[2, 2] and ok[3, 3]  # dead ahead (cross 0) and both holding: not a wrong turn
+    assert not pass_side_ok(p_i, right_i, p_j, right_j, -1.0)[0, 0]  # left side demanded
+    assert pass_side_ok(p_i, right_i, p_j, right_j, 0.0).all()
+    # swapping the roles of i and j transposes the answer
+    np.testing.assert_array_equal(pass_side_ok(p_j, right_j, p_i, right_i, 1.0), ok.T)
+    # moving apart is never a wrong turn
+    away_i, away_j = np.array([[-10.0, 3.0]]), p_j + np.array([[10.0, 3.0]])
+    assert pass_side_ok(p_i, away_i, p_j, away_j, 1.0).all()
+
+
+def test_from_motion_per_pair_d_min_and_extra_mask():
+    pos = np.array([[0.0, 0.0], [45.0, 0.0], [300.0, 0.0]])
+    ends = [np.array([p + [4.0, 0.0], p]) for p in pos]  # each moves 4 px along +x, or holds
+    pay = [np.array([1.0, 0.5])] * 3
+    assert (0, 1) not in Game.from_motion(pos, ends, pay, 40.0).compatible  # 41 apart at worst
+    dm = np.full((3, 3), 40.0)
+    dm[0, 1] = 42.0
+    g = Game.from_motion(pos, ends, pay, dm)
+    np.testing.assert_array_equal(g.compatible[(0, 1)], [[True, False], [True, True]])
+    assert (0, 2) not in g.compatible and (1, 2) not in g.compatible
+    seen = []
+
+    def also(i, j):
+        seen.append((i, j))
+        return np.array([[True, True], [True, False]])
+
+    g2 = Game.from_motion(pos, ends, pay, dm, also)
+    assert seen == [(0, 1)]  # asked only where the motion already conflicts
+    assert not g2.compatible[(0, 1)][1, 1]
 
 
 def test_components_chain_and_order():

@@ -66,7 +66,7 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "RULES", "TIE_TOL", "Game", "GameSolution", "InfeasibleGame", "components",
-    "motion_conflicts", "solve", "solve_brute_force",
+    "motion_conflicts", "pass_side_ok", "solve", "solve_brute_force",
 ]
 
 RULES = ("utilitarian", "nash-bargaining", "nash-loss")
@@ -112,6 +112,24 @@ def motion_conflicts(p_i, ends_i, p_j, ends_j, d_min: float) -> np.ndarray:
     t = np.clip(t, 0.0, 1.0)
     r = r0 + t[..., None] * v
     return np.einsum("abk,abk->ab", r, r) < float(d_min) ** 2
+
+
+def pass_side_ok(p_i, ends_i, p_j, ends_j, side: float) -> np.ndarray:
+    """``(k_i, k_j)`` bool: False where the pair approaches (``r0 . v < 0``) turning the
+    wrong way, i.e. with ``side * cross(r0, v) < 0``, for relative position
+    ``r0 = p_i - p_j`` and relative displacement ``v = (ends_i[a] - p_i) - (ends_j[b] - p_j)``.
+
+    ``cross(r0, v) > 0`` (counter-clockwise relative motion) is two robots passing each other
+    on the right; the sign does not depend on which of the two is ``i``. ``side = 0``
+    allows every pair.
+    """
+    p_i, p_j = np.asarray(p_i, float), np.asarray(p_j, float)
+    di = np.asarray(ends_i, float).reshape(-1, 2) - p_i
+    dj = np.asarray(ends_j, float).reshape(-1, 2) - p_j
+    r0 = p_i - p_j
+    v = di[:, None, :] - dj[None, :, :]
+    cross = r0[0] * v[..., 1] - r0[1] * v[..., 0]
+    return ~(((v @ r0) < 0) & (side * cross < 0))
 
 
 def components(positions, interaction_range: float) -> list[list[int]]:
@@ -165,19 +183,27 @@ class Game:
         return len(self.payoffs)
 
     @classmethod
-    def from_motion(cls, positions, ends_list: Sequence, payoffs: Sequence, d_min: float) -> Game:
+    def from_motion(cls, positions, ends_list: Sequence, payoffs: Sequence, d_min,
+                    also=None) -> Game:
         """Compatibility from ``motion_conflicts``; ``ends_list[i]`` ends with the hold row
-        (= ``positions[i]``). Pairs too far apart to ever conflict are left out."""
+        (= ``positions[i]``). ``d_min``: one distance, or an ``(n, n)`` array of per-pair
+        distances (entry ``[i, j]``, i < j, is used). ``also(i, j)``: optional further
+        ``(k_i, k_j)`` bool mask ANDed in on the pairs that have a conflict (so a pair that
+        cannot meet stays unconstrained). Pairs too far apart to ever conflict are left out."""
         pos = np.asarray(positions, float).reshape(-1, 2)
         ends = [np.asarray(e, float).reshape(-1, 2) for e in ends_list]
         if [len(e) for e in ends] != [np.size(u) for u in payoffs] or len(ends) != len(pos):
             raise ValueError("need one ends array per robot, with one row per payoff")
+        dm = np.broadcast_to(np.asarray(d_min, float), (len(pos), len(pos)))
         reach = [np.linalg.norm(e - p, axis=1).max() for p, e in zip(pos, ends, strict=True)]
         comp = {}
         for i, j in itertools.combinations(range(len(pos)), 2):
-            if np.linalg.norm(pos[i] - pos[j]) >= d_min + reach[i] + reach[j]:
+            d = float(dm[i, j])
+            if np.linalg.norm(pos[i] - pos[j]) >= d + reach[i] + reach[j]:
                 continue
-            ok = ~motion_conflicts(pos[i], ends[i], pos[j], ends[j], d_min)
+            ok = ~motion_conflicts(pos[i], ends[i], pos[j], ends[j], d)
+            if also is not None and not ok.all():
+                ok &= also(i, j)
             if not ok.all():
                 comp[(i, j)] = ok
         return cls(tuple(payoffs), comp)
