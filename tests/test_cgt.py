@@ -68,3 +68,38 @@ def test_node_budget_falls_back_to_a_feasible_choice(monkeypatch):
     assert exact.exact and not cheap.exact
     assert g.feasible(cheap.choice)
     assert cheap.losses.sum() >= exact.losses.sum() - 1e-12
+
+
+def test_pass_sides_keep_a_clear_pass_and_default_to_the_right():
+    from fahpnav.cgt import _pass_sides
+
+    # robot 0 drives +x; 1 and 2 come the other way, 60 px and 10 px to its right (-y)
+    # and 3, 4 stand still, 4 dead ahead of 0
+    origin = np.array([[0.0, 0.0], [200.0, -60.0], [200.0, -10.0], [0.0, 300.0], [300.0, 0.0]])
+    prev = np.array([[10.0, 0.0], [-10.0, 0.0], [-10.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    s = _pass_sides(origin, prev, 42.0)
+    assert s[0, 1] == s[1, 0] == -1  # 0 and 1 already pass clear (60 px), on the left: kept
+    assert s[0, 2] == s[2, 0] == 1   # 10 px: a collision course, so they pass on the right
+    assert s[0, 4] == 1  # driving straight at a robot that stands: the right
+    assert s[3, 4] == 1  # neither moves: nothing decided, the right
+    assert s[1, 3] == -1  # passing a standing robot clear on the left: kept
+
+
+def test_two_robot_swap_passes_on_the_right():
+    s = load_scenario("sim2-2")
+    r = simulate(s, make_planner("fahp-cgt"), noise=0.0)
+    y = r.trajectories[:, :, 1]
+    # robot 0 drives +x from (70, 140), robot 1 -x: passing on the right = 0 below, 1 above
+    assert r.success and y[:, 0].min() < 140 - 5 and y[:, 1].max() > 140 + 5
+    assert y[:, 0].max() <= 140 + 1e-6 and y[:, 1].min() >= 140 - 1e-6
+
+
+def test_games_offer_slower_goal_ward_steps():
+    s = load_scenario("sim2-12")
+    r = simulate(s, make_planner("fahp-cgt"), noise=0.0)
+    assert r.success and not r.stuck.any()
+    step = np.linalg.norm(np.diff(r.trajectories, axis=0), axis=2)
+    full = s.steps()[0]
+    short = (step > 1e-9) & (step < full - 1e-6)
+    goal_left = np.linalg.norm(r.trajectories[:-1] - s.goals(), axis=2)
+    assert np.any(short & (goal_left > full))  # a shorter step far from the goal: a game's yield

@@ -15,7 +15,7 @@ planner.d_min         2 R + 0.1 R                 disks never closer than 0.1 R 
 planner.interaction   lidar range                 the paper: robots meet when in sensing range
 sim.goal_tolerance    0.1 R                       ~7 sigma of the 3% position noise
 sim.time_limit        4 x longest straight run / max_speed + 200 dt
-planner.horizon       12 cycles                   joint moves checked as if held 12 cycles
+planner.horizon       24 cycles                   joint moves checked as if held 24 cycles
 sim.stuck_steps       200 decision cycles         no progress of R/4 toward the goal in that
                                                   many cycles: the robot is reported stuck
 ====================  ==========================  ===========================================
@@ -79,7 +79,7 @@ class Scenario:
     rule: str = "utilitarian"
     d_min: float = 0.0
     interaction_range: float = 0.0
-    horizon: int = 12
+    horizon: int = 24
     noise: float = 0.0
 
     @property
@@ -291,7 +291,7 @@ def from_dict(d: dict, source: str = "scenario") -> Scenario:
     rng_default = min(r.lidar.range for r in robots)
     interaction = _num(pl.get("interaction_range", rng_default),
                        f"{source}: planner.interaction_range", positive=True)
-    horizon = _num(pl.get("horizon", 12), f"{source}: planner.horizon", positive=True,
+    horizon = _num(pl.get("horizon", 24), f"{source}: planner.horizon", positive=True,
                    integer=True)
     pname, rule = str(pl.get("name", "fahp-cgt")), str(pl.get("rule", "utilitarian"))
     if pname not in PLANNER_NAMES:
