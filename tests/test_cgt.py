@@ -85,38 +85,46 @@ def test_anytime_games_never_overlap(monkeypatch, seed):
 
 
 def _group_game_reference(planner, c, idx, choice, seen):
-    """One game over each whole range group (the paper's reading), built pair by pair with
-    game.motion_conflicts: what the growing games must reproduce."""
+    """One game over each whole range group (the paper's reading), built pair by pair by
+    game.Game.from_motion (motion_conflicts, pass_side_ok): what the growing games must
+    reproduce. Candidates, the slower goal-ward steps, hold; the strictest level only."""
     s = planner.s
     h = float(s.horizon)
     ref = choice.copy()
+    f = np.asarray(cgt.SLOW_FRACTIONS)
+    prev = planner.prev[idx]
     for group in game.components(c.origin, s.interaction_range):
         if len(group) < 2:
             continue
-        opts = [np.flatnonzero(c.feasible[a]) for a in group]
-        ends = [np.vstack([c.points[a, m], c.origin[a]]) for a, m in zip(group, opts,
-                                                                           strict=True)]
-        pays = []
-        for a, m in zip(group, opts, strict=True):
+        ends, pays, opts = [], [], []
+        for a in group:
+            m = np.flatnonzero(c.feasible[a])
+            pts, u = [c.points[a, m]], [c.scores[a, m]]
+            if c.feasible[a, 0]:
+                pts.append(c.origin[a] + f[:, None] * (c.points[a, 0] - c.origin[a]))
+                u.append(f * c.scores[a, 0] + (1 - f) * c.hold_score[a])
             hold = c.hold_score[a] * (cgt.PATIENCE ** planner.held[idx[a]] if len(m) else 1)
-            pays.append(np.append(c.scores[a, m], hold))
-        comp = {}
-        for x in range(len(group)):
-            for y in range(x + 1, len(group)):
-                i, j = group[x], group[y]
-                now = float(np.hypot(*(c.origin[i] - c.origin[j])))
-                d = min(s.d_min, max(now * (1 - 1e-9), 2 * planner.radii[idx[i]]))
-                ahead_i = c.origin[i] + h * (ends[x] - c.origin[i])
-                ahead_j = c.origin[j] + h * (ends[y] - c.origin[j])
-                ok = ~game.motion_conflicts(c.origin[i], ahead_i, c.origin[j], ahead_j, d)
-                if not ok.all():
-                    comp[(x, y)] = ok
+            pts.append(c.origin[a][None])
+            u.append([hold])
+            ends.append(np.vstack(pts))
+            pays.append(np.concatenate(u))
+            opts.append(m)
+        o = c.origin[group]
+        now = np.linalg.norm(o[:, None] - o[None], axis=-1)
+        r = planner.radii[idx[group]]
+        d = np.minimum(s.d_min, np.maximum(now * (1 - 1e-9), r[:, None] + r[None]))
+        sides = cgt._pass_sides(o, prev[group], s.d_min)
+        ahead = [p + h * (e - p) for p, e in zip(o, ends, strict=True)]
+
+        def also(i, j, o=o, ahead=ahead, sides=sides):
+            return game.pass_side_ok(o[i], ahead[i], o[j], ahead[j], sides[i, j])
+
         try:
-            sol = game.solve(game.Game(tuple(pays), comp), s.rule)
+            sol = game.solve(game.Game.from_motion(o, ahead, pays, d, also), s.rule)
         except game.InfeasibleGame:
-            return None  # the one-step fallbacks differ by design: not compared
-        for a, m, p in zip(group, opts, sol.choice, strict=True):
-            ref[a] = m[p] if p < len(m) else -2
+            return None  # the fallbacks differ by design: not compared
+        for a, m, p, e in zip(group, opts, sol.choice, ends, strict=True):
+            ref[a] = -2 if p == len(e) - 1 else (m[p] if p < len(m) else 0)
     seen.append(1)
     return ref
 
@@ -129,9 +137,9 @@ def test_growing_games_equal_one_game_per_range_group(monkeypatch, name, noise):
     seen, mismatches = [], []
     play = cgt.FahpCgtPlanner._play
 
-    def checked(self, k, c, idx, choice):
+    def checked(self, k, c, idx, choice, disp):
         before = choice.copy()
-        play(self, k, c, idx, choice)
+        play(self, k, c, idx, choice, disp)
         ref = _group_game_reference(self, c, idx, before, seen)
         if ref is not None and not np.array_equal(ref, choice):
             mismatches.append(k)
@@ -139,3 +147,38 @@ def test_growing_games_equal_one_game_per_range_group(monkeypatch, name, noise):
     monkeypatch.setattr(cgt.FahpCgtPlanner, "_play", checked)
     r = simulate(load_scenario(name), make_planner("fahp-cgt"), seed=1, noise=noise)
     assert r.success and not mismatches and len(seen) > 20, (mismatches, len(seen))
+
+
+def test_pass_sides_keep_a_clear_pass_and_default_to_the_right():
+    from fahpnav.cgt import _pass_sides
+
+    # robot 0 drives +x; 1 and 2 come the other way, 60 px and 10 px to its right (-y)
+    # and 3, 4 stand still, 4 dead ahead of 0
+    origin = np.array([[0.0, 0.0], [200.0, -60.0], [200.0, -10.0], [0.0, 300.0], [300.0, 0.0]])
+    prev = np.array([[10.0, 0.0], [-10.0, 0.0], [-10.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    s = _pass_sides(origin, prev, 42.0)
+    assert s[0, 1] == s[1, 0] == -1  # 0 and 1 already pass clear (60 px), on the left: kept
+    assert s[0, 2] == s[2, 0] == 1   # 10 px: a collision course, so they pass on the right
+    assert s[0, 4] == 1  # driving straight at a robot that stands: the right
+    assert s[3, 4] == 1  # neither moves: nothing decided, the right
+    assert s[1, 3] == -1  # passing a standing robot clear on the left: kept
+
+
+def test_two_robot_swap_passes_on_the_right():
+    s = load_scenario("sim2-2")
+    r = simulate(s, make_planner("fahp-cgt"), noise=0.0)
+    y = r.trajectories[:, :, 1]
+    # robot 0 drives +x from (70, 140), robot 1 -x: passing on the right = 0 below, 1 above
+    assert r.success and y[:, 0].min() < 140 - 5 and y[:, 1].max() > 140 + 5
+    assert y[:, 0].max() <= 140 + 1e-6 and y[:, 1].min() >= 140 - 1e-6
+
+
+def test_games_offer_slower_goal_ward_steps():
+    s = load_scenario("sim2-12")
+    r = simulate(s, make_planner("fahp-cgt"), noise=0.0)
+    assert r.success and not r.stuck.any()
+    step = np.linalg.norm(np.diff(r.trajectories, axis=0), axis=2)
+    full = s.steps()[0]
+    short = (step > 1e-9) & (step < full - 1e-6)
+    goal_left = np.linalg.norm(r.trajectories[:-1] - s.goals(), axis=2)
+    assert np.any(short & (goal_left > full))  # a shorter step far from the goal: a game's yield

@@ -59,6 +59,14 @@ HOLD_DISCOUNT = 0.5
 #: Games of up to this many robots are solved together, one batch per size and cycle
 #: (``game.solve_batch``: 15 ** 3 joint choices per game at most).
 BATCH_ROBOTS = 3
+#: Fractions of the goal-ward step offered as extra strategies in a game (when the goal-ward
+#: move is feasible: they lie on its swept segment). Payoff: the FAHP score interpolated
+#: between hold and the goal-ward move (exact for the distance objective, which is linear in
+#: progress). Measured (utilitarian, horizon 24, pass sides on; exact run / mean over 20
+#: noise seeds): sim2-8 3.82 / 4.68%, sim2-12 6.26 / 9.33%; without them, at horizon 12,
+#: sim2-8 4.56 / 5.9% and sim2-12 13.7 / 13.4% (10 seeds) -- a robot that can only swerve
+#: or stop pays for every yield in path.
+SLOW_FRACTIONS = (0.75, 0.5, 0.25)
 #: Pairs per block of the batched conflict test (bounds its temporaries to ~100 MB).
 PAIR_BLOCK = 4096
 
@@ -105,28 +113,54 @@ def _pair_offsets(origin, radii, i, j, d_min):
     return r0, np.minimum(d_min, np.maximum(now * (1 - 1e-9), radii[i] + radii[j]))
 
 
-def _settle(members, pairs, conf, strat, pay, rule):
-    """Columns (strategy per member; the last column is hold) of one component's game, or
-    None if it has no feasible joint choice; and whether the choice is exact.
-
-    ``pay`` (n, S) payoffs over all columns. Up to ``game.MAX_EXACT_ROBOTS`` members the
-    game is solved exactly (``game.solve``); beyond, by the anytime ``parallel_greedy``.
+def _settle(members, pairs, forbid, strat, pay, rule):
+    """Columns (strategy per member) of one game, or None if it has no feasible joint
+    choice; and whether the choice is exact. ``forbid`` (P, S, S): the strategy pairs its
+    pairs may not take together; ``pay`` (n, S) payoffs over all columns. Up to
+    ``game.MAX_EXACT_ROBOTS`` members the game is solved exactly (``game.solve``); beyond,
+    by the anytime ``parallel_greedy``.
     """
     local = np.full(len(strat), -1)
     local[members] = np.arange(len(members))
     lp = local[pairs]
     if len(members) > game.MAX_EXACT_ROBOTS:
         p = np.where(strat[members], pay[members], -np.inf)
-        return game.parallel_greedy(p, lp, conf), False
+        return game.parallel_greedy(p, lp, forbid), False
     opts = [np.flatnonzero(strat[r]) for r in members]
     comp = {(a, b): ~c[np.ix_(opts[a], opts[b])]
-            for (a, b), c in zip(lp.tolist(), conf, strict=True) if c.any()}
+            for (a, b), c in zip(lp.tolist(), forbid, strict=True) if c.any()}
     g = game.Game(tuple(pay[r, o] for r, o in zip(members, opts, strict=True)), comp)
     try:
         sol = game.solve(g, rule)
     except game.InfeasibleGame:
         return None, True
     return np.array([o[k] for o, k in zip(opts, sol.choice, strict=True)]), sol.exact
+
+
+def _pair_sides(origin, prev, pairs, d_min) -> np.ndarray:
+    """(P,) side of each pair's pass: +1 on the right, -1 on the left (``game.pass_side_ok``).
+
+    The side on which the pair's current relative motion (last cycle's displacements
+    ``prev``) already passes: it misses by ``|cross(r0, w)| / |w|``; when that is below
+    ``d_min`` (a collision course, or one of them stood still) the side is not yet decided
+    and the pair passes on the right, like traffic. Measured on Sim II/III (20 noise seeds,
+    utilitarian, horizon 24, slower steps on): sim2-12 9.33%, sim3-1 0.87%, sim3-3 0.94%;
+    right-hand passing for every pair instead forces crossing robots in the warehouse into
+    the wrong order (sim3-1 1.74%, sim3-3 6.2%, 6 seeds), and deciding by the current motion
+    up to 1.5 d_min does too (sim3-3 8.7%); without any pass rule sim2-12 is 16.7%.
+    """
+    i, j = pairs[:, 0], pairs[:, 1]
+    r0, w = origin[i] - origin[j], prev[i] - prev[j]
+    cross = r0[:, 0] * w[:, 1] - r0[:, 1] * w[:, 0]
+    clear = np.abs(cross) > d_min * np.hypot(w[:, 0], w[:, 1])
+    return np.where(clear, np.sign(cross), 1.0)
+
+
+def _pass_sides(origin, prev, d_min) -> np.ndarray:
+    """``_pair_sides`` of every pair, as an (n, n) matrix."""
+    n = len(origin)
+    i, j = np.divmod(np.arange(n * n), n)
+    return _pair_sides(origin, prev, np.stack([i, j], axis=1), d_min).reshape(n, n)
 
 
 class FahpCgtPlanner(FahpPlanner):
@@ -147,22 +181,25 @@ class FahpCgtPlanner(FahpPlanner):
                 f"planner.interaction_range {s.interaction_range:g} is below 2 x step + d_min "
                 f"= {need:g}: robots in different games could collide within one step")
         self.held = np.zeros(s.n, dtype=int)
+        self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
-                      "anytime_games": 0, "game_robot_steps": 0}
+                      "anytime_games": 0, "game_robot_steps": 0, "side_relaxed_games": 0}
 
     def plan(self, state, rng):
         disp = np.zeros_like(state.est)
         headings = state.headings.copy()
         idx = np.flatnonzero(state.active)
         if not len(idx):
+            self.prev = disp
             return disp, headings
         c = self.candidates(state, rng, idx, np.flatnonzero(~state.active))
         choice = policy.choose_moves(c)
-        if len(idx) > 1:
-            self._play(state.k, c, idx, choice)
         moving = choice >= 0
         disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
+        if len(idx) > 1:
+            self._play(state.k, c, idx, choice, disp)
+        self.prev = disp.copy()
         self.held[idx] = np.where(choice < 0, self.held[idx] + 1, 0)
         blocked = idx[choice < 0]  # no safe move, or the game said hold: look elsewhere
         headings[blocked] = policy.turn_in_place(state.est[blocked], headings[blocked],
@@ -182,40 +219,50 @@ class FahpCgtPlanner(FahpPlanner):
         group = connected_components(graph, directed=False)[1]
         return pairs[group[pairs[:, 0]] == group[pairs[:, 1]]], group
 
-    def _play(self, k, c, idx, choice) -> None:
-        """Settle the games of this cycle; writes each player's pick into ``choice``
-        (a candidate index, or -2: hold by the game's decision).
+    def _play(self, k, c, idx, choice, disp) -> None:
+        """Settle the games of this cycle: writes each player's pick into ``choice`` (a
+        candidate index, 0 for a slower goal-ward step, -2: hold by the game's decision) and
+        its displacement into ``disp``.
 
         Games grow from the conflicts of what robots would do alone: everybody starts at its
         best strategy (zero loss: its best move, or holding when the patience-scored hold
-        is worth more); robots whose choices conflict (over the horizon) form a game, solved
-        exactly; where a game's settled moves conflict with a robot outside it, that robot
-        (or that other game) joins, and the larger game is solved again, until no pair
-        conflicts. Each game's optimum ignores the robots outside it, and the combination
-        is compatible with all of them, so it is the optimum of one game over the whole
-        group (the sum of losses, or the product, separates over independent parts, and a
-        robot outside every game has zero loss), at the cost of only the games that exist:
-        full (strategy x strategy) conflict tables are computed only for pairs in a game.
+        is worth more); robots whose choices conflict (over the horizon, with the pass-side
+        rule) form a game, solved exactly; where a game's settled moves conflict with a
+        robot outside it, that robot (or that other game) joins, and the larger game is
+        solved again, until no pair conflicts. Each game's optimum ignores the robots
+        outside it, and the combination is compatible with all of them, so it is the
+        optimum of one game over the whole group (the sum of losses separates over
+        independent parts, and a robot outside every game has zero loss), at the cost of
+        only the games that exist: full (strategy x strategy) tables are computed only for
+        pairs that need them.
         """
         s, n = self.s, len(idx)
         pairs, group = self._pairs(c.origin, idx)
         if not len(pairs):
             return
-        kk, h = c.points.shape[1], float(s.horizon)  # column kk: hold
-        disp = np.concatenate([c.points - c.origin[:, None, :], np.zeros((n, 1, 2))], axis=1)
-        strat = np.concatenate([c.feasible, np.ones((n, 1), bool)], axis=1)
-        pay = np.concatenate([c.scores, np.zeros((n, 1))], axis=1)
-        pay[:, kk] = _hold_payoffs(c.scores, c.feasible, c.hold_score, self.held[idx])
-        ctx = _Round(c.origin, disp, strat, self.radii[idx], pairs, pay, s.d_min, h, s.rule)
+        kk = c.points.shape[1]  # columns: kk candidates, the slower steps, hold (last)
+        f = np.asarray(SLOW_FRACTIONS, float)
+        slow_end = c.origin[:, None, :] + f[None, :, None] * (c.points[:, :1] - c.origin[:, None])
+        ends = np.concatenate([c.points, slow_end, c.origin[:, None, :]], axis=1)
+        step = ends - c.origin[:, None, :]
+        slow_ok = np.repeat(c.feasible[:, :1], len(f), axis=1)
+        strat = np.concatenate([c.feasible, slow_ok, np.ones((n, 1), bool)], axis=1)
+        hold = kk + len(f)
+        pay = np.concatenate([c.scores, f * c.scores[:, :1] + (1 - f) * c.hold_score[:, None],
+                              np.zeros((n, 1))], axis=1)
+        pay[:, hold] = _hold_payoffs(c.scores, c.feasible, c.hold_score, self.held[idx])
+        sides = _pair_sides(c.origin, self.prev[idx], pairs, s.d_min)
+        ctx = _Round(c.origin, step, strat, self.radii[idx], pairs, sides, pay, s.d_min,
+                     float(s.horizon), s.rule)
         cur = _zero_loss(np.where(strat, pay, -np.inf), group)
-        label = np.full(n, -1)  # the game each robot is in
-        level = np.full(n, h)   # the horizon its game's conflicts were judged over
+        label = np.full(n, -1)        # the game each robot is in
+        level = np.zeros(n, int)      # the constraint level its game was settled at
         solved: dict[tuple, tuple] = {}
         a, b = pairs[:, 0], pairs[:, 1]
         while True:
             inside = (label[a] >= 0) & (label[a] == label[b])
             ps = np.flatnonzero(~inside)
-            clash = ctx.clash(ps, cur, np.minimum(level[a[ps]], level[b[ps]]))
+            clash = ctx.clash(ps, cur, np.maximum(level[a[ps]], level[b[ps]]))
             if not clash.any():
                 break
             edges = np.vstack([pairs[ps[clash]], pairs[inside]])
@@ -224,7 +271,7 @@ class FahpCgtPlanner(FahpPlanner):
             in_game = np.zeros(n, bool)
             in_game[edges.ravel()] = True
             label = np.where(in_game, lab, -1)
-            level[:] = h
+            level[:] = 0
             games = _groups(label)
             fresh = [m for m in games if tuple(m.tolist()) not in solved]
             if s.rule == "utilitarian":  # small games of one size: all at once
@@ -238,9 +285,11 @@ class FahpCgtPlanner(FahpPlanner):
                 cur[members], level[members] = solved[key][0], solved[key][2]
         grouped = np.zeros(n, bool)
         grouped[pairs.ravel()] = True  # in a range group with others: the game's choice
-        choice[grouped] = np.where(cur[grouped] < kk, cur[grouped], -2)
+        g = np.flatnonzero(grouped)
+        choice[g] = np.where(cur[g] < kk, cur[g], np.where(cur[g] < hold, 0, -2))
+        disp[idx[g]] = step[g, cur[g]]
         for members in _groups(label):
-            cols, exact, _, infeasible = solved[tuple(members.tolist())]
+            _, exact, lev, infeasible = solved[tuple(members.tolist())]
             self.stats["games"] += 1
             self.game_log.append((k, [int(r) for r in idx[members]]))
             self.stats["game_robot_steps"] += len(members)
@@ -248,7 +297,7 @@ class FahpCgtPlanner(FahpPlanner):
             self.stats["anytime_games"] += len(members) > game.MAX_EXACT_ROBOTS
             self.stats["inexact_games"] += not exact
             self.stats["infeasible_games"] += infeasible
-            choice[members] = np.where(cols < kk, cols, -2)
+            self.stats["side_relaxed_games"] += lev > 0
 
 
 def _zero_loss(pay, group) -> np.ndarray:
@@ -273,68 +322,91 @@ def _groups(label) -> list[np.ndarray]:
 
 
 class _Round:
-    """One cycle's candidates, pairs and payoffs; conflict tables computed once per pair."""
+    """One cycle's candidates, pairs and payoffs; the tables a game needs, computed once per
+    pair. Constraint levels, strictest first: 0 = horizon conflicts and the pass-side rule
+    (on pairs that can meet within the horizon), 1 = horizon conflicts, 2 = this step's."""
 
-    def __init__(self, origin, disp, strat, radii, pairs, pay, d_min, horizon, rule):
-        self.origin, self.disp, self.strat, self.radii = origin, disp, strat, radii
-        self.pairs, self.pay, self.d_min, self.h, self.rule = pairs, pay, d_min, horizon, rule
-        s = disp.shape[1]
+    def __init__(self, origin, step, strat, radii, pairs, sides, pay, d_min, horizon, rule):
+        self.origin, self.step, self.strat, self.radii = origin, step, strat, radii
+        self.pairs, self.sides, self.pay = pairs, sides, pay
+        self.d_min, self.h, self.rule = d_min, horizon, rule
+        s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
 
     def clash(self, ps, cur, level) -> np.ndarray:
-        """Do pairs ``ps``' current strategies ``cur`` conflict (over ``level`` cycles)?"""
+        """Do pairs ``ps``' current strategies ``cur`` break the constraints of ``level``?"""
         i, j = self.pairs[ps, 0], self.pairs[ps, 1]
         r0, d = _pair_offsets(self.origin, self.radii, i, j, self.d_min)
-        di = level[:, None] * self.disp[i, cur[i]]
-        dj = level[:, None] * self.disp[j, cur[j]]
-        return game.pair_conflicts(r0, di[:, None], dj[:, None], d)[:, 0, 0]
+        h = np.where(level < 2, self.h, 1.0)[:, None]
+        di, dj = self.step[i, cur[i]], self.step[j, cur[j]]
+        out = game.pair_conflicts(r0, (h * di)[:, None], (h * dj)[:, None], d)[:, 0, 0]
+        wrong = (level == 0) & ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None],
+                                                           self.sides[ps])[:, 0, 0]
+        if wrong.any():  # the side rule binds only pairs that can meet at all
+            k = np.flatnonzero(wrong)
+            out[k] = self._tables(ps[k]).any(axis=(1, 2))
+        return out
 
     def _tables(self, ps):
         """Horizon conflict tables of pairs ``ps``, computed once per pair and cycle."""
         new = ps[~self.known[ps]]
-        self.table[new] = _conflicts(self.origin, self.h * self.disp, self.strat, self.radii,
+        self.table[new] = _conflicts(self.origin, self.h * self.step, self.strat, self.radii,
                                      self.pairs[new], self.d_min)
         self.known[new] = True
         return self.table[ps]
 
+    def forbidden(self, ps, level) -> np.ndarray:
+        """(P, S, S) strategy pairs that pairs ``ps`` may not take together at ``level``."""
+        if level == 2:
+            return _conflicts(self.origin, self.step, self.strat, self.radii, self.pairs[ps],
+                              self.d_min)
+        bad = self._tables(ps)
+        if level == 0:
+            i, j = self.pairs[ps, 0], self.pairs[ps, 1]
+            r0 = self.origin[i] - self.origin[j]
+            wrong = ~game.pair_sides_ok(r0, self.step[i], self.step[j], self.sides[ps])
+            bad = bad | (wrong & bad.any(axis=(1, 2))[:, None, None])
+        return bad
+
+    def _pair_index(self, i, j):
+        """Indices into ``pairs`` of robot pairs (i, j), i < j; -1 where not a pair."""
+        width = len(self.strat)
+        code = self.pairs[:, 0] * width + self.pairs[:, 1]
+        order = np.argsort(code)
+        want = i * width + j
+        at = order[np.minimum(np.searchsorted(code[order], want), len(code) - 1)]
+        return np.where(code[at] == want, at, -1)
+
     def settle_batch(self, games) -> dict:
-        """``settle`` for many games of the same size at once (utilitarian:
+        """``settle`` at level 0 for many games of the same size at once (utilitarian:
         ``game.solve_batch``); those with no feasible choice are left out (``settle`` does
         their fallback)."""
         if not games:
             return {}
         m = np.array([g.tolist() for g in games])  # (G, n)
-        n, width = m.shape[1], len(self.strat)
-        code = self.pairs[:, 0] * width + self.pairs[:, 1]
-        order = np.argsort(code)
         comp = {}
-        for a, b in itertools.combinations(range(n), 2):
-            want = m[:, a] * width + m[:, b]
-            at = np.minimum(np.searchsorted(code[order], want), len(code) - 1)
-            ps = order[at]
-            found = code[ps] == want  # not a pair: too far apart to conflict
-            conf = np.zeros((len(m),) + self.table.shape[1:], bool)
-            conf[found] = self._tables(ps[found])
-            comp[(a, b)] = ~conf
+        for a, b in itertools.combinations(range(m.shape[1]), 2):
+            ps = self._pair_index(m[:, a], m[:, b])
+            bad = np.zeros((len(m),) + self.table.shape[1:], bool)
+            bad[ps >= 0] = self.forbidden(ps[ps >= 0], 0)  # not a pair: too far to meet
+            comp[(a, b)] = ~bad
         pay = np.where(self.strat[m], self.pay[m], -np.inf)  # (G, n, S)
         cols = game.solve_batch(pay, comp)
-        return {tuple(g): (c, True, self.h, False)
+        return {tuple(g): (c, True, 0, False)
                 for g, c in zip(m.tolist(), cols, strict=True) if c[0] >= 0}
 
     def settle(self, members):
-        """(columns, exact, horizon used, infeasible) of the game of ``members``."""
+        """(columns, exact, level, infeasible) of the game of ``members``: the strictest
+        level that leaves a feasible joint choice; everybody holds if none does."""
         inn = np.zeros(len(self.strat), bool)
         inn[members] = True
         ps = np.flatnonzero(inn[self.pairs[:, 0]] & inn[self.pairs[:, 1]])
         sub = self.pairs[ps]
-        cols, exact = _settle(members, sub, self._tables(ps), self.strat, self.pay, self.rule)
-        if cols is not None:
-            return cols, exact, self.h, False
-        if self.h > 1:  # the horizon was too strict: settle for this one step
-            one = _conflicts(self.origin, self.disp, self.strat, self.radii, sub, self.d_min)
-            cols, exact = _settle(members, sub, one, self.strat, self.pay, self.rule)
+        for level in (0, 1, 2) if self.h > 1 else (0, 1):
+            cols, exact = _settle(members, sub, self.forbidden(ps, level), self.strat,
+                                  self.pay, self.rule)
             if cols is not None:
-                return cols, exact, 1.0, False
+                return cols, exact, level, False
         # even holding conflicts (noise): everybody holds
-        return np.full(len(members), self.disp.shape[1] - 1), True, 1.0, True
+        return np.full(len(members), self.step.shape[1] - 1), True, 2, True
