@@ -465,7 +465,8 @@ def _reduce(doms: list[list[int]], cons: dict) -> bool:
             for b in blocks[1:]:
                 keep &= b.any(1)  # a compatible strategy left with every neighbour
             m = np.hstack(blocks)
-            cover = ~(m @ ~m.T)  # cover[a, b]: b is compatible wherever a is
+            mf = m.astype(np.float32)  # BLAS; counts of a few hundred are exact in float32
+            cover = (mf @ (1.0 - mf).T) == 0  # cover[a, b]: b is compatible wherever a is
             k = len(m)
             lower = _LOWER[:k, :k] if k <= len(_LOWER) else np.tri(k, k, -1, dtype=bool)
             keep &= ~(cover & lower).any(1)  # ... and b comes first
