@@ -207,7 +207,7 @@ def _check_placement(world: World, robots: list[RobotSpec], source: str) -> None
     rad = np.repeat(radii, 2)
     lo, hi = np.array(world.bounds[:2]), np.array(world.bounds[2:])
     outside = ((pts < lo + rad[:, None]) | (pts > hi - rad[:, None])).any(axis=1)
-    blocked = ~outside & (world.clearance(pts) < rad)
+    blocked = ~outside & (world.clearance(pts, float(np.max(rad, initial=0.0))) < rad)
     for k in np.flatnonzero(outside | blocked)[:1]:
         where = f"{source}: robots[{k // 2}].{('start', 'goal')[k % 2]} {pts[k].tolist()}"
         if outside[k]:
