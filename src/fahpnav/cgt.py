@@ -50,7 +50,8 @@ __all__ = ["FahpCgtPlanner"]
 #: more, holding beats every sideways move on distance, so in a symmetric jam "everybody
 #: holds" is the optimum of every rule for ever (measured: the exact 4- and 8-robot swaps
 #: froze); a robot that has waited grows impatient and moves. Measured on the Sim II swaps
-#: (exact + 2 noise seeds, horizon 12, range 10 R), mean increase 2/4/8/12 robots:
+#: (exact + 2 noise seeds, horizon 12, range 10 R, before the slower steps and pass sides
+#: existed; with them, 0.7 to 0.97 measured the same), mean increase 2/4/8/12 robots:
 #: PATIENCE 0.9 -> 1.26/3.57/7.07/15.3%; 0.7 -> 1.85/3.96/8.51/20.2%; a fixed hold worth
 #: half the worst safe move (HOLD_DISCOUNT, PATIENCE = None) -> 1.85/4.10/15.4/25.9%.
 PATIENCE: float | None = 0.9
