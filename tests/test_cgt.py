@@ -182,3 +182,14 @@ def test_games_offer_slower_goal_ward_steps():
     short = (step > 1e-9) & (step < full - 1e-6)
     goal_left = np.linalg.norm(r.trajectories[:-1] - s.goals(), axis=2)
     assert np.any(short & (goal_left > full))  # a shorter step far from the goal: a game's yield
+
+
+def test_batched_games_do_not_depend_on_the_block_size(monkeypatch):
+    """Small games are solved in blocks of BATCH_ELEMS joint choices: one game per block
+    gives the same run, bit for bit."""
+    s = load_scenario("sim2-8")
+    whole = simulate(s, make_planner("fahp-cgt"), seed=3)
+    monkeypatch.setattr(cgt, "BATCH_ELEMS", 1)
+    split = simulate(s, make_planner("fahp-cgt"), seed=3)
+    np.testing.assert_array_equal(whole.trajectories, split.trajectories)
+    assert whole.extras["games"] > 10

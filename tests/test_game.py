@@ -508,3 +508,7 @@ def test_solve_batch_equals_solve_on_random_games(n):
             continue
         assert tuple(got[k]) == tuple(int(opts[r][want[r]]) for r in range(n))
     assert 0 < infeasible < g // 3
+
+
+def test_solve_batch_of_no_games():
+    assert fg.solve_batch(np.zeros((0, 3, 5)), {}).shape == (0, 3)

@@ -58,8 +58,11 @@ PATIENCE: float | None = 0.9
 #: Used only when PATIENCE is None: hold is worth this fraction of the worst safe move.
 HOLD_DISCOUNT = 0.5
 #: Games of up to this many robots are solved together, one batch per size and cycle
-#: (``game.solve_batch``: 15 ** 3 joint choices per game at most).
+#: (``game.solve_batch``: 18 ** 3 joint choices per game with 13 rays; its temporaries are
+#: (games x 18 ** 3) arrays, tens of MB for hundreds of games).
 BATCH_ROBOTS = 3
+#: Joint choices per block of batched games (bounds the temporaries to ~100 MB).
+BATCH_ELEMS = 1 << 21
 #: Fractions of the goal-ward step offered as extra strategies in a game (when the goal-ward
 #: move is feasible: they lie on its swept segment). Payoff: the FAHP score interpolated
 #: between hold and the goal-ward move (exact for the distance objective, which is linear in
@@ -185,7 +188,7 @@ class FahpCgtPlanner(FahpPlanner):
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
-                      "anytime_games": 0, "game_robot_steps": 0, "side_relaxed_games": 0}
+                      "anytime_games": 0, "game_robot_steps": 0}
 
     def plan(self, state, rng):
         disp = np.zeros_like(state.est)
@@ -256,14 +259,13 @@ class FahpCgtPlanner(FahpPlanner):
         ctx = _Round(c.origin, step, strat, self.radii[idx], pairs, sides, pay, s.d_min,
                      float(s.horizon), s.rule)
         cur = _zero_loss(np.where(strat, pay, -np.inf), group)
-        label = np.full(n, -1)        # the game each robot is in
-        level = np.zeros(n, int)      # the constraint level its game was settled at
+        label = np.full(n, -1)  # the game each robot is in
         solved: dict[tuple, tuple] = {}
         a, b = pairs[:, 0], pairs[:, 1]
         while True:
             inside = (label[a] >= 0) & (label[a] == label[b])
             ps = np.flatnonzero(~inside)
-            clash = ctx.clash(ps, cur, np.maximum(level[a[ps]], level[b[ps]]))
+            clash = ctx.clash(ps, cur)
             if not clash.any():
                 break
             edges = np.vstack([pairs[ps[clash]], pairs[inside]])
@@ -272,7 +274,6 @@ class FahpCgtPlanner(FahpPlanner):
             in_game = np.zeros(n, bool)
             in_game[edges.ravel()] = True
             label = np.where(in_game, lab, -1)
-            level[:] = 0
             games = _groups(label)
             fresh = [m for m in games if tuple(m.tolist()) not in solved]
             if s.rule == "utilitarian":  # small games of one size: all at once
@@ -283,14 +284,14 @@ class FahpCgtPlanner(FahpPlanner):
                     solved[tuple(members.tolist())] = ctx.settle(members)
             for members in games:
                 key = tuple(members.tolist())
-                cur[members], level[members] = solved[key][0], solved[key][2]
+                cur[members] = solved[key][0]
         grouped = np.zeros(n, bool)
         grouped[pairs.ravel()] = True  # in a range group with others: the game's choice
         g = np.flatnonzero(grouped)
         choice[g] = np.where(cur[g] < kk, cur[g], np.where(cur[g] < hold, 0, -2))
         disp[idx[g]] = step[g, cur[g]]
         for members in _groups(label):
-            _, exact, lev, infeasible = solved[tuple(members.tolist())]
+            _, exact, infeasible = solved[tuple(members.tolist())]
             self.stats["games"] += 1
             self.game_log.append((k, [int(r) for r in idx[members]]))
             self.stats["game_robot_steps"] += len(members)
@@ -298,7 +299,6 @@ class FahpCgtPlanner(FahpPlanner):
             self.stats["anytime_games"] += len(members) > game.MAX_EXACT_ROBOTS
             self.stats["inexact_games"] += not exact
             self.stats["infeasible_games"] += infeasible
-            self.stats["side_relaxed_games"] += lev > 0
 
 
 def _zero_loss(pay, group) -> np.ndarray:
@@ -324,8 +324,11 @@ def _groups(label) -> list[np.ndarray]:
 
 class _Round:
     """One cycle's candidates, pairs and payoffs; the tables a game needs, computed once per
-    pair. Constraint levels, strictest first: 0 = horizon conflicts and the pass-side rule
-    (on pairs that can meet within the horizon), 1 = horizon conflicts, 2 = this step's."""
+    pair. The constraints: no conflict over the horizon, and the pass-side rule on pairs
+    that can meet within it. Everybody holding always satisfies both (a pair at rest keeps
+    its distance, and the side rule binds only approaching pairs), so a game has no
+    feasible choice only when localisation noise has put two estimates closer than
+    R_i + R_j; its robots then all hold."""
 
     def __init__(self, origin, step, strat, radii, pairs, sides, pay, d_min, horizon, rule):
         self.origin, self.step, self.strat, self.radii = origin, step, strat, radii
@@ -335,15 +338,14 @@ class _Round:
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
 
-    def clash(self, ps, cur, level) -> np.ndarray:
-        """Do pairs ``ps``' current strategies ``cur`` break the constraints of ``level``?"""
+    def clash(self, ps, cur) -> np.ndarray:
+        """Do pairs ``ps``' current strategies ``cur`` break the constraints?"""
         i, j = self.pairs[ps, 0], self.pairs[ps, 1]
         r0, d = _pair_offsets(self.origin, self.radii, i, j, self.d_min)
-        h = np.where(level < 2, self.h, 1.0)[:, None]
         di, dj = self.step[i, cur[i]], self.step[j, cur[j]]
-        out = game.pair_conflicts(r0, (h * di)[:, None], (h * dj)[:, None], d)[:, 0, 0]
-        wrong = (level == 0) & ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None],
-                                                           self.sides[ps])[:, 0, 0]
+        out = game.pair_conflicts(r0, (self.h * di)[:, None], (self.h * dj)[:, None],
+                                  d)[:, 0, 0]
+        wrong = ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None], self.sides[ps])[:, 0, 0]
         if wrong.any():  # the side rule binds only pairs that can meet at all
             k = np.flatnonzero(wrong)
             out[k] = self._tables(ps[k]).any(axis=(1, 2))
@@ -357,18 +359,13 @@ class _Round:
         self.known[new] = True
         return self.table[ps]
 
-    def forbidden(self, ps, level) -> np.ndarray:
-        """(P, S, S) strategy pairs that pairs ``ps`` may not take together at ``level``."""
-        if level == 2:
-            return _conflicts(self.origin, self.step, self.strat, self.radii, self.pairs[ps],
-                              self.d_min)
+    def forbidden(self, ps) -> np.ndarray:
+        """(P, S, S) strategy pairs that pairs ``ps`` may not take together."""
         bad = self._tables(ps)
-        if level == 0:
-            i, j = self.pairs[ps, 0], self.pairs[ps, 1]
-            r0 = self.origin[i] - self.origin[j]
-            wrong = ~game.pair_sides_ok(r0, self.step[i], self.step[j], self.sides[ps])
-            bad = bad | (wrong & bad.any(axis=(1, 2))[:, None, None])
-        return bad
+        i, j = self.pairs[ps, 0], self.pairs[ps, 1]
+        r0 = self.origin[i] - self.origin[j]
+        wrong = ~game.pair_sides_ok(r0, self.step[i], self.step[j], self.sides[ps])
+        return bad | (wrong & bad.any(axis=(1, 2))[:, None, None])
 
     def _pair_index(self, i, j):
         """Indices into ``pairs`` of robot pairs (i, j), i < j; -1 where not a pair."""
@@ -380,7 +377,7 @@ class _Round:
         return np.where(code[at] == want, at, -1)
 
     def settle_batch(self, games) -> dict:
-        """``settle`` at level 0 for many games of the same size at once (utilitarian:
+        """``settle`` for many games of the same size at once (utilitarian:
         ``game.solve_batch``); those with no feasible choice are left out (``settle`` does
         their fallback)."""
         if not games:
@@ -390,24 +387,23 @@ class _Round:
         for a, b in itertools.combinations(range(m.shape[1]), 2):
             ps = self._pair_index(m[:, a], m[:, b])
             bad = np.zeros((len(m),) + self.table.shape[1:], bool)
-            bad[ps >= 0] = self.forbidden(ps[ps >= 0], 0)  # not a pair: too far to meet
+            bad[ps >= 0] = self.forbidden(ps[ps >= 0])  # not a pair: too far to meet
             comp[(a, b)] = ~bad
         pay = np.where(self.strat[m], self.pay[m], -np.inf)  # (G, n, S)
-        cols = game.solve_batch(pay, comp)
-        return {tuple(g): (c, True, 0, False)
+        per = max(1, BATCH_ELEMS // pay.shape[2] ** m.shape[1])  # games per block
+        cols = np.concatenate([game.solve_batch(pay[lo:lo + per], {
+            k: v[lo:lo + per] for k, v in comp.items()}) for lo in range(0, len(m), per)])
+        return {tuple(g): (c, True, False)
                 for g, c in zip(m.tolist(), cols, strict=True) if c[0] >= 0}
 
     def settle(self, members):
-        """(columns, exact, level, infeasible) of the game of ``members``: the strictest
-        level that leaves a feasible joint choice; everybody holds if none does."""
+        """(columns, exact, infeasible) of the game of ``members``; everybody holds if it has
+        no feasible joint choice."""
         inn = np.zeros(len(self.strat), bool)
         inn[members] = True
         ps = np.flatnonzero(inn[self.pairs[:, 0]] & inn[self.pairs[:, 1]])
-        sub = self.pairs[ps]
-        for level in (0, 1, 2) if self.h > 1 else (0, 1):
-            cols, exact = _settle(members, sub, self.forbidden(ps, level), self.strat,
-                                  self.pay, self.rule)
-            if cols is not None:
-                return cols, exact, level, False
-        # even holding conflicts (noise): everybody holds
-        return np.full(len(members), self.step.shape[1] - 1), True, 2, True
+        cols, exact = _settle(members, self.pairs[ps], self.forbidden(ps), self.strat,
+                              self.pay, self.rule)
+        if cols is not None:
+            return cols, exact, False
+        return np.full(len(members), self.step.shape[1] - 1), True, True

@@ -88,7 +88,8 @@ BUCKET_LIMIT = 40_000
 NODE_LIMIT = 20_000
 
 #: Games with at most this many joint choices are solved by enumerating them all at once
-#: (``_enumerate``, numpy): faster than any search below it (two robots: 15 x 15).
+#: (``_enumerate``, numpy): faster than any search below it (two robots: 18 x 18 with the
+#: planner's 14 candidates, 3 slower steps and hold).
 ENUMERATE_LIMIT = 4096
 
 #: Games with more robots than this skip the exact search and go to ``anytime``: the
@@ -362,6 +363,8 @@ def solve_batch(payoffs, compatible: dict) -> np.ndarray:
     """
     pay = np.asarray(payoffs, float)
     g, n, s = pay.shape
+    if g == 0:
+        return np.zeros((0, n), dtype=np.intp)
     real = np.isfinite(pay)
     scale = np.where(real, np.abs(np.where(real, pay, 0.0)), 0.0).max(axis=(1, 2))
     tol = TIE_TOL * np.where(scale > 0, scale, 1.0)
