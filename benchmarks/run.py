@@ -84,15 +84,17 @@ def machine() -> dict:
             "scipy": scipy.__version__, "pyrvo": rvo}
 
 
+def cell(v) -> str:
+    """A table cell: floats to 3 significant digits or whole numbers, thousands with commas."""
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
+    return f"{v:,}" if isinstance(v, int) else str(v)
+
+
 def markdown_table(columns, rows) -> str:
     """A Markdown table: numbers right-aligned, one row per dict (missing cells empty)."""
-    def cell(v):
-        if v is None:
-            return ""
-        if isinstance(v, float):
-            return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
-        return f"{v:,}" if isinstance(v, int) else str(v)
-
     numeric = [any(isinstance(r.get(c), int | float) for r in rows)
                and all(isinstance(r.get(c), int | float) or r.get(c) is None for r in rows)
                for c in columns]
@@ -429,18 +431,21 @@ def summary_text(scale_rows, game_text, repro, full) -> str:
     orca = {r["N"]: r for r in scale_rows if r["scene"] == "random-swap"
             and r["planner"] == "orca"}
     if 1000 in ours and ours[1000]["us/robot-step"]:
-        v = ours[1000]["us/robot-step"]
+        v, o = ours[1000], orca.get(1000, {})
         rows.append({"target": f"step cost at N = 1,000, random-swap <= {TARGET_STEP_US:g} us "
-                               f"per robot-step (ORCA here: "
-                               f"{_fmt(orca.get(1000, {}).get('us/robot-step'))})",
-                     "measured": f"{v:,.0f} us", "met": "yes" if v <= TARGET_STEP_US else
-                     f"no ({v / TARGET_STEP_US:,.0f}x over)"})
+                               f"per robot-step",
+                     "measured": f"{cell(v['us/robot-step'])} us whole step (ORCA "
+                                 f"{cell(o.get('us/robot-step'))}); planner alone "
+                                 f"{cell(v['planner us/robot-step'])} us (ORCA "
+                                 f"{cell(o.get('planner us/robot-step'))})",
+                     "met": "yes" if v["us/robot-step"] <= TARGET_STEP_US else
+                     f"no ({v['us/robot-step'] / TARGET_STEP_US:,.0f}x over)"})
     ns = sorted(n for n in ours if ours[n]["us/robot-step"])
     if len(ns) > 1:
         a, b = ns[-2], ns[-1]
         g = ours[b]["us/robot-step"] / ours[a]["us/robot-step"]
-        rows.append({"target": "per robot-step cost no worse than flat up to 5,000 "
-                               "(linear total)",
+        rows.append({"target": f"per robot-step cost no worse than flat (total linear in N) "
+                               f"up to {b:,} (issue: 5,000), random-swap",
                      "measured": f"x{g:.1f} from N = {a:,} to {b:,}",
                      "met": "yes" if g <= 1.5 else "no"})
     am = game_median(game_text or "", "all-meet 12")
