@@ -48,6 +48,12 @@ need no enumeration. Each search: arc consistency and neighbourhood dominance
   a bound from the remaining domains' best values (best compatible pairs), and a cache of
   every sub-problem met, keyed by the remaining domains (they determine it), holding its
   exact optimum or a proven lower bound.
+
+Small games skip the searches: up to ``ENUMERATE_LIMIT`` joint choices ``solve`` compares
+them all at once in numpy (``_enumerate``, the same keys), and ``solve_batch`` does so for
+many utilitarian games of equal size together (the planner's two- and three-robot games).
+Games of more than ``MAX_EXACT_ROBOTS`` robots go to ``anytime`` (``parallel_greedy``):
+feasible by construction, not optimal, reported ``exact=False``.
 """
 
 from __future__ import annotations
@@ -94,9 +100,9 @@ ENUMERATE_LIMIT = 4096
 
 #: Games with more robots than this skip the exact search and go to ``anytime``: the
 #: exact key folds every robot's tie-break digits into one integer (``_Quantised``), which
-#: grows as 15 ** (2 n), and a dense game that large could not be searched within a cycle
-#: anyway. Such games only arise in dense crowds: a game is a connected set of robots
-#: whose candidate motions conflict, not every robot within range.
+#: grows as k ** (2 n) for k strategies, and a dense game that large could not be
+#: searched within a cycle anyway. Such games only arise in dense crowds: a game is a
+#: connected set of robots whose chosen motions conflict, not every robot within range.
 MAX_EXACT_ROBOTS = 48
 
 
