@@ -24,3 +24,29 @@ def test_reproduce_subset_writes_report(tmp_path):
 def test_reproduce_rejects_bad_seeds(cli, tmp_path):
     code, out, err = cli("reproduce", "--seeds", "0", "--out", str(tmp_path / "r"))
     assert code == 2 and "--seeds must be >= 1" in err and out == ""
+
+
+def _timeless(x):
+    """results.json without the measured wall times (they differ from run to run)."""
+    if isinstance(x, dict):
+        return {k: _timeless(v) for k, v in x.items() if k not in ("wall_s", "us_per_robot_step")}
+    if isinstance(x, list):
+        return [_timeless(v) for v in x]
+    return x
+
+
+def test_reproduce_numbers_do_not_depend_on_the_worker_count(tmp_path):
+    """Every run is seeded: one process and a pool of two give the same results.json."""
+    subset = ["sim2-4", "sim3-1"]
+    reproduce(tmp_path / "one", seeds=2, progress=False, scenarios=subset, workers=1)
+    reproduce(tmp_path / "two", seeds=2, progress=False, scenarios=subset, workers=2)
+    one = json.loads((tmp_path / "one" / "results.json").read_text())
+    two = json.loads((tmp_path / "two" / "results.json").read_text())
+    assert _timeless(one) == _timeless(two)
+    cell = one["sim2-4"]["planners"]["fahp-cgt (utilitarian)"]
+    assert cell["runs"] == 3 and cell["seeds"][0] != cell["seeds"][1]  # seeds differ
+
+
+def test_reproduce_rejects_bad_workers(cli, tmp_path):
+    code, out, err = cli("reproduce", "--workers", "0", "--out", str(tmp_path / "r"))
+    assert code == 2 and "--workers must be >= 1" in err and out == ""

@@ -88,7 +88,9 @@ def cmd_reproduce(args) -> int:
     if args.seeds <= 0:
         raise UsageError(f"--seeds must be >= 1, got {args.seeds}")
     _prepare_out(args.out)
-    print(reproduce(args.out, seeds=args.seeds))
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    print(reproduce(args.out, seeds=args.seeds, workers=args.workers))
     print(f"\nreport: {args.out}/report.md and report.html (figures embedded), every number: "
           f"{args.out}/results.json")
     return 0
@@ -397,6 +399,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("reproduce", help="every paper scenario, ours vs the paper vs baselines")
     rp.add_argument("--seeds", type=int, default=5, help="noise seeds per scenario (default 5)")
     rp.add_argument("--out", default="out/reproduce", help="output directory")
+    rp.add_argument("--workers", type=int, help="processes (default: one per core)")
     rp.set_defaults(func=cmd_reproduce)
 
     g = sub.add_parser("generate", help="write a scenario file of any size")
@@ -450,6 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="the main job of `make demo`")
     d.add_argument("--out", default="out/demo", help="output directory")
     d.add_argument("--seeds", type=int, default=5, help="noise seeds per scenario (default 5)")
+    d.add_argument("--workers", type=int, help="processes (default: one per core)")
     d.set_defaults(func=cmd_demo)
     return p
 

@@ -101,24 +101,36 @@ def _ms(values, fmt=".2f") -> str:
     return f"{v.mean():{fmt}} +- {v.std():{fmt}}"
 
 
-def _run_cell(s, planner, rule, seeds, alone_by_seed):
-    """Exact run + seeds for one planner; a planner that fails is a cell, not a crash."""
-    if rule is not None:
-        s = s.with_(rule=rule)
-    runs = []
+def _scenario(name, rule=None):
+    s = load_scenario(name)
+    if name.startswith("sim1"):
+        s = s.with_(planner="fahp")
+    return s if rule is None else s.with_(rule=rule)
+
+
+def _one_run(job):
+    """One run of ``reproduce``: ``(scenario, column label, k)`` with k = 0 the exact run
+    and k >= 1 noise seed k - 1. Returns ``(job, result, None)``, or ``(job, None, error)``
+    (a planner that fails is a cell, not a crash)."""
+    name, label, k = job
+    planner, rule = RULE_VARIANTS[label]
     try:
-        for k, seed in enumerate([0] + list(range(seeds))):
-            noise = 0.0 if k == 0 else None
-            res = run_scenario(s, seed=seed, noise=noise, planner=make_planner(planner))
-            runs.append((res, alone_by_seed[k] if alone_by_seed else None))
-            yield None
+        res = run_scenario(_scenario(name, rule), seed=0 if k == 0 else k - 1,
+                           noise=0.0 if k == 0 else None, planner=make_planner(planner))
     except Exception as exc:  # noqa: BLE001 - reported, the others still run
-        yield {"status": "failed", "reason": str(exc).splitlines()[0] if str(exc) else
-               type(exc).__name__}
-        return
+        return job, None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return job, res, None
+
+
+def _cell(runs, alone_by_seed):
+    """A table cell's numbers from its runs ``[(result, error)]`` (exact run first)."""
+    for _, err in runs:
+        if err is not None:
+            return {"status": "failed", "reason": err}
+    runs = [(r, alone_by_seed[k] if alone_by_seed else None) for k, (r, _) in enumerate(runs)]
     exact, ex_alone = runs[0]
     noisy = runs[1:]
-    yield {
+    return {
         "status": "ok",
         "exact": exact.summary() | {"metric": _metric(exact, ex_alone)},
         "seeds": [r.summary() | {"metric": _metric(r, a)} for r, a in noisy],
@@ -176,43 +188,43 @@ def _sim1_figure(results, path) -> None:
     plotting.save_figure(fig, path)
 
 
-def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None) -> str:
-    """Run the paper's scenarios; write the report; return the Markdown summary table."""
+def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
+              workers: int | None = None) -> str:
+    """Run the paper's scenarios; write the report; return the Markdown summary table.
+
+    The runs go to ``workers`` processes (default: one per core; 1: this process); every
+    run is seeded, so the numbers do not depend on how many."""
     from . import plotting
+    from .executors import make_executor
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     names = list(scenarios or PAPER)
     plan = {n: (["fahp (no game)", "orca"] if n.startswith("sim1") else list(RULE_VARIANTS))
             for n in names}
-    total = sum(len(v) for v in plan.values()) * (1 + seeds)
-    bar = _Bar(total, "reproduce", progress)
+    jobs = [(n, label, k) for n in names for label in plan[n] for k in range(1 + seeds)]
+    bar = _Bar(len(jobs), "reproduce", progress)
+    alone = {}
+    for name in names:  # Table 8: each robot driving alone, per noise seed
+        if name.startswith("sim3"):
+            s = _scenario(name)
+            alone[name] = [alone_paths(s.with_(noise=0.0), 0)] + [alone_paths(s, k)
+                                                                 for k in range(seeds)]
+    done = {}
+    with make_executor("local", workers) as pool:
+        for job, res, err in pool.map_unordered(_one_run, jobs):
+            done[job] = (res, err)
+            bar.step(f"{job[0]} {job[1].split(' ')[0]}")
     data, rows, figures, sim1 = {}, [], [], []
     for name in names:
-        s = load_scenario(name)
-        if name.startswith("sim1"):
-            s = s.with_(planner="fahp")
-        alone = None
-        if name.startswith("sim3"):  # Table 8: each robot driving alone, per noise seed
-            alone = [alone_paths(s.with_(noise=0.0), 0)] + [alone_paths(s, k)
-                                                           for k in range(seeds)]
-        cells = {}
-        for label in plan[name]:
-            planner, rule = RULE_VARIANTS[label]
-            done = 0
-            for item in _run_cell(s, planner, rule, seeds, alone):
-                if item is None:
-                    done += 1
-                    bar.step(f"{name} {label.split(' ')[0]}")
-                else:
-                    cells[label] = item
-            for _ in range(done, 1 + seeds):  # a failed planner's runs count as done
-                bar.step(f"{name} {label.split(' ')[0]}")
+        cells = {label: _cell([done[(name, label, k)] for k in range(1 + seeds)],
+                              alone.get(name)) for label in plan[name]}
+        alone_exact = alone.get(name)
         data[name] = {"paper": PAPER[name],
                       "planners": {k: {kk: vv for kk, vv in v.items() if kk != "result"}
                                    for k, v in cells.items()}}
-        if alone is not None:
-            data[name]["alone_path_length_exact"] = [float(x) for x in alone[0]]
+        if alone_exact is not None:
+            data[name]["alone_path_length_exact"] = [float(x) for x in alone_exact[0]]
         is_sim1 = name.startswith("sim1")
         rows.append((name, _paper_text(name), {k: _cell_text(v, is_sim1) for k, v in
                                                cells.items()}))
