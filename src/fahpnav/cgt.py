@@ -39,7 +39,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from . import game, policy
+from . import game
 from .planners import FahpPlanner
 
 __all__ = ["FahpCgtPlanner"]
@@ -75,16 +75,10 @@ SLOW_FRACTIONS = (0.75, 0.5, 0.25)
 PAIR_BLOCK = 4096
 
 
-def _hold_payoff(move_scores, hold_score, held=0):
-    if not len(move_scores):
-        return float(hold_score)
-    if PATIENCE is not None:
-        return float(hold_score) * PATIENCE ** held
-    return HOLD_DISCOUNT * float(move_scores.min())
-
-
 def _hold_payoffs(scores, feasible, hold_score, held):
-    """``_hold_payoff`` of every robot at once."""
+    """Each robot's payoff for holding in a game: its hold score x PATIENCE ** (cycles
+    already held), or HOLD_DISCOUNT x its worst feasible move if PATIENCE is None; the
+    plain hold score for a robot with no feasible move."""
     if PATIENCE is not None:
         out = hold_score * PATIENCE ** held.astype(float)
     else:
@@ -190,25 +184,12 @@ class FahpCgtPlanner(FahpPlanner):
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "anytime_games": 0, "game_robot_steps": 0}
 
-    def plan(self, state, rng):
-        disp = np.zeros_like(state.est)
-        headings = state.headings.copy()
-        idx = np.flatnonzero(state.active)
-        if not len(idx):
-            self.prev = disp
-            return disp, headings
-        c = self.candidates(state, rng, idx, np.flatnonzero(~state.active))
-        choice = policy.choose_moves(c)
-        moving = choice >= 0
-        disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
+    def _decide(self, state, c, idx, choice, disp) -> None:
+        """The game on top of the FAHP choices (``FahpPlanner.plan``'s hook)."""
         if len(idx) > 1:
             self._play(state.k, c, idx, choice, disp)
         self.prev = disp.copy()
         self.held[idx] = np.where(choice < 0, self.held[idx] + 1, 0)
-        blocked = idx[choice < 0]  # no safe move, or the game said hold: look elsewhere
-        headings[blocked] = policy.turn_in_place(state.est[blocked], headings[blocked],
-                                                 self.goals[blocked], self.fov)
-        return disp, headings
 
     def _pairs(self, origin, idx) -> np.ndarray:
         """Pairs that may play together: both in one group of mutual interaction range
@@ -337,6 +318,8 @@ class _Round:
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
+        self.code = pairs[:, 0] * len(strat) + pairs[:, 1]  # a pair's key, and their order
+        self.order = np.argsort(self.code)
 
     def clash(self, ps, cur) -> np.ndarray:
         """Do pairs ``ps``' current strategies ``cur`` break the constraints?"""
@@ -369,10 +352,8 @@ class _Round:
 
     def _pair_index(self, i, j):
         """Indices into ``pairs`` of robot pairs (i, j), i < j; -1 where not a pair."""
-        width = len(self.strat)
-        code = self.pairs[:, 0] * width + self.pairs[:, 1]
-        order = np.argsort(code)
-        want = i * width + j
+        code, order = self.code, self.order
+        want = i * len(self.strat) + j
         at = order[np.minimum(np.searchsorted(code[order], want), len(code) - 1)]
         return np.where(code[at] == want, at, -1)
 

@@ -915,8 +915,7 @@ def anytime(game: Game, rule: str = "utilitarian") -> GameSolution:
     ``parallel_greedy`` on the game. It never admits a colliding joint move; it is not
     optimal (``exact=False``). Raises ``InfeasibleGame`` if even everybody holding
     conflicts."""
-    if rule not in RULES:
-        raise ValueError(f"unknown rule {rule!r}; expected one of {RULES}")
+    qz = _Quantised(game, rule)  # checks the rule; its solution() reports the choice
     s = max(len(u) for u in game.payoffs)
     cols = [np.r_[np.arange(len(u) - 1), s - 1] for u in game.payoffs]  # hold -> last
     pay = np.full((game.n, s), -np.inf)
@@ -930,11 +929,7 @@ def anytime(game: Game, rule: str = "utilitarian") -> GameSolution:
     if cur is None:
         raise InfeasibleGame("no feasible joint choice: even holding conflicts")
     choice = tuple(int(np.flatnonzero(cols[r] == c)[0]) for r, c in enumerate(cur))
-    u = np.array([p[c] for p, c in zip(game.payoffs, choice, strict=True)])
-    loss = np.array([p.max() for p in game.payoffs]) - u
-    hold = np.array([p[-1] for p in game.payoffs])
-    obj = {"utilitarian": loss.sum(), "nash-loss": np.prod(loss)}.get(rule, np.prod(u - hold))
-    return GameSolution(choice, u, loss, float(obj), rule, 0, exact=False, optimal=False)
+    return replace(qz.solution(choice, 0), exact=False, optimal=False)
 
 
 def solve(game: Game, rule: str = "utilitarian") -> GameSolution:

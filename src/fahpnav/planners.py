@@ -61,6 +61,10 @@ class FahpPlanner:
                                self.radii[idx], self.steps[idx], angles, readings,
                                self.ranges[idx], self.w_obj, s.goal_tolerance, disks)
 
+    def _decide(self, state, c, idx, choice, disp) -> None:
+        """A hook after the FAHP choice (``choice`` per robot of ``idx``, -1: none feasible;
+        ``disp`` their moves), for planners that revise it; FAHP alone keeps it."""
+
     def plan(self, state, rng):
         disp = np.zeros_like(state.est)
         headings = state.headings.copy()
@@ -70,10 +74,10 @@ class FahpPlanner:
         others = np.arange(self.s.n) if self.robots_static else np.flatnonzero(~state.active)
         c = self.candidates(state, rng, idx, others)
         choice = policy.choose_moves(c)
-        for a, i in enumerate(idx):
-            if choice[a] >= 0:
-                disp[i] = c.points[a, choice[a]] - c.origin[a]
-        blocked = idx[choice < 0]
+        moving = choice >= 0
+        disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
+        self._decide(state, c, idx, choice, disp)
+        blocked = idx[choice < 0]  # no safe move (or the game said hold): look elsewhere
         headings[blocked] = policy.turn_in_place(state.est[blocked], headings[blocked],
                                                  self.goals[blocked], self.fov)
         return disp, headings
