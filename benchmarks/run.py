@@ -41,11 +41,15 @@ except ImportError:  # running from a clone without an install
 
 import bench_game  # noqa: E402
 
-from fahpnav import generate  # noqa: E402
-from fahpnav.io import atomic_write  # noqa: E402
+from fahpnav.io.files import atomic_write  # noqa: E402
 from fahpnav.planners import make_planner  # noqa: E402
-from fahpnav.scenario import from_dict  # noqa: E402
-from fahpnav.sim import State, simulate  # noqa: E402
+from fahpnav.sim import (  # noqa: E402
+    Simulation,
+    State,
+    generate,  # noqa: E402
+    simulate,
+)
+from fahpnav.sim.scenario import from_dict  # noqa: E402
 
 DOC = HERE.parent / "docs" / "benchmarks.md"
 SIZES = (10, 100, 1000, 5000)
@@ -165,10 +169,10 @@ def child(spec: dict) -> None:
               "active": last["active"], "rss_mb": _rss_mb()})
         last["t"] = now
 
-    res = simulate(s, Timed(make_planner(spec["planner"]), on_plan), seed=0,
-                   progress=progress)
+    sim = Simulation(s, Timed(make_planner(spec["planner"]), on_plan))
+    res = sim.run(0, progress)
     sm = res.summary()
-    emit({"done": True, "steps": res.steps, "wall_s": res.wall_s, "rss_mb": _rss_mb(),
+    emit({"done": True, "steps": res.steps, "wall_s": sim.timing.wall_s, "rss_mb": _rss_mb(),
           "arrived": sm["arrived"], "stuck": len(sm["stuck"]),
           "timed_out": len(sm["timed_out"]), "collisions": sm["collisions"],
           "obstacle_collisions": sm["obstacle_collisions"],
@@ -211,7 +215,7 @@ def run_cell(spec: dict, budget: float) -> dict:
 
 def bench_fahp(calls: int, repeats: int) -> list[dict]:
     """``FahpPlanner.plan`` for one robot alone: open space, and the Sim I obstacles."""
-    from fahpnav.io import load_scenario
+    from fahpnav.io.scenarios import load_scenario
 
     rows = []
     for label, s in (("open space (circle, 1 robot)", from_dict(generate.circle(1))),

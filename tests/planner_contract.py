@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fahpnav.sensing import noisy_positions
 from fahpnav.sim import State
+from fahpnav.sim.sensing import noisy_positions
 
 #: Slack on the step length: float32 planners (RVO2) round velocities.
 STEP_SLACK = 1e-5

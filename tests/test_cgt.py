@@ -3,11 +3,13 @@
 import numpy as np
 import pytest
 
-from fahpnav import cgt, game
-from fahpnav.io import load_scenario
+from fahpnav.core import game
+from fahpnav.io.scenarios import load_scenario
+from fahpnav.planners import fahp_cgt as cgt
 from fahpnav.planners import make_planner
-from fahpnav.scenario import from_dict
+from fahpnav.planners.game_round import pass_sides as _pass_sides
 from fahpnav.sim import simulate
+from fahpnav.sim.scenario import from_dict
 
 
 def _random_scene(seed):
@@ -51,7 +53,7 @@ def test_two_robot_swap_arrives_without_collision():
     assert r.success and r.summary()["min_separation"] >= 42.0 - 1e-9
 
 
-def test_node_budget_falls_back_to_a_feasible_choice(monkeypatch):
+def test_node_budget_falls_back_to_a_feasible_choice():
     rng = np.random.default_rng(3)
     n, k = 8, 6
     pays = [rng.uniform(0.1, 1.0, k) for _ in range(n)]
@@ -63,20 +65,18 @@ def test_node_budget_falls_back_to_a_feasible_choice(monkeypatch):
             comp[(i, j)] = c
     g = game.Game(tuple(pays), comp)
     exact = game.solve(g)
-    monkeypatch.setattr(game, "NODE_LIMIT", 1)
-    cheap = game.solve(g)
+    cheap = game.solve(g, limits=game.Limits(node_limit=1))
     assert exact.exact and not cheap.exact
     assert g.feasible(cheap.choice)
     assert cheap.losses.sum() >= exact.losses.sum() - 1e-12
 
 
 @pytest.mark.parametrize("seed", range(0, 200, 10))
-def test_anytime_games_never_overlap(monkeypatch, seed):
+def test_anytime_games_never_overlap(seed):
     """With every game of 3+ robots sent to the anytime method, random scenes still never
     overlap and always end (the anytime method is feasible by construction)."""
-    monkeypatch.setattr(game, "MAX_EXACT_ROBOTS", 2)
     s = _random_scene(seed)
-    p = make_planner("fahp-cgt")
+    p = cgt.FahpCgtPlanner(limits=game.Limits(max_exact_robots=2))
     r = simulate(s, p)
     assert not r.collisions and not r.obstacle_collisions
     assert np.all(r.arrived | r.stuck | (r.steps * s.dt >= s.time_limit - 1e-9))
@@ -113,7 +113,7 @@ def _group_game_reference(planner, c, idx, choice, seen):
         now = np.linalg.norm(o[:, None] - o[None], axis=-1)
         r = planner.radii[idx[group]]
         d = np.minimum(s.d_min, np.maximum(now * (1 - 1e-9), r[:, None] + r[None]))
-        sides = cgt._pass_sides(o, prev[group], s.d_min)
+        sides = _pass_sides(o, prev[group], s.d_min)
         ahead = [p + h * (e - p) for p, e in zip(o, ends, strict=True)]
 
         def also(i, j, o=o, ahead=ahead, sides=sides):
@@ -150,7 +150,6 @@ def test_growing_games_equal_one_game_per_range_group(monkeypatch, name, noise):
 
 
 def test_pass_sides_keep_a_clear_pass_and_default_to_the_right():
-    from fahpnav.cgt import _pass_sides
 
     # robot 0 drives +x; 1 and 2 come the other way, 60 px and 10 px to its right (-y)
     # and 3, 4 stand still, 4 dead ahead of 0
@@ -184,12 +183,11 @@ def test_games_offer_slower_goal_ward_steps():
     assert np.any(short & (goal_left > full))  # a shorter step far from the goal: a game's yield
 
 
-def test_batched_games_do_not_depend_on_the_block_size(monkeypatch):
-    """Small games are solved in blocks of BATCH_ELEMS joint choices: one game per block
+def test_batched_games_do_not_depend_on_the_block_size():
+    """Small games are solved in blocks of ``batch_elems`` joint choices: one game per block
     gives the same run, bit for bit."""
     s = load_scenario("sim2-8")
     whole = simulate(s, make_planner("fahp-cgt"), seed=3)
-    monkeypatch.setattr(cgt, "BATCH_ELEMS", 1)
-    split = simulate(s, make_planner("fahp-cgt"), seed=3)
+    split = simulate(s, cgt.FahpCgtPlanner(batch_elems=1), seed=3)
     np.testing.assert_array_equal(whole.trajectories, split.trajectories)
     assert whole.extras["games"] > 10

@@ -5,8 +5,8 @@ import json
 import pytest
 import yaml
 
-from fahpnav.io import load_scenario
-from fahpnav.scenario import from_dict
+from fahpnav.io.scenarios import load_scenario
+from fahpnav.sim.scenario import from_dict
 
 ROBOT_KEYS = {"id", "start", "goal", "arrived", "arrival_time", "path_length", "straight_line",
               "increase_pct", "min_clearance", "min_separation", "safety_score"}

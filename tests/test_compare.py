@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from fahpnav.compare import compare, markdown_table, parse_planners, write_compare
-from fahpnav.io import load_scenario
+from fahpnav.experiments.compare import compare, markdown_table, parse_planners, write_compare
+from fahpnav.io.scenarios import load_scenario
 from fahpnav.planners import PLANNERS
 
 needs_pyrvo = pytest.mark.skipif(importlib.util.find_spec("pyrvo") is None,

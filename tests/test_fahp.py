@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fahpnav import fahp
+from fahpnav.core import ahp as fahp
 
 DIST = fahp.PRESETS["dist"]
 SAFETY = fahp.PRESETS["safety"]

@@ -1,7 +1,8 @@
-"""Tests of fahpnav.game: exact solver vs brute force, motion conflicts, components, rules."""
+"""Tests of fahpnav.core.game: exact solver vs brute force, motion conflicts, components, rules."""
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import itertools
 from pathlib import Path
@@ -11,17 +12,20 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import fahpnav.game as fg
-from fahpnav.game import (
+import fahpnav.core.game as fg
+from fahpnav.core.game import (
+    LIMITS,
     RULES,
     Game,
     InfeasibleGame,
+    Limits,
     components,
     motion_conflicts,
     pass_side_ok,
     solve,
     solve_brute_force,
 )
+from fahpnav.core.game.model import _Quantised
 
 _spec = importlib.util.spec_from_file_location(
     "bench_game", Path(__file__).resolve().parents[1] / "benchmarks" / "bench_game.py")
@@ -52,41 +56,41 @@ def outcome(game: Game, rule: str, fn):
 
 
 @pytest.mark.parametrize("rule", RULES)
-@pytest.mark.parametrize("enumerate_limit", [0, fg.ENUMERATE_LIMIT])  # search / enumeration
-def test_solve_equals_brute_force_on_random_games(monkeypatch, rule, enumerate_limit):
-    monkeypatch.setattr(fg, "ENUMERATE_LIMIT", enumerate_limit)
+@pytest.mark.parametrize("enumerate_limit", [0, LIMITS.enumerate_limit])  # search / enumeration
+def test_solve_equals_brute_force_on_random_games(rule, enumerate_limit):
+    limited = functools.partial(solve, limits=Limits(enumerate_limit=enumerate_limit))
     rng = np.random.default_rng(12345)
     infeasible = 0
     for _ in range(250):
         g = random_game(rng)
         want = outcome(g, rule, solve_brute_force)
-        assert outcome(g, rule, solve) == want
+        assert outcome(g, rule, limited) == want
         infeasible += want is None
     assert 0 < infeasible < 200  # both branches exercised
 
 
 @pytest.mark.parametrize("limit", [1, 8, 30])
-def test_cached_search_stays_exact_without_bucket_elimination(monkeypatch, limit):
+def test_cached_search_stays_exact_without_bucket_elimination(limit):
     # Tiny bucket tables rule bucket elimination out (or leave it to the smallest games):
     # the cached branch and bound, with real backtracking, must give the same answers.
-    monkeypatch.setattr(fg, "BUCKET_LIMIT", limit)
-    monkeypatch.setattr(fg, "ENUMERATE_LIMIT", 0)  # the searches, not the enumeration
+    # (enumerate_limit 0: the searches, not the enumeration)
+    limited = functools.partial(solve, limits=Limits(bucket_limit=limit, enumerate_limit=0))
     rng = np.random.default_rng(limit)
     for _ in range(60):
         g = random_game(rng, max_robots=6, max_k=4)
         for rule in RULES:
-            assert outcome(g, rule, solve) == outcome(g, rule, solve_brute_force)
+            assert outcome(g, rule, limited) == outcome(g, rule, solve_brute_force)
 
 
 @pytest.mark.parametrize("make", [bench.all_meet, bench.random_crowd, bench.jam])
-@pytest.mark.parametrize("enumerate_limit", [0, fg.ENUMERATE_LIMIT])
-def test_solve_equals_brute_force_on_geometric_games(monkeypatch, make, enumerate_limit):
-    monkeypatch.setattr(fg, "ENUMERATE_LIMIT", enumerate_limit)
+@pytest.mark.parametrize("enumerate_limit", [0, LIMITS.enumerate_limit])
+def test_solve_equals_brute_force_on_geometric_games(make, enumerate_limit):
+    limited = functools.partial(solve, limits=Limits(enumerate_limit=enumerate_limit))
     for seed in range(2):
         g = make(2, seed) if make is bench.jam else make(3, seed)
         assert g.compatible  # the crowd is constrained
         for rule in RULES:
-            assert outcome(g, rule, solve) == outcome(g, rule, solve_brute_force)
+            assert outcome(g, rule, limited) == outcome(g, rule, solve_brute_force)
 
 
 def test_all_meet_12_solution_is_feasible_and_moves_someone():
@@ -374,11 +378,11 @@ def dense_swap() -> Game:
     return g
 
 
-def test_recorded_ring_is_solved_exactly_within_the_budget(monkeypatch):
+def test_recorded_ring_is_solved_exactly_within_the_budget():
     g = recorded_ring()
     assert len(g.compatible) == 24 and not g.feasible([6] * 12)
     s = solve(g)
-    assert s.exact and s.optimal and g.feasible(s.choice) and s.nodes < fg.NODE_LIMIT
+    assert s.exact and s.optimal and g.feasible(s.choice) and s.nodes < LIMITS.node_limit
     assert s.choice == (6, 13, 8, 7) * 3
     greedy = fg.greedy(g)  # feasible, but worse
     assert g.feasible(greedy)
@@ -386,8 +390,7 @@ def test_recorded_ring_is_solved_exactly_within_the_budget(monkeypatch):
     assert s.payoffs.sum() == pytest.approx(bench._milp(g), abs=1e-9)  # HiGHS: same optimum
     # Exact bucket elimination (tables allowed up to 13^5) is another algorithm: same answer,
     # tie-breaks included.
-    monkeypatch.setattr(fg, "BUCKET_LIMIT", 10**6)
-    assert solve(g).choice == s.choice
+    assert solve(g, limits=Limits(bucket_limit=10**6)).choice == s.choice
 
 
 @pytest.mark.parametrize("make", [recorded_ring, dense_swap])
@@ -395,7 +398,7 @@ def test_twelve_robot_games_match_independent_checks(make):
     g = make()
     for rule in RULES:
         s = solve(g, rule)
-        assert s.exact and g.feasible(s.choice) and s.nodes < fg.NODE_LIMIT
+        assert s.exact and g.feasible(s.choice) and s.nodes < LIMITS.node_limit
     # five neighbouring robots: the optimum against the sum over all 15^5 joint choices
     five = sub_game(g, [0, 1, 2, 3, 4])
     assert solve(five).payoffs.sum() == pytest.approx(best_payoff_sum(five), abs=1e-12)
@@ -408,34 +411,32 @@ def test_twelve_robot_games_match_independent_checks(make):
 def test_dense_symmetric_swap_is_exact_and_matches_milp():
     g = dense_swap()
     s = solve(g)
-    assert s.exact and s.nodes < fg.NODE_LIMIT
+    assert s.exact and s.nodes < LIMITS.node_limit
     assert s.payoffs.sum() == pytest.approx(bench._milp(g), abs=1e-9)
     # One robot drives straight in (candidate 6), the others hold (13); by symmetry each of
     # the 12 robots could be the one, and the tie-break (smallest loss vector) picks robot 0.
     assert s.choice == (6,) + (13,) * 11
 
 
-def test_node_budget_returns_a_feasible_choice(monkeypatch):
+def test_node_budget_returns_a_feasible_choice():
     g = dense_swap()
     exact = solve(g)
     for limit in (1, 20, 200):
-        monkeypatch.setattr(fg, "NODE_LIMIT", limit)
         for rule in RULES:
-            s = solve(g, rule)
+            s = solve(g, rule, Limits(node_limit=limit))
             assert g.feasible(s.choice) and s.nodes <= (g.n + 2) * (limit + 1)
             if rule == "utilitarian":
                 assert not s.exact and not s.optimal
                 assert s.losses.sum() >= exact.losses.sum() - 1e-12
 
 
-def test_budget_in_the_tie_break_keeps_the_optimal_value(monkeypatch):
+def test_budget_in_the_tie_break_keeps_the_optimal_value():
     # A ring of 12 (horizon 1): bucket elimination is exact and finds the optimal sum in
     # 12 nodes; the two alternating patterns tie, so the tie-break needs more.
     g = bench.swap_ring(12, 0, 1.0)
     exact = solve(g)
     assert exact.exact and exact.nodes > g.n
-    monkeypatch.setattr(fg, "NODE_LIMIT", g.n + 1)
-    s = solve(g)
+    s = solve(g, limits=Limits(node_limit=g.n + 1))
     assert not s.exact and s.optimal and g.feasible(s.choice)
     assert s.objective == pytest.approx(exact.objective, abs=1e-15)
 
@@ -444,7 +445,7 @@ def test_integer_code_orders_choices_like_the_key():
     rng = np.random.default_rng(11)
     for _ in range(30):
         g = random_game(rng, max_robots=6, max_k=6)
-        qz = fg._Quantised(g, "utilitarian")
+        qz = _Quantised(g, "utilitarian")
         choices = [tuple(int(rng.integers(u.size)) for u in g.payoffs) for _ in range(40)]
         assert sorted(choices, key=qz.lex) == sorted(choices, key=qz.tail)
 
@@ -473,10 +474,9 @@ def test_anytime_greedy_order_on_a_chain():
     assert solve(g).choice == (1, 0, 1)  # here greedy happens to be optimal
 
 
-def test_games_above_the_exact_size_go_to_anytime(monkeypatch):
+def test_games_above_the_exact_size_go_to_anytime():
     g = dense_swap()
-    monkeypatch.setattr(fg, "MAX_EXACT_ROBOTS", 6)
-    s = solve(g)
+    s = solve(g, limits=Limits(max_exact_robots=6))
     assert not s.exact and not s.optimal and g.feasible(s.choice) and s.nodes == 0
 
 

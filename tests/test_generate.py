@@ -1,4 +1,4 @@
-"""Scenario generators (`fahpnav.generate`, `fahpnav generate`): valid scenes of any size,
+"""Scenario generators (`fahpnav.sim.generate`, `fahpnav generate`): valid scenes of any size,
 seeded, with the documented geometry; checked with brute-force distances and the world's
 own clearance, not with the generators' cKDTree code."""
 
@@ -9,12 +9,12 @@ import pytest
 import yaml
 from scipy.spatial.distance import pdist
 
-from fahpnav import generate as g
-from fahpnav.io import load_scenario, scenario_yaml
+from fahpnav.io.scenarios import load_scenario, scenario_yaml
 from fahpnav.planners import make_planner
-from fahpnav.scenario import from_dict
+from fahpnav.sim import generate as g
 from fahpnav.sim import simulate
-from fahpnav.world import Circle
+from fahpnav.sim.scenario import from_dict
+from fahpnav.sim.world import Circle
 
 
 def scene(kind, n, seed=0):

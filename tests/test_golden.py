@@ -5,7 +5,7 @@ reported by `fahpnav reproduce`, not asserted here beyond sanity bounds."""
 import numpy as np
 import pytest
 
-from fahpnav.io import load_scenario
+from fahpnav.io.scenarios import load_scenario
 from fahpnav.planners import make_planner
 from fahpnav.sim import simulate
 

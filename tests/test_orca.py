@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from planner_contract import check_planner
 
-import fahpnav.orca as orca
-from fahpnav.io import load_scenario
+import fahpnav.planners.orca as orca
+from fahpnav.experiments.run import run_scenario
+from fahpnav.io.scenarios import load_scenario
 from fahpnav.planners import make_planner
-from fahpnav.runner import run_scenario
-from fahpnav.scenario import from_dict
-from fahpnav.world import Circle, Polygon, Rect, World
+from fahpnav.sim.scenario import from_dict
+from fahpnav.sim.world import Circle, Polygon, Rect, World
 
 needs_pyrvo = pytest.mark.skipif(importlib.util.find_spec("pyrvo") is None,
                                  reason="pyrvo not installed (pip install 'fahpnav[orca]')")

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from fahpnav import fahp, policy
-from fahpnav.sensing import ray_angles, scan
-from fahpnav.world import Rect, World
+from fahpnav.core import ahp as fahp
+from fahpnav.planners import candidates as policy
+from fahpnav.sim.sensing import ray_angles, scan
+from fahpnav.sim.world import Rect, World
 
 W = fahp.weights(fahp.PRESETS["dist"]).weights
 

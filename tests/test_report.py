@@ -2,7 +2,7 @@
 
 import json
 
-from fahpnav.report import PAPER, RULE_VARIANTS, reproduce
+from fahpnav.experiments.reproduce import PAPER, RULE_VARIANTS, reproduce
 
 
 def test_reproduce_subset_writes_report(tmp_path):

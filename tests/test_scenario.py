@@ -5,8 +5,8 @@ import math
 import pytest
 import yaml
 
-from fahpnav.io import load_scenario
-from fahpnav.scenario import ScenarioError, from_dict, to_dict
+from fahpnav.io.scenarios import load_scenario, parse_scenario
+from fahpnav.sim.scenario import ScenarioError, from_dict, to_dict
 
 MINIMAL = """
 name: example
@@ -75,7 +75,7 @@ def test_validation_errors_name_the_problem(mutate, needle):
     d = _d()
     mutate(d)
     with pytest.raises(ScenarioError, match=None) as exc:
-        from_dict(d, "f.yaml")
+        parse_scenario(d, "f.yaml")  # the structure (from_dict), then the planner's name
     assert needle in str(exc.value)
     assert str(exc.value).startswith("f.yaml")
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from fahpnav.sensing import noisy_positions, ray_angles, scan
-from fahpnav.world import Circle, Rect, World
+from fahpnav.sim.sensing import noisy_positions, ray_angles, scan
+from fahpnav.sim.world import Circle, Rect, World
 
 
 def _scene(seed):

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from fahpnav.io import load_scenario
+from fahpnav.io.scenarios import load_scenario
 from fahpnav.planners import make_planner
-from fahpnav.scenario import from_dict
 from fahpnav.sim import simulate
+from fahpnav.sim.scenario import from_dict
 
 
 class Straight:

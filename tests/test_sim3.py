@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from fahpnav import runner
-from fahpnav.io import load_scenario
-from fahpnav.world import Circle, Rect
+from fahpnav.experiments import run as runner
+from fahpnav.io.scenarios import load_scenario
+from fahpnav.sim.world import Circle, Rect
 
 NAMES = ("sim3-1", "sim3-2", "sim3-3")
 #: Table 7 of the paper: start and goal of R1..R9; scenario 1 = R1, R2; 2 = R3..R5; 3 = R6..R9.

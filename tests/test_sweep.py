@@ -12,11 +12,19 @@ import pyarrow.parquet as pq
 import pytest
 
 from fahpnav import cli
-from fahpnav.executors import LocalPool
-from fahpnav.io import scenario_mapping
-from fahpnav.scenario import ScenarioError
-from fahpnav.sweep import TIMING, SweepError, apply_override, expand, parse_set, run_sweep
-from fahpnav.sweep_store import aggregate, read_rows
+from fahpnav.experiments.executors import LocalPool
+from fahpnav.experiments.metrics import aggregate
+from fahpnav.experiments.sweep import (
+    TIMING,
+    SweepError,
+    apply_override,
+    expand,
+    parse_set,
+    run_sweep,
+)
+from fahpnav.io.scenarios import scenario_mapping
+from fahpnav.io.sweep_store import read_rows
+from fahpnav.sim.scenario import ScenarioError
 
 RULES = ("planner.rule", ["utilitarian", "nash-loss"])
 
@@ -291,7 +299,7 @@ def test_plot_sweep_writes_a_png_and_names_bad_columns(reference, tmp_path, caps
 
 
 def test_series_means_match_rows(reference):
-    from fahpnav.sweep_store import series
+    from fahpnav.experiments.metrics import series
 
     _, rows = reference
     (h, xs, means, stds, ns), = series(rows, "planner.rule", "mean_path_length")

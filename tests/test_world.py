@@ -1,7 +1,7 @@
-"""Tests for fahpnav.world.
+"""Tests for fahpnav.sim.world.
 
 Shapely is the independent oracle for distances, containment and ray/boundary
-intersections: it shares no code with fahpnav.world (which is pure numpy).
+intersections: it shares no code with fahpnav.sim.world (which is pure numpy).
 Circle distances in the oracle are computed analytically (exact), and for ray casts
 circles are approximated by shapely buffers (quad_segs=256) with a matching tolerance.
 """
@@ -16,16 +16,13 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, box
 from shapely.geometry import Polygon as ShPolygon
 
-from fahpnav.world import (
-    Circle,
-    Polygon,
-    Rect,
-    World,
+from fahpnav.core.geometry import (
     point_segment_distance,
     points_in_polygon,
     raycast_disks,
     segment_segment_distance,
 )
+from fahpnav.sim.world import Circle, Polygon, Rect, World
 
 SIZE = 100.0
 
@@ -367,7 +364,7 @@ def test_nearby_keeps_close_obstacles():
 
 
 def test_blockwise_evaluation_matches_single_block(monkeypatch):
-    import fahpnav.world as world_module
+    import fahpnav.core.geometry as world_module
 
     world = random_scene(2)
     rng = np.random.default_rng(11)
@@ -385,7 +382,7 @@ def test_blockwise_evaluation_matches_single_block(monkeypatch):
 def test_queries_within_reach_match_all_pairs(monkeypatch, seed):
     """The k-d tree path (queries limited to obstacles within reach) gives the all-pairs
     answer bit for bit wherever that answer is within reach, and never less elsewhere."""
-    import fahpnav.world as world_module
+    import fahpnav.core.geometry as world_module
 
     world = random_scene(seed, n_circles=25, n_rects=25, n_polys=25)
     rng = np.random.default_rng(seed)

@@ -1,0 +1,90 @@
+"""Which pairs of moves may not be taken together: the closest approach of two linearly
+moving disks (replacing the paper's end-point test of eq. 23), the pass-side rule, and the
+range groups of the paper's section 4.2."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+
+def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
+    """Batched ``motion_conflicts``: ``(P, A, B)`` bool for P pairs at once.
+
+    ``r0`` (P, 2) is p_i - p_j, ``di`` (P, A, 2) and ``dj`` (P, B, 2) the displacements of
+    each pair's two robots, ``d_min`` a scalar or (P,). True where the two come closer than
+    ``d_min`` at some t in [0, 1] of the simultaneous linear motion. Closed form in relative
+    motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``.
+    """
+    r0 = np.asarray(r0, float).reshape(-1, 2)
+    di, dj = np.asarray(di, float), np.asarray(dj, float)
+    rx, ry = r0[:, 0, None, None], r0[:, 1, None, None]
+    vx = di[:, :, None, 0] - dj[:, None, :, 0]  # (P, A, B), component by component:
+    vy = di[:, :, None, 1] - dj[:, None, :, 1]  # several times faster than einsum here
+    vv = vx * vx + vy * vy
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(vv > 0, -(vx * rx + vy * ry) / vv, 0.0)
+    np.clip(t, 0.0, 1.0, out=t)
+    cx, cy = rx + t * vx, ry + t * vy
+    d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
+    return cx * cx + cy * cy < d2
+
+
+def motion_conflicts(p_i, ends_i, p_j, ends_j, d_min: float) -> np.ndarray:
+    """``(k_i, k_j)`` bool: True where robots i, j moving ``p -> ends[a]``, ``p -> ends[b]``
+    simultaneously (linear, same duration) come closer than ``d_min`` for some t in [0, 1]
+    (``pair_conflicts`` for one pair)."""
+    p_i, p_j = np.asarray(p_i, float), np.asarray(p_j, float)
+    di = np.asarray(ends_i, float).reshape(-1, 2) - p_i
+    dj = np.asarray(ends_j, float).reshape(-1, 2) - p_j
+    return pair_conflicts((p_i - p_j)[None], di[None], dj[None], float(d_min))[0]
+
+
+def pair_sides_ok(r0, di, dj, side) -> np.ndarray:
+    """Batched ``pass_side_ok``: ``(P, A, B)`` for P pairs (``r0`` (P, 2) = p_i - p_j,
+    displacements ``di`` (P, A, 2), ``dj`` (P, B, 2), ``side`` (P,))."""
+    r0 = np.asarray(r0, float).reshape(-1, 2)
+    di, dj = np.asarray(di, float), np.asarray(dj, float)
+    rx, ry = r0[:, 0, None, None], r0[:, 1, None, None]
+    vx = di[:, :, None, 0] - dj[:, None, :, 0]
+    vy = di[:, :, None, 1] - dj[:, None, :, 1]
+    cross = rx * vy - ry * vx
+    side = np.asarray(side, float).reshape(-1, 1, 1)
+    return ~(((vx * rx + vy * ry) < 0) & (side * cross < 0))
+
+
+def pass_side_ok(p_i, ends_i, p_j, ends_j, side: float) -> np.ndarray:
+    """``(k_i, k_j)`` bool: False where the pair approaches (``r0 . v < 0``) turning the
+    wrong way, i.e. with ``side * cross(r0, v) < 0``, for relative position
+    ``r0 = p_i - p_j`` and relative displacement ``v = (ends_i[a] - p_i) - (ends_j[b] - p_j)``.
+
+    ``cross(r0, v) > 0`` (counter-clockwise relative motion) is two robots passing each other
+    on the right; the sign does not depend on which of the two is ``i``. ``side = 0``
+    allows every pair.
+    """
+    p_i, p_j = np.asarray(p_i, float), np.asarray(p_j, float)
+    di = np.asarray(ends_i, float).reshape(-1, 2) - p_i
+    dj = np.asarray(ends_j, float).reshape(-1, 2) - p_j
+    return pair_sides_ok((p_i - p_j)[None], di[None], dj[None], float(side))[0]
+
+
+def components(positions, interaction_range: float) -> list[list[int]]:
+    """Connected components of "centre distance <= interaction_range" (chains join).
+
+    Members sorted; components sorted by smallest member.
+    """
+    pts = np.asarray(positions, float).reshape(-1, 2)
+    n = len(pts)
+    if n == 0:
+        return []
+    pairs = cKDTree(pts).query_pairs(float(interaction_range), output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    groups: dict[int, list[int]] = {}
+    for i, lab in enumerate(labels.tolist()):
+        groups.setdefault(lab, []).append(i)
+    return sorted(groups.values(), key=lambda g: g[0])
+
+

@@ -1,0 +1,122 @@
+"""Reductions shared by the exact searches: arc consistency and neighbourhood dominance
+(``_reduce``), the min-fill elimination order of bucket elimination, bit masks and the
+static search order of the cached branch and bound."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from .model import Game
+
+
+def _elimination_order(n: int, edges: set[tuple[int, int]],
+                       size: list[int]) -> tuple[list[int], int]:
+    """Greedy min-fill order (ties: smallest table, then index); first = eliminated first.
+    Also returns the largest bucket table (entries) that eliminating in this order builds."""
+    nb = {r: set() for r in range(n)}
+    for i, j in edges:
+        nb[i].add(j)
+        nb[j].add(i)
+    out, widest = [], 1
+    while nb:
+        def cost(r):
+            ns = sorted(nb[r])
+            fill = sum(b not in nb[a] for a, b in itertools.combinations(ns, 2))
+            return fill, math.prod(size[x] for x in ns) * size[r], r
+        c, r = min((cost(r), r) for r in nb)
+        widest = max(widest, c[1])
+        for a, b in itertools.combinations(nb[r], 2):
+            nb[a].add(b)
+            nb[b].add(a)
+        for a in nb.pop(r):
+            nb[a].discard(r)
+        out.append(r)
+    return out, widest
+
+
+_LOWER = np.tri(64, 64, -1, dtype=bool)  # _LOWER[a, b]: b comes before a
+
+
+def _reduce(doms: list[list[int]], cons: dict) -> bool:
+    """In place, to a fixpoint: drop strategies with no compatible strategy of some neighbour
+    (arc consistency) or dominated by an earlier one (no lower weight, compatible with a
+    superset). Exact for keys that prefer, robot by robot, higher weight then lower index.
+    Returns False if some robot is left with no strategy."""
+    nbrs: dict[int, list[tuple[int, int]]] = {r: [] for r in range(len(doms))}
+    for i, j in cons:
+        nbrs[i].append((i, j))
+        nbrs[j].append((i, j))
+    dirty = set(range(len(doms)))
+    while dirty:
+        r = dirty.pop()
+        if not nbrs[r]:  # unconstrained: only the best strategy can be chosen
+            keep = np.arange(len(doms[r])) == 0
+        else:
+            blocks = [cons[p] if p[0] == r else cons[p].T for p in nbrs[r]]
+            keep = blocks[0].any(1)
+            for b in blocks[1:]:
+                keep &= b.any(1)  # a compatible strategy left with every neighbour
+            m = np.hstack(blocks)
+            mf = m.astype(np.float32)  # BLAS; counts of a few hundred are exact in float32
+            cover = (mf @ (1.0 - mf).T) == 0  # cover[a, b]: b is compatible wherever a is
+            k = len(m)
+            lower = _LOWER[:k, :k] if k <= len(_LOWER) else np.tri(k, k, -1, dtype=bool)
+            keep &= ~(cover & lower).any(1)  # ... and b comes first
+        if keep.all():
+            continue
+        if not keep.any():
+            return False
+        doms[r] = [k for k, ok in zip(doms[r], keep, strict=True) if ok]
+        for p in nbrs[r]:
+            cons[p] = cons[p][keep] if p[0] == r else cons[p][:, keep]
+            dirty.add(p[1] if p[0] == r else p[0])
+    return True
+
+
+def _reduced(game: Game, allowed: list[np.ndarray], q: list[list[int]]):
+    """Domains (strategy indices, by increasing loss then index) and the constraint tables
+    between them after ``_reduce`` (all-compatible pairs dropped), or None if infeasible."""
+    doms = [sorted(np.flatnonzero(a).tolist(), key=lambda k, qi=qi: (qi[k], k))
+            for a, qi in zip(allowed, q, strict=True)]
+    if not all(doms):
+        return None
+    cons = {p: c[np.ix_(doms[p[0]], doms[p[1]])] for p, c in game.compatible.items()}
+    if not _reduce(doms, cons):
+        return None
+    return doms, {p: c for p, c in cons.items() if not c.all()}
+
+
+def _masks(c: np.ndarray) -> list[int]:
+    """Bit masks of the rows of a bool matrix (bit b = column b)."""
+    k = c.shape[1]
+    if k < 63:
+        return (c.astype(np.int64) @ (np.int64(1) << np.arange(k, dtype=np.int64))).tolist()
+    return [sum(1 << b for b in np.flatnonzero(row).tolist()) for row in c]
+
+
+def _static_order(n: int, cons: dict) -> list[int]:
+    """Maximum cardinality search weighted by tightness (number of incompatible strategy
+    pairs): next comes the robot most constrained by those already ordered (ties: the most
+    constrained overall, then the lowest index). Chains and rings are walked along, so few
+    future domains depend on the past; dense games start with their tightest robots."""
+    tight = [0] * n
+    link: list[dict[int, int]] = [{} for _ in range(n)]
+    for (i, j), c in cons.items():
+        t = int(c.size - np.count_nonzero(c))
+        link[i][j] = link[j][i] = t
+        tight[i] += t
+        tight[j] += t
+    score = [0] * n  # tightness towards the robots already ordered
+    order: list[int] = []
+    left = set(range(n))
+    while left:
+        r = max(left, key=lambda v: (score[v], tight[v], -v))
+        order.append(r)
+        left.remove(r)
+        for v, t in link[r].items():
+            score[v] += t
+    return order
+

@@ -1,0 +1,214 @@
+"""Pure 2-D geometry, vectorised over points, rays and segments: distances between points
+and segments, segment pairs, polygon containment, and ray casts against disks and edges.
+
+Lengths are in the caller's units (pixels or metres); angles are absolute radians. Points
+are ``(N, 2)`` float arrays, segments ``(..., 2, 2)`` as ``[[x0, y0], [x1, y1]]``. A ray
+that hits nothing reads ``inf``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .spatial import min_by_row, near_pairs
+
+__all__ = ["raycast_disks", "point_segment_distance", "segment_segment_distance",
+           "points_in_polygon", "PARALLEL_EPS", "EDGE_PARAM_EPS", "CHUNK_ELEMS",
+           "NEAR_MIN_PAIRS"]
+
+# A ray is treated as parallel to an edge (no hit) when |sin(angle between them)| is below
+# this; a ray grazing along an edge is still stopped by the neighbouring edges at its ends.
+PARALLEL_EPS = 1e-12
+# Slack on the edge parameter s in [0, 1]: a ray through a vertex shared by two edges must
+# not slip between them because of rounding in s.
+EDGE_PARAM_EPS = 1e-9
+# Work in row blocks so each (rows x edges [x rays]) temporary stays near this many elements:
+# bounds memory for large scenes while keeping numpy's per-call overhead negligible.
+CHUNK_ELEMS = 1 << 17
+# Above this many (query x object) pairs, a query with a finite reach asks a k-d tree which
+# objects are within reach (``fahpnav.spatial``) instead of testing every pair.
+NEAR_MIN_PAIRS = 4096
+# A polygon whose |area| is below this fraction of its squared bounding-box diagonal is
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z-component of the 2-D cross product, broadcast over leading axes."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def point_segment_distance(p, a, b) -> np.ndarray:
+    """Distance from points ``p`` to segments ``a -> b``; all ``(..., 2)``, broadcast.
+
+    Zero-length segments (a == b) reduce to point-point distance.
+    """
+    p, a, b = (np.asarray(x, dtype=float) for x in (p, a, b))
+    abx, aby = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
+    apx, apy = p[..., 0] - a[..., 0], p[..., 1] - a[..., 1]
+    den = abx * abx + aby * aby
+    num = apx * abx + apy * aby
+    shape = np.broadcast_shapes(num.shape, den.shape)
+    t = np.clip(np.divide(num, den, out=np.zeros(shape), where=den > 0), 0.0, 1.0)
+    return np.hypot(apx - t * abx, apy - t * aby)
+
+
+def segment_segment_distance(a0, a1, b0, b1) -> np.ndarray:
+    """Minimum distance between segments ``a0 -> a1`` and ``b0 -> b1``; all ``(..., 2)``.
+
+    0 where they cross; parallel, collinear and zero-length segments are handled by the
+    four endpoint-to-segment distances (exact for non-crossing segments in 2-D).
+    """
+    a0, a1, b0, b1 = (np.asarray(x, dtype=float) for x in (a0, a1, b0, b1))
+    ea, eb = a1 - a0, b1 - b0
+    s1, s2 = np.sign(_cross(ea, b0 - a0)), np.sign(_cross(ea, b1 - a0))
+    s3, s4 = np.sign(_cross(eb, a0 - b0)), np.sign(_cross(eb, a1 - b0))
+    crossing = (s1 * s2 < 0) & (s3 * s4 < 0)
+    d = np.minimum(
+        np.minimum(point_segment_distance(a0, b0, b1), point_segment_distance(a1, b0, b1)),
+        np.minimum(point_segment_distance(b0, a0, a1), point_segment_distance(b1, a0, a1)),
+    )
+    return np.where(crossing, 0.0, d)
+
+
+def _edge_crossings(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(N, E) bool: does the +x ray from each point cross each edge (even-odd rule)."""
+    return _crossings(points[:, None], edges[None])
+
+
+def _crossings(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """``_edge_crossings`` broadcast: points (..., 2) against edges (..., 2, 2)."""
+    px, py = points[..., 0], points[..., 1]
+    ax, ay, bx, by = (edges[..., i, j] for i in (0, 1) for j in (0, 1))
+    straddle = (ay > py) != (by > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = ax + (py - ay) * (bx - ax) / (by - ay)
+    return straddle & (px < x_at)
+
+
+def _polygon_edges(vertices: np.ndarray) -> np.ndarray:
+    return np.stack([vertices, np.roll(vertices, -1, axis=0)], axis=1)
+
+
+def points_in_polygon(points, vertices) -> np.ndarray:
+    """(N,) bool, even-odd point-in-polygon for ``points`` (N, 2) and ``vertices`` (V, 2).
+
+    Points exactly on the boundary may go either way.
+    """
+    p = _as_points(points)
+    edges = _polygon_edges(np.asarray(vertices, dtype=float))
+    return np.logical_xor.reduce(_edge_crossings(p, edges), axis=1)
+
+
+def _as_points(points, name: str = "points") -> np.ndarray:
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (N, 2), got {p.shape}")
+    return p
+
+
+def _directions(angles, n: int) -> np.ndarray:
+    a = np.asarray(angles, dtype=float)
+    if a.ndim != 2 or a.shape[0] != n:
+        raise ValueError(f"angles must have shape (N={n}, R), got {a.shape}")
+    return np.stack([np.cos(a), np.sin(a)], axis=-1)
+
+
+def _ray_disk_t(oc: np.ndarray, d: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Distance along unit rays d (..., R, 2) from origins at offset oc = o - c (..., 1, 2) to
+    disks of radius r (..., 1): inf on a miss, 0 from inside."""
+    b = (d * oc).sum(-1)  # d . (o - c)
+    cc = (oc * oc).sum(-1) - r * r  # > 0 when outside the disk
+    disc = b * b - cc
+    hit = (disc >= 0) & (b < 0) & (cc > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # near root -b - sqrt(disc), in the cancellation-free form cc / (-b + sqrt(disc))
+        t = np.where(hit, cc / (-b + np.sqrt(np.maximum(disc, 0.0))), np.inf)
+    return np.where(cc <= 0, 0.0, t)
+
+
+def _ray_disks(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray, exclude) -> np.ndarray:
+    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against disks c (M,2), r (M,)."""
+    oc = o[:, None, :] - c[None]  # (N, M, 2)
+    t = _ray_disk_t(oc[:, None, :, :], d[:, :, None, :], r)  # (N, R, M)
+    if exclude is not None:
+        t = np.where(np.asarray(exclude, dtype=bool)[:, None, :], np.inf, t)
+    return t.min(axis=-1, initial=np.inf)
+
+
+def _ray_disks_near(o, d, c, r, exclude, max_range: float) -> np.ndarray:
+    """``_ray_disks`` over only the disks that can be hit within ``max_range``."""
+    i, j = near_pairs(o, c, max_range + float(r.max()))
+    if exclude is not None:
+        keep = j != exclude[i] if exclude.ndim == 1 else ~exclude[i, j]
+        i, j = i[keep], j[keep]
+    t = _ray_disk_t((o[i] - c[j])[:, None, :], d[i], r[j][:, None])  # (P, R)
+    return min_by_row(i, t, len(o))
+
+
+def _ray_segment_t(wx, wy, dx, dy, ex, ey) -> np.ndarray:
+    """Distance along unit rays (dx, dy) to edges a -> a + e, with w = a - o; broadcast.
+
+    Solves o + t d = a + s e; conditions are tested on numerators scaled by sign(denom)
+    so that only the hits need a division.
+    """
+    denom = dx * ey - dy * ex
+    sign = np.where(denom < 0, -1.0, 1.0)
+    tn = (wx * ey - wy * ex) * sign
+    sn = (wx * dy - wy * dx) * sign
+    denom = np.abs(denom)
+    hit = (denom > PARALLEL_EPS * np.hypot(ex, ey)) & (tn >= 0)
+    hit &= (sn >= -EDGE_PARAM_EPS * denom) & (sn <= (1 + EDGE_PARAM_EPS) * denom)
+    return np.divide(tn, denom, out=np.full(denom.shape, np.inf), where=hit)
+
+
+def _ray_segments(o: np.ndarray, d: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against edges (E,2,2)."""
+    ax, ay = edges[:, 0, 0], edges[:, 0, 1]
+    ex, ey = edges[:, 1, 0] - ax, edges[:, 1, 1] - ay  # (E,)
+    wx, wy = (ax - o[:, 0, None])[:, None], (ay - o[:, 1, None])[:, None]  # (N, 1, E)
+    t = _ray_segment_t(wx, wy, d[..., 0, None], d[..., 1, None], ex, ey)  # (N, R, E)
+    return t.min(axis=-1, initial=np.inf)
+
+
+def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.inf) -> np.ndarray:
+    """Distance along each ray to the first disk hit; ``np.inf`` if none within ``max_range``.
+
+    origins (N, 2), angles (N, R) absolute radians, centers (M, 2), radii (M,),
+    exclude (N, M) bool or None (True: origin i ignores disk j, e.g. a robot itself), or
+    (N,) int: the one disk each origin ignores (-1 for none).
+    A ray whose origin lies inside a (non-excluded) disk reads 0. Returns (N, R).
+    With a finite ``max_range`` only the disks within reach are tested (a k-d tree query),
+    so a crowd costs (robots x neighbours), not (robots x robots); same result.
+    """
+    o = _as_points(origins, "origins")
+    d = _directions(angles, len(o))
+    c = _as_points(centers, "centers")
+    r = np.asarray(radii, dtype=float).reshape(len(c))
+    ex = None
+    if exclude is not None and np.ndim(exclude) == 1 and len(exclude) == len(o):
+        ex = np.asarray(exclude, dtype=np.intp)
+    elif exclude is not None:
+        if np.shape(exclude) != (len(o), len(c)):
+            raise ValueError(f"exclude must have shape {(len(o), len(c))} or ({len(o)},), "
+                             f"got {np.shape(exclude)}")
+        ex = np.asarray(exclude, dtype=bool)
+    if np.isfinite(max_range) and len(c) and len(o) * len(c) > NEAR_MIN_PAIRS:
+        t = _ray_disks_near(o, d, c, r, ex, float(max_range))
+    else:
+        if ex is not None and ex.ndim == 1:
+            ex = ex[:, None] == np.arange(len(c))[None, :]
+        t = _ray_disks(o, d, c, r, ex)
+    return np.where(t > max_range, np.inf, t)
+
+
+def _blockwise(fn, arrays: tuple[np.ndarray, ...], per_row: int):
+    """fn over row blocks of ``arrays``, concatenated; None if one block would do."""
+    n, step = len(arrays[0]), max(1, CHUNK_ELEMS // max(1, per_row))
+    if n <= step:
+        return None
+    return np.concatenate([fn(*(a[i : i + step] for a in arrays)) for i in range(0, n, step)])
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.flags.writeable = False
+    return a

@@ -1,0 +1,91 @@
+"""Running one scenario end to end (a thin layer over ``fahpnav.sim``) and writing a run's
+files: result.json, trajectories.csv, trajectory.png and, on request, an animation."""
+
+from __future__ import annotations
+
+import csv
+import io as _io
+from pathlib import Path
+
+import numpy as np
+
+from ..io.files import atomic_write, write_json
+from ..planners.registry import make_planner
+from ..sim.engine import Simulation, Timing
+from ..sim.result import SimResult
+from ..sim.scenario import Scenario
+
+__all__ = ["run_scenario", "timed_run", "write_run", "alone_paths", "result_dict",
+           "trajectories_csv"]
+
+
+def alone_paths(scenario: Scenario, seed: int | None = 0) -> np.ndarray:
+    """Each robot's FAHP path length when it drives alone (the others absent): Table 8's
+    'original travel distance'."""
+    out = np.empty(scenario.n)
+    for i, r in enumerate(scenario.robots):
+        solo = scenario.with_(robots=(r,), name=f"{scenario.name}-R{i + 1}-alone")
+        res = Simulation(solo, make_planner("fahp")).run(seed)
+        out[i] = res.path_length[0] if res.arrived[0] else np.nan
+    return out
+
+
+def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None = None,
+              alone: bool = False, planner=None) -> tuple[SimResult, Timing]:
+    """One run and its timing. ``planner``: a planner object (default: a fresh one of the
+    scenario's planner); ``noise`` overrides the scenario's sigma; ``alone`` also runs each
+    robot alone (``alone_paths``) and puts its paths in the result's extras."""
+    sim = Simulation(scenario, planner or make_planner(scenario.planner), noise=noise)
+    res = sim.run(seed)
+    if alone:
+        res.extras["alone_path_length"] = alone_paths(scenario.with_(noise=res.noise), seed)
+    return res, sim.timing
+
+
+def run_scenario(scenario: Scenario, *, seed: int | None = 0, noise: float | None = None,
+                 alone: bool = False, planner=None) -> SimResult:
+    """``timed_run`` without the timing."""
+    return timed_run(scenario, seed=seed, noise=noise, alone=alone, planner=planner)[0]
+
+
+def result_dict(res: SimResult, timing: Timing | None = None) -> dict:
+    """The run's result.json: ``SimResult.to_dict()``, the increase over driving alone where
+    it was measured, and the timings (if given) in the summary."""
+    d = res.to_dict()
+    if timing is not None:
+        d["summary"].update(timing.to_dict())
+    solo = res.extras.get("alone_path_length")
+    if solo is not None:
+        for r, a in zip(d["robots"], solo, strict=True):
+            ok = bool(np.isfinite(a))
+            r["alone_path_length"] = float(a) if ok else None
+            r["increase_over_alone_pct"] = (100.0 * (r["path_length"] - a) / a) if ok else None
+        vals = [r["increase_over_alone_pct"] for r in d["robots"]
+                if r["increase_over_alone_pct"] is not None]
+        d["summary"]["mean_increase_over_alone_pct"] = float(np.mean(vals)) if vals else None
+        d["stats"] = {k: v for k, v in d["stats"].items() if k != "alone_path_length"}
+    return d
+
+
+def trajectories_csv(res: SimResult) -> str:
+    buf = _io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["step", "t", "robot", "x", "y"])
+    for k, frame in enumerate(res.trajectories):
+        for i, (x, y) in enumerate(frame):
+            w.writerow([k, f"{k * res.scenario.dt:.6g}", i, f"{x:.6f}", f"{y:.6f}"])
+    return buf.getvalue()
+
+
+def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = None) -> None:
+    """result.json, trajectories.csv, trajectory.png (and run.gif), each written atomically."""
+    from ..viz.animation import save_gif
+    from ..viz.trajectories import plot_results, save_figure
+
+    out = Path(out)
+    write_json(out / "result.json", result_dict(res, timing))
+    with atomic_write(out / "trajectories.csv") as fh:
+        fh.write(trajectories_csv(res))
+    save_figure(plot_results([res], ncols=1, size=6), out / "trajectory.png")
+    if gif:
+        save_gif(res, out / "run.gif")

@@ -1,0 +1,171 @@
+"""A sweep's results on disk, durable run by run, and the aggregate tables.
+
+Layout of the output directory::
+
+    sweep.json           what was asked: the grid's run ids in order, the parameter columns
+                         and the metric columns with their kinds
+    parts/<run_id>.parquet   one row, written the moment its run finishes
+    runs.parquet         every row, in grid order, once the sweep is complete
+
+Durability: a part is written to a temporary file, fsynced, renamed into place and its
+directory fsynced (``io.atomic_write(durable=True)``), so it exists whole or not at all, and
+once it exists it survives a crash. A run is finished exactly when its id has a part or a row
+in runs.parquet: ``--resume`` runs the others, never a finished one. Completion writes
+runs.parquet atomically and only then removes the parts; a crash between the two leaves a
+row in both, identical, read once (readers take runs.parquet plus the parts, by run id).
+Only the sweep's own process writes (workers return rows to it), so one writer, no locks.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .files import atomic_write, write_json
+
+__all__ = ["SweepStore", "SweepError", "param_kinds", "read_rows"]
+
+
+class SweepError(RuntimeError):
+    """A sweep that cannot go on (bad out dir, a dead worker, no Ray): one line for the CLI."""
+
+#: The layout of sweep.json and the rows (2: the metric columns are in the manifest).
+FORMAT = 2
+
+_ARROW = {"int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(), "str": pa.string(),
+          "json": pa.string()}
+
+
+def _kind(values) -> str:
+    if all(isinstance(v, bool) for v in values):
+        return "bool"
+    if all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+        return "int"
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+        return "float"
+    return "str" if all(isinstance(v, str) for v in values) else "json"
+
+
+def param_kinds(specs) -> list[list[str]]:
+    """[key, kind] per --set parameter: a column type that holds every value given."""
+    if not specs:
+        return []
+    keys = [k for k, _ in specs[0].params]
+    return [[k, _kind([dict(s.params)[k] for s in specs])] for k in keys]
+
+
+def _schema(params, columns: dict) -> pa.Schema:
+    fields = [("run_id", pa.string()), ("scenario", pa.string()), ("planner", pa.string()),
+              ("seed", pa.int64())]
+    fields += [(k, _ARROW[kind]) for k, kind in params]
+    fields += [("status", pa.string()), ("error", pa.string())]
+    fields += [(k, _ARROW[kind]) for k, kind in columns.items()]
+    return pa.schema(fields)
+
+
+def _cell(kind, v):
+    if v is None:
+        return None
+    return json.dumps(v, sort_keys=True) if kind == "json" else float(v) if kind == "float" \
+        else v
+
+
+class SweepStore:
+    def __init__(self, out: Path, manifest: dict):
+        self.out, self.manifest = out, manifest
+        self.params = [tuple(p) for p in manifest["params"]]
+        self.columns = dict(manifest["columns"])
+        self.schema = _schema(self.params, self.columns)
+        self.parts = out / "parts"
+
+    @classmethod
+    def open(cls, out, specs, columns: dict, *, resume: bool,
+             describe: dict | None = None) -> SweepStore:
+        """A new sweep in an empty ``out``, or (``resume``) the same sweep already there.
+        ``columns``: the metric columns of a row and their kinds (int, float, bool, str)."""
+        out = Path(out)
+        manifest = {"format": FORMAT, **(describe or {}), "params": param_kinds(specs),
+                    "columns": dict(columns), "runs": [s.run_id for s in specs]}
+        if out.is_dir() and any(out.iterdir()):
+            if not resume:
+                raise SweepError(f"output directory {out} is not empty: add --resume to "
+                                 "continue the sweep in it, or choose an empty one")
+            try:
+                old = json.loads((out / "sweep.json").read_text())
+            except (OSError, ValueError):
+                raise SweepError(f"--resume: {out} holds no sweep (no readable sweep.json)") \
+                    from None
+            if old.get("format") != FORMAT:
+                raise SweepError(f"--resume: {out} holds a sweep of another format "
+                                 f"({old.get('format')!r}); choose an empty directory")
+            if old.get("runs") != manifest["runs"] or old.get("params") != manifest["params"] \
+                    or old.get("columns") != manifest["columns"]:
+                raise SweepError(f"--resume: {out} holds another sweep (other scenarios, "
+                                 "planners, --set values or seeds)")
+            manifest = old
+        else:
+            out.mkdir(parents=True, exist_ok=True)
+            write_json(out / "sweep.json", manifest)
+        store = cls(out, manifest)
+        store.parts.mkdir(exist_ok=True)
+        for tmp in store.parts.glob(".*.tmp"):  # a write cut short: its run is not finished
+            tmp.unlink()
+        return store
+
+    def done_ids(self) -> set[str]:
+        ids = {p.stem for p in self.parts.glob("*.parquet")}
+        if (self.out / "runs.parquet").is_file():
+            ids |= set(pq.read_table(self.out / "runs.parquet", columns=["run_id"])
+                       .column("run_id").to_pylist())
+        return ids
+
+    def append(self, row: dict) -> None:
+        """Store one finished run durably (see the module docstring)."""
+        kinds = dict(self.params)
+        cells = {k: (_cell(kinds[k], v) if k in kinds else v) for k, v in row.items()}
+        table = pa.Table.from_pylist([cells], schema=self.schema)
+        with atomic_write(self.parts / f"{row['run_id']}.parquet", "wb", durable=True) as fh:
+            pq.write_table(table, fh)
+
+    def rows(self) -> list[dict]:
+        """Every finished row (runs.parquet plus the parts, each id once), in grid order."""
+        files = sorted(self.parts.glob("*.parquet"))
+        if (self.out / "runs.parquet").is_file():
+            files.insert(0, self.out / "runs.parquet")
+        byid = {}
+        for f in files:
+            for r in pq.read_table(f).to_pylist():
+                byid.setdefault(r["run_id"], r)
+        order = {rid: k for k, rid in enumerate(self.manifest["runs"])}
+        return sorted(byid.values(), key=lambda r: order.get(r["run_id"], len(order)))
+
+    def finish(self) -> list[dict]:
+        """Compact the parts into runs.parquet (in grid order); return the rows."""
+        rows = self.rows()
+        if len(rows) != len(self.manifest["runs"]):
+            raise SweepError(f"{self.out}: {len(rows)} of {len(self.manifest['runs'])} runs "
+                             "recorded; continue with --resume")
+        with atomic_write(self.out / "runs.parquet", "wb", durable=True) as fh:
+            pq.write_table(pa.Table.from_pylist(rows, schema=self.schema), fh)
+        for p in self.parts.glob("*.parquet"):
+            p.unlink()
+        self.parts.rmdir()
+        return rows
+
+
+
+def read_rows(out) -> tuple[list[dict], list[str]]:
+    """The rows of the sweep in ``out`` (complete or not) and its parameter names."""
+    out = Path(out)
+    try:
+        manifest = json.loads((out / "sweep.json").read_text())
+    except (OSError, ValueError):
+        raise SweepError(f"{out}: not a sweep directory (no readable sweep.json)") from None
+    if manifest.get("format") != FORMAT:
+        raise SweepError(f"{out}: a sweep of another format ({manifest.get('format')!r}, this "
+                         f"fahpnav reads {FORMAT}): rerun it")
+    store = SweepStore(out, manifest)
+    return store.rows(), [k for k, _ in store.params]

@@ -1,0 +1,7 @@
+"""Planners: ``fahp`` and ``fahp-cgt`` (ours, after the paper) and the baselines, one
+interface (``base.Planner``), registered by name (``registry``)."""
+
+from .base import Planner
+from .registry import PLANNERS, make_planner, planner_names
+
+__all__ = ["Planner", "PLANNERS", "make_planner", "planner_names"]

@@ -1,0 +1,188 @@
+"""The FAHP step policy (section 4.1): candidates on the sensing boundary, scored, chosen.
+
+Vectorised over all robots at once. Candidate layout per robot (K = rays + 1 moves, plus hold):
+
+* index 0 -- *goal-ward*: a step straight toward the goal (the goal itself when it is within one
+  step, which the paper prescribes). Ours: with rays every pi/12 that turn with the heading, a
+  robot whose goal lies between two rays can otherwise only zig-zag.
+* index 1..rays -- the end points of the LiDAR rays at one step (the paper's candidates).
+* the *hold* candidate (stay put) is scored separately: it is a strategy of the game, and a
+  fallback when no move is feasible, never a choice a robot makes while it can move.
+
+The three objectives become positive benefits in [0, 1] (larger is better):
+
+* distance: ``(d0 - d(c) + step) / (2 step)`` with d0 the current and d(c) the candidate's
+  distance to the goal: 1 for a full step toward the goal, 0 for a full step away, 0.5 to hold.
+* safety: ``clip((e(c) - R) / (range - R), 0, 1)`` with e(c) the distance from the candidate to
+  the nearest sensed LiDAR hit point: 1 when nothing sensed is within range of it.
+* rotation: ``(pi - |turn|) / pi`` where turn is the rotation still needed, after moving to the
+  candidate (heading = direction of the move), to face the goal; 1 on the goal itself.
+
+W_candi (eqs. 16-19) is computed over the feasible moves in closed form; the score of a move
+is W_candi x W_obj (eq. 20). A move is feasible when the robot's disk, inflated by a margin
+that covers the localisation noise, can sweep the segment to it without touching the static
+world (SPEC section 2: a swept-disk test, not a ray test).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core import ahp
+from ..core.geometry import point_segment_distance
+from ..core.spatial import near_pairs
+from ..sim.world import World
+
+__all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_clear",
+           "turn_in_place", "SWEEP_MARGIN"]
+
+#: The swept-disk test inflates the robot by this fraction of R: it covers the localisation
+#: noise (3% of a step of R/2 is 0.015 R per axis, so 0.1 R is ~6 sigma) and float rounding.
+SWEEP_MARGIN = 0.1
+
+
+def _wrap(a):
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Scored candidates of N robots. Moves are (N, K, ...); hold is (N, ...)."""
+
+    origin: np.ndarray     # (N, 2) estimated positions
+    points: np.ndarray     # (N, K, 2) move end points
+    feasible: np.ndarray   # (N, K) bool, static world only
+    benefits: np.ndarray   # (N, K, 3)
+    scores: np.ndarray     # (N, K) W_candi x W_obj; 0 where infeasible
+    hold_score: np.ndarray  # (N,) the hold strategy's score on the same scale
+    reaches_goal: np.ndarray  # (N,) bool: candidate 0 is the goal itself
+
+
+def candidate_points(est, headings, goals, steps, angles, goal_tol):
+    """Move end points (N, 1 + R, 2): goal-ward first, then the rays; and 'reaches goal'."""
+    to_goal = goals - est
+    dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
+    reach = dist <= steps
+    unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal), where=dist[:, None] > 0)
+    goalward = np.where(reach[:, None], goals, est + unit * steps[:, None])
+    rays = est[:, None, :] + steps[:, None, None] * np.stack([np.cos(angles),
+                                                              np.sin(angles)], axis=-1)
+    pts = np.concatenate([goalward[:, None, :], rays], axis=1)
+    return pts, reach
+
+
+def disks_clear(origin, points, radii, centers, disk_radii, exclude=None):
+    """(N, K) True where robot i's move origin_i -> points_ik keeps at least
+    ``(radii[i] + disk_radii[j]) * (1 + SWEEP_MARGIN / 2)`` from every disk j (its centre
+    ``centers[j]``) but ``exclude[i]`` (an index, -1 for none: the robot itself).
+
+    Only disks within reach of a move are tested (``fahpnav.core.spatial.near_pairs``)."""
+    n, k = points.shape[:2]
+    ok = np.ones((n, k), dtype=bool)
+    centers = np.asarray(centers, float).reshape(-1, 2)
+    if not len(centers) or not n:
+        return ok
+    disk_radii = np.asarray(disk_radii, float)
+    scale = 1.0 + SWEEP_MARGIN / 2
+    move = float(np.linalg.norm(points - origin[:, None, :], axis=-1).max(initial=0.0))
+    i, j = near_pairs(origin, centers, move + scale * float(radii.max() + disk_radii.max()))
+    if exclude is not None:
+        keep = j != np.asarray(exclude)[i]
+        i, j = i[keep], j[keep]
+    if not len(i):
+        return ok
+    d = point_segment_distance(centers[j][:, None, :], origin[i][:, None, :], points[i])
+    blocked = d < (scale * (radii[i] + disk_radii[j]))[:, None]  # (P, K)
+    hit = np.zeros((n, k), dtype=np.intp)
+    np.add.at(hit, i, blocked)
+    return hit == 0
+
+
+def evaluate(world: World, est, headings, goals, radii, steps, angles, readings, ranges,
+             w_obj, goal_tol, static_disks=None) -> Candidates:
+    """Candidates and FAHP scores for every robot (section 4.1, eqs. 16-20).
+
+    ``angles`` and ``readings`` (N, R) are the LiDAR rays and their (noisy) ranges;
+    ``ranges`` (N,) the LiDAR range; ``static_disks`` an optional ``(centers (M, 2),
+    radii (M,), exclude (N,))`` of disks a move must keep clear of (``disks_clear``: other
+    robots treated as static by the FAHP-only baseline, parked robots for the game).
+    """
+    est = np.asarray(est, float)
+    n = len(est)
+    pts, reach = candidate_points(est, headings, goals, steps, angles, goal_tol)
+    k = pts.shape[1]
+    flat0 = np.repeat(est, k, axis=0)
+    flat1 = pts.reshape(-1, 2)
+    # the margin is not demanded of a robot that already stands closer than that (a start or
+    # goal within R (1 + margin) of a wall): it may move as long as it gets no closer and
+    # never closer than R itself.
+    inflated = radii * (1.0 + SWEEP_MARGIN)
+    cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
+    here = world.clearance(est, cap)
+    need = np.minimum(inflated, np.maximum(here, radii))
+    seg = world.segment_clearance(flat0, flat1, cap, np.repeat(here, k)).reshape(n, k)
+    feas = seg >= need[:, None]
+    if static_disks is not None:
+        centers, disk_radii, exclude = static_disks
+        feas &= disks_clear(est, pts, radii, centers, disk_radii, exclude)
+
+    # LiDAR hit points (N, R, 2); misses are far away
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    hits = est[:, None, :] + np.where(np.isfinite(readings), readings, 0.0)[..., None] * dirs
+    all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
+    dx = all_pts[:, :, None, 0] - hits[:, None, :, 0]
+    dy = all_pts[:, :, None, 1] - hits[:, None, :, 1]
+    gap2 = np.where(np.isfinite(readings)[:, None, :], dx * dx + dy * dy, np.inf)
+    gap = np.sqrt(gap2.min(axis=2))  # sqrt is monotone: the nearest hit's distance
+    span = np.maximum(ranges - radii, 1e-12)
+    safety = np.clip((gap - radii[:, None]) / span[:, None], 0.0, 1.0)
+
+    d0 = np.hypot(*(goals - est).T)
+    dc = np.linalg.norm(goals[:, None, :] - all_pts, axis=-1)
+    distance = np.clip((d0[:, None] - dc + steps[:, None]) / (2 * steps[:, None]), 0.0, 1.0)
+
+    move = all_pts - est[:, None, :]
+    move_heading = np.arctan2(move[..., 1], move[..., 0])
+    move_heading[:, -1] = headings  # hold keeps its heading
+    face = goals[:, None, :] - all_pts
+    at_goal = np.hypot(face[..., 0], face[..., 1]) <= goal_tol
+    turn = np.abs(_wrap(np.arctan2(face[..., 1], face[..., 0]) - move_heading))
+    rotation = np.where(at_goal, 1.0, (np.pi - turn) / np.pi)
+
+    b = np.stack([distance, safety, rotation], axis=-1)  # (N, K+1, 3)
+    bm = np.where(feas[..., None], b[:, :k], 0.0)
+    tot = bm.sum(axis=1, keepdims=True)                   # (N, 1, 3)
+    wc = ahp.candidate_weights(bm)                       # s / sum(s), eqs. 16-19
+    scores = np.where(feas, wc @ np.asarray(w_obj, float), 0.0)
+    hold_w = np.where(tot[:, 0] > 0, b[:, k] / np.where(tot[:, 0] > 0, tot[:, 0], 1.0),
+                      1.0 / k)
+    hold = hold_w @ np.asarray(w_obj, float)
+    # the paper: "when the goal is within one step it goes to the goal" -- the goal-ward
+    # candidate then carries the best score, and the lowest-index tie-break picks it.
+    go = reach & feas[:, 0]
+    scores[go, 0] = scores[go].max(axis=1)
+    return Candidates(est, pts, feas, b[:, :k], scores, hold, reach)
+
+
+def turn_in_place(est, headings, goals, fov):
+    """New headings of robots with no feasible move: rotate by half the field of view toward
+    the goal's side (left when it is dead ahead), so the next scan covers new directions.
+    The paper's rays span only the front half-plane; without this a robot that faces a
+    pocket can never back out."""
+    to_goal = np.arctan2(goals[:, 1] - est[:, 1], goals[:, 0] - est[:, 0])
+    side = np.where(_wrap(to_goal - headings) < 0, -1.0, 1.0)
+    return _wrap(headings + side * fov / 2)
+
+
+def choose_moves(c: Candidates) -> np.ndarray:
+    """Eq. 20 per robot: the index of the best feasible move, or -1 (hold) if none is
+    (``ahp.choose`` for all robots at once: ties within ``ahp.TIE_TOL`` go to the lowest
+    index)."""
+    t = np.where(c.feasible, c.scores, -np.inf)
+    if t.shape[1] == 0:
+        return np.full(len(t), -1, dtype=int)
+    best = t.max(axis=1)
+    pick = np.argmax(t >= (best - ahp.TIE_TOL)[:, None], axis=1)
+    return np.where(np.isfinite(best), pick, -1).astype(int)

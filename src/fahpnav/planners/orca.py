@@ -1,0 +1,177 @@
+"""ORCA (optimal reciprocal collision avoidance, van den Berg et al. 2011) as a baseline planner.
+
+A thin wrapper of RVO2 2.0.3 through its Python bindings ``pyrvo`` (optional dependency:
+``pip install 'fahpnav[orca]'``), behind the same planner interface as ours, so that the same
+simulator moves the robots and judges collisions on the true state (see ``fahpnav.sim``).
+
+One RVO2 agent per robot with the robot's maximum speed, its radius (by default plus the
+same clearance our planner keeps: agent radii add up to the scenario's ``d_min``, see
+``radius_margin``), and RVO2's time step set to the scenario's ``dt``. Each decision cycle:
+
+* every agent is moved to the planner's view of its robot (``state.est``: noisy like ours)
+  with ``set_agent_position``; its velocity stays the one RVO2 chose last cycle (the one the
+  simulator applied, up to its cap at ``max_speed * dt``);
+* an active robot prefers to drive straight at its goal at ``max_speed`` (``distance / dt``
+  for the last step), plus, if ``perturb > 0``, a vector of length ``perturb`` times that
+  speed in a direction drawn from the run's generator (symmetry breaking, vanishing at the
+  goal);
+* a parked robot (arrived, stuck, or otherwise inactive) stays an agent with zero preferred
+  and zero current velocity, so the others avoid it -- but ORCA's reciprocity assumes it
+  takes half of the avoidance, which it never does (it is held in place);
+* ``do_step()``; the displacement is the new velocity times ``dt`` (zero for parked robots).
+
+Obstacles: rects and polygons as counter-clockwise polygons; circles as circumscribed
+regular polygons (``circle_sides``, conservative: the polygon contains the circle); the
+world's bounds as one clockwise rectangle, which RVO2 treats as an enclosing boundary (agents
+stay inside it; a probe against four thin wall polygons just outside the bounds gave the
+same motion up to float32 rounding, with 4 obstacle vertices instead of 24).
+
+RVO2 computes in float32: distances are exact to about 1e-4 px at 1000 px coordinates, so a
+"touching" ORCA pass at the bare radius registers in our simulator as an overlap of that
+depth (one reason for the default margin).
+
+ORCA is local: the preferred velocity points straight at the goal (no roadmap), so a robot
+whose goal lies squarely behind a wall stops against it (a local minimum); it goes round an
+obstacle only when the obstacle's edge lies on the goal side.
+
+The parameter sweep behind the defaults is ``fahpnav.experiments.orca_sweep`` (docs/orca.md).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..sim.obstacles import Circle
+
+__all__ = ["OrcaPlanner", "obstacle_polygons", "circle_polygon"]
+
+PYRVO_MISSING = "the orca planner needs pyrvo: pip install 'fahpnav[orca]'"
+
+
+def _import_pyrvo():
+    try:
+        import pyrvo
+    except ImportError:
+        raise ValueError(PYRVO_MISSING) from None
+    return pyrvo
+
+
+def circle_polygon(center, radius: float, sides: int = 16) -> list[tuple[float, float]]:
+    """Regular ``sides``-gon circumscribed about the circle, counter-clockwise."""
+    r = radius / math.cos(math.pi / sides)
+    cx, cy = center
+    return [(cx + r * math.cos(2 * math.pi * (k + 0.5) / sides),
+             cy + r * math.sin(2 * math.pi * (k + 0.5) / sides)) for k in range(sides)]
+
+
+def obstacle_polygons(world, circle_sides: int = 16) -> list[list[tuple[float, float]]]:
+    """The world as RVO2 obstacles: CCW polygons, then the bounds clockwise (if finite)."""
+    polys = [list(p.vertices) for p in world.polygon_obstacles]  # CCW already
+    polys += [circle_polygon(o.center, o.radius, circle_sides) for o in world.obstacles
+              if isinstance(o, Circle)]
+    x0, y0, x1, y1 = world.bounds
+    if all(math.isfinite(v) for v in world.bounds):
+        polys.append([(x0, y0), (x0, y1), (x1, y1), (x1, y0)])  # clockwise: a boundary
+    return polys
+
+
+class OrcaPlanner:
+    """ORCA through pyrvo; the defaults are the best setting of ``sweep()`` (docs/orca.md).
+
+    ``time_horizon`` and ``time_horizon_obst`` in seconds; ``neighbor_dist`` in robot radii
+    (each agent gets ``neighbor_dist`` times its radius); ``max_neighbors`` agents
+    considered; ``perturb`` a fraction of the preferred speed (0 = plain ORCA).
+
+    ``radius_margin``: RVO2 plans with the agent radius R (1 + margin); the simulator still
+    judges the true radius. ``"d_min"`` (the default) gives ORCA the same planning clearance
+    as fahp-cgt: the margin makes two agents' radii add up to the scenario's ``d_min``
+    (default 2.1 R, i.e. a margin of 0.05). ``0`` plans exact contact, which float32 rounding
+    and localisation noise turn into overlaps (docs/orca.md).
+    """
+
+    name = "orca"
+
+    def __init__(self, time_horizon: float = 5.0, time_horizon_obst: float = 5.0,
+                 neighbor_dist: float = 10.0, max_neighbors: int = 10,
+                 perturb: float = 0.01, radius_margin: float | str = "d_min",
+                 circle_sides: int = 16):
+        if not (time_horizon > 0 and time_horizon_obst > 0 and neighbor_dist > 0):
+            raise ValueError("orca: time horizons and neighbour distance must be > 0")
+        if int(max_neighbors) < 1 or perturb < 0 or int(circle_sides) < 3:
+            raise ValueError("orca: need max_neighbors >= 1, perturb >= 0, circle_sides >= 3")
+        if radius_margin != "d_min" and not (isinstance(radius_margin, int | float)
+                                             and radius_margin >= 0):
+            raise ValueError(f"orca: radius_margin must be 'd_min' or a number >= 0, got "
+                             f"{radius_margin!r}")
+        self.time_horizon = float(time_horizon)
+        self.time_horizon_obst = float(time_horizon_obst)
+        self.neighbor_dist = float(neighbor_dist)
+        self.max_neighbors = int(max_neighbors)
+        self.perturb = float(perturb)
+        self.radius_margin = radius_margin if radius_margin == "d_min" else float(radius_margin)
+        self.circle_sides = int(circle_sides)
+        self.stats: dict = {}
+
+    def params(self) -> dict:
+        return {"time_horizon": self.time_horizon, "time_horizon_obst": self.time_horizon_obst,
+                "neighbor_dist": self.neighbor_dist, "max_neighbors": self.max_neighbors,
+                "perturb": self.perturb, "radius_margin": self.radius_margin}
+
+    def margin(self, scenario) -> float:
+        """The radius margin as a fraction of R (resolving ``"d_min"`` for ``scenario``)."""
+        if self.radius_margin != "d_min":
+            return float(self.radius_margin)
+        rmax = float(scenario.radii().max())
+        return max(0.0, scenario.d_min - 2.0 * rmax) / (2.0 * rmax)
+
+    def reset(self, scenario) -> None:
+        pyrvo = _import_pyrvo()
+        s = scenario
+        self.dt = float(s.dt)
+        self.goals = s.goals()
+        self.vmax = np.array([r.max_speed for r in s.robots], dtype=float)
+        margin = self.margin(s)
+        r0 = s.robots[0]
+        sim = pyrvo.RVOSimulator(self.dt, self.neighbor_dist * r0.radius, self.max_neighbors,
+                                 self.time_horizon, self.time_horizon_obst, r0.radius,
+                                 r0.max_speed)
+        for r in s.robots:
+            sim.add_agent((float(r.start[0]), float(r.start[1])),
+                          self.neighbor_dist * r.radius, self.max_neighbors, self.time_horizon,
+                          self.time_horizon_obst, float(r.radius * (1.0 + margin)),
+                          float(r.max_speed))
+        polys = obstacle_polygons(s.world, self.circle_sides)
+        for poly in polys:
+            sim.add_obstacle([(float(x), float(y)) for x, y in poly])
+        sim.process_obstacles()
+        self.sim = sim
+        self.n = s.n
+        self.stats = {"orca": {**self.params(), "radius_margin_used": margin},
+                      "rvo_obstacles": len(polys)}
+
+    def plan(self, state, rng):
+        sim, n, dt = self.sim, self.n, self.dt
+        est = np.asarray(state.est, dtype=float)
+        active = np.asarray(state.active, dtype=bool)
+        to_goal = self.goals - est
+        dist = np.linalg.norm(to_goal, axis=1)
+        speed = np.minimum(self.vmax, dist / dt)
+        unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
+                         where=dist[:, None] > 0)
+        pref = unit * speed[:, None]
+        if self.perturb > 0:
+            a = rng.uniform(0.0, 2.0 * np.pi, n)
+            pref += (self.perturb * speed)[:, None] * np.column_stack([np.cos(a), np.sin(a)])
+        pref[~active] = 0.0
+        for i in range(n):
+            sim.set_agent_position(i, (float(est[i, 0]), float(est[i, 1])))
+            sim.set_agent_pref_velocity(i, (float(pref[i, 0]), float(pref[i, 1])))
+            if not active[i]:
+                sim.set_agent_velocity(i, (0.0, 0.0))
+        sim.do_step()
+        disp = np.zeros((n, 2))
+        for i in np.flatnonzero(active):
+            disp[i] = sim.get_agent_velocity(int(i)).to_tuple()
+        return disp * dt

@@ -1,0 +1,205 @@
+"""The simulation loop: decide from one snapshot, then move all; check safety continuously.
+
+Each decision cycle (``dt``): the simulator draws every active robot's position estimate
+(noise per SPEC section 2), asks the planner for one displacement per robot from that one
+snapshot (or takes them from the caller: ``Simulation.step(actions)``), caps each at
+``max_speed * dt``, and moves all robots at once in straight lines. During the move
+``SafetyMonitor`` checks, in closed form on the *true* state, every robot against every
+obstacle and wall and every pair of robots, and records any overlap with its depth.
+
+A robot arrives when it is within ``goal_tolerance`` of its goal and is then parked (an
+obstacle for the others). Clearances to obstacles are computed exactly up to the LiDAR
+range (``min_clearance`` beyond it reads "at least the range"; walls are always exact), so
+a large map costs only the obstacles near each robot. A robot that has not come ``R/4``
+closer to its goal in ``stuck_steps`` cycles is reported stuck and parked. The run ends
+when no robot is active or at ``time_limit``.
+
+Randomness: all of it from one explicit ``numpy.random.Generator`` made from the seed, so
+the same seed gives the same run, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .result import SimResult
+from .safety import SafetyMonitor
+from .scenario import Scenario
+from .sensing import noisy_positions
+
+__all__ = ["State", "Timing", "Simulation", "simulate"]
+
+
+@dataclass
+class State:
+    """What the planner sees at one decision cycle (arrays over all N robots)."""
+
+    t: float
+    k: int
+    est: np.ndarray          # (N, 2) noisy position estimates (exact without noise)
+    headings: np.ndarray     # (N,)
+    active: np.ndarray       # (N,) bool: still driving
+    true: np.ndarray         # (N, 2) true positions: for baselines that need the true state
+    sigma: float = 0.0       # sensing noise of this run (range readings x (1 + N(0, s^2)))
+
+
+@dataclass
+class Timing:
+    """Measured times of a run, kept beside its (pure) ``SimResult``: ``wall_s`` from reset
+    to the end, ``plan_s`` inside the planner, over ``steps`` cycles of ``robots`` robots."""
+
+    wall_s: float = 0.0
+    plan_s: float = 0.0
+    steps: int = 0
+    robots: int = 0
+
+    @property
+    def us_per_robot_step(self) -> float:
+        """Planner time per robot and cycle, in microseconds."""
+        return 1e6 * self.plan_s / max(1, self.steps * self.robots)
+
+    def to_dict(self) -> dict:
+        return {"wall_s": self.wall_s, "us_per_robot_step": self.us_per_robot_step}
+
+
+class Simulation:
+    """One run of ``planner`` on ``scenario``: ``reset(seed)``, then ``step()`` until
+    ``done``, then ``result()``; or ``run()``. ``noise`` overrides the scenario's sigma.
+
+    ``step(actions)`` applies the caller's displacements (N, 2) instead of asking the planner
+    (an RL agent, say); ``observe()`` is the snapshot a planner would decide from."""
+
+    def __init__(self, scenario: Scenario, planner: Any, *, noise: float | None = None):
+        self.scenario, self.planner = scenario, planner
+        self.sigma = scenario.noise if noise is None else float(noise)
+        self.timing = Timing()
+        self.seed: int | None = 0
+        self._state: State | None = None
+
+    def reset(self, seed: int | None = 0) -> State:
+        """Start again from the scenario's starts; returns the first snapshot."""
+        s = self.scenario
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+        n = s.n
+        self.radii, self.steps_len, self.goals = s.radii(), s.steps(), s.goals()
+        self.pos = s.starts().copy()
+        self.headings = np.array([r.heading for r in s.robots], dtype=float)
+        self.active = np.ones(n, dtype=bool)
+        self.arrived = np.zeros(n, dtype=bool)
+        self.stuck = np.zeros(n, dtype=bool)
+        self.arrival = np.full(n, np.nan)
+        self.length = np.zeros(n)
+        self.best = np.linalg.norm(self.goals - self.pos, axis=1)
+        self.best_k = np.zeros(n, dtype=int)
+        self.traj = [self.pos.copy()]
+        self.safety = SafetyMonitor(s)
+        self.planner.reset(s)
+        self.max_steps = int(math.ceil(s.time_limit / s.dt))
+        self.k = 0
+        self._t0 = time.perf_counter()
+        self.timing = Timing(robots=n)
+        at_goal = self.best <= s.goal_tolerance
+        self.arrived[at_goal], self.active[at_goal], self.arrival[at_goal] = True, False, 0.0
+        self._state = None
+        return self.observe()
+
+    @property
+    def done(self) -> bool:
+        return not self.active.any() or self.k >= self.max_steps
+
+    def observe(self) -> State:
+        """This cycle's snapshot (position estimates drawn once per cycle)."""
+        if self._state is None:
+            est = noisy_positions(self.pos, self.steps_len, self.sigma, self.rng)
+            self._state = State(self.k * self.scenario.dt, self.k, est, self.headings.copy(),
+                                self.active.copy(), self.pos.copy(), self.sigma)
+        return self._state
+
+    def step(self, actions=None) -> State:
+        """One decision cycle; returns the next snapshot. ``actions``: displacements (N, 2)
+        to apply instead of the planner's (capped at a step like the planner's)."""
+        state = self.observe()
+        turned = None
+        if actions is None:
+            tp = time.perf_counter()
+            out = self.planner.plan(state, self.rng)
+            disp, turned = out if isinstance(out, tuple) else (out, None)
+            self.timing.plan_s += time.perf_counter() - tp
+        else:
+            disp = actions
+        disp = np.array(disp, dtype=float)
+        active = self.active
+        disp[~active] = 0.0
+        norm = np.linalg.norm(disp, axis=1)
+        over = norm > self.steps_len
+        disp[over] *= (self.steps_len[over] / norm[over])[:, None]
+        new = self.pos + disp
+        self.safety.check(self.k, self.pos, new, active)
+        if turned is not None:  # in-place rotation of robots that hold
+            self.headings = np.where(active, np.asarray(turned, dtype=float), self.headings)
+        moved = norm > 0
+        self.headings[moved] = np.arctan2(disp[moved, 1], disp[moved, 0])
+        self.length += np.linalg.norm(disp, axis=1)
+        self.pos = new
+        self.k += 1
+        self.traj.append(self.pos.copy())
+        self._bookkeep()
+        self._state = None
+        self.timing.steps = self.k
+        self.timing.wall_s = time.perf_counter() - self._t0
+        return self.observe() if not self.done else state
+
+    def _bookkeep(self) -> None:
+        """Arrivals and the stuck rule after a move."""
+        s, k = self.scenario, self.k
+        dist = np.linalg.norm(self.goals - self.pos, axis=1)
+        done = self.active & (dist <= s.goal_tolerance)
+        self.arrived[done] = True
+        self.arrival[done] = k * s.dt
+        self.active &= ~done
+        better = dist < self.best - 0.25 * self.radii
+        self.best[better] = dist[better]
+        self.best_k[better] = k
+        newly_stuck = self.active & (k - self.best_k >= s.stuck_steps)
+        self.stuck |= newly_stuck
+        self.active &= ~newly_stuck
+
+    def run(self, seed: int | None = 0,
+            progress: Callable[[int, int], None] | None = None) -> SimResult:
+        """``reset(seed)``, step to the end, and return the result."""
+        self.reset(seed)
+        while not self.done:
+            self.step()
+            if progress is not None:
+                progress(self.k, self.max_steps)
+        return self.result()
+
+    def result(self) -> SimResult:
+        """The run so far as a ``SimResult`` (pure data; timings are in ``timing``)."""
+        p = self.planner
+        return SimResult(
+            scenario=self.scenario, planner=getattr(p, "name", type(p).__name__),
+            seed=self.seed, noise=self.sigma, trajectories=np.array(self.traj),
+            arrived=self.arrived.copy(), arrival_time=self.arrival.copy(),
+            stuck=self.stuck.copy(), path_length=self.length.copy(),
+            min_clearance=self.safety.min_clear.copy(),
+            min_separation=self.safety.min_sep.copy(), safety=self.safety.safety(),
+            collisions=list(self.safety.collisions),
+            obstacle_collisions=list(self.safety.obstacle_collisions), steps=self.k,
+            extras=dict(getattr(p, "stats", {}) or {}),
+            game_log=list(getattr(p, "game_log", [])),
+        )
+
+
+def simulate(scenario: Scenario, planner, *, seed: int | None = 0,
+             noise: float | None = None, progress=None) -> SimResult:
+    """Run ``planner`` on ``scenario`` (``Simulation(...).run(seed)``); ``noise`` overrides
+    the scenario's sigma. The same seed gives the same run, bit for bit."""
+    return Simulation(scenario, planner, noise=noise).run(seed, progress)

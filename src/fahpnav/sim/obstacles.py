@@ -1,0 +1,101 @@
+"""Static obstacles: circles, axis-aligned rectangles and simple polygons (frozen,
+validated on construction)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.geometry import _cross
+
+__all__ = ["Circle", "Rect", "Polygon", "Obstacle", "AREA_REL_EPS"]
+
+# degenerate (collinear vertices); relative so it works for both pixels and metres.
+AREA_REL_EPS = 1e-12
+
+
+def _pair(v, what: str) -> tuple[float, float]:
+    a = np.asarray(v, dtype=float)
+    if a.shape != (2,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be two finite numbers, got {v!r}")
+    return float(a[0]), float(a[1])
+
+
+@dataclass(frozen=True)
+class Circle:
+    """Disk obstacle: ``center`` (x, y), ``radius`` > 0."""
+
+    center: tuple[float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _pair(self.center, "Circle center"))
+        r = float(self.radius)
+        if not (np.isfinite(r) and r > 0):
+            raise ValueError(f"Circle radius must be finite and > 0, got {self.radius!r}")
+        object.__setattr__(self, "radius", r)
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        (x, y), r = self.center, self.radius
+        return (x - r, y - r, x + r, y + r)
+
+
+@dataclass(frozen=True)
+class Rect:
+    """Axis-aligned box from ``min`` (x, y) to ``max`` (x, y), ``max > min`` on both axes."""
+
+    min: tuple[float, float]
+    max: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        lo, hi = _pair(self.min, "Rect min"), _pair(self.max, "Rect max")
+        if not (hi[0] > lo[0] and hi[1] > lo[1]):
+            raise ValueError(f"Rect max must exceed min on both axes, got min={lo} max={hi}")
+        object.__setattr__(self, "min", lo)
+        object.__setattr__(self, "max", hi)
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        return (*self.min, *self.max)
+
+    def as_polygon(self) -> Polygon:
+        """The same box as a counter-clockwise Polygon."""
+        (x0, y0), (x1, y1) = self.min, self.max
+        return Polygon(((x0, y0), (x1, y0), (x1, y1), (x0, y1)))
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """Simple polygon (not self-intersecting; not checked), vertices in either orientation."""
+
+    vertices: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        vs = tuple(_pair(v, "Polygon vertex") for v in self.vertices)
+        if len(vs) < 3:
+            raise ValueError(f"Polygon needs at least 3 vertices, got {len(vs)}")
+        object.__setattr__(self, "vertices", vs)
+        v = np.asarray(vs)
+        diag2 = float(((v.max(0) - v.min(0)) ** 2).sum())
+        if abs(self.signed_area) <= AREA_REL_EPS * diag2:
+            raise ValueError("Polygon has zero area (collinear or repeated vertices)")
+
+    @property
+    def signed_area(self) -> float:
+        """Shoelace area: positive when the vertices run counter-clockwise."""
+        v = np.asarray(self.vertices)
+        return 0.5 * float(_cross(v, np.roll(v, -1, axis=0)).sum())
+
+    def ccw(self) -> tuple[tuple[float, float], ...]:
+        """Vertices in counter-clockwise order (the order RVO2 expects for obstacles)."""
+        return self.vertices if self.signed_area > 0 else self.vertices[::-1]
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        v = np.asarray(self.vertices)
+        return (*map(float, v.min(0)), *map(float, v.max(0)))
+
+
+Obstacle = Circle | Rect | Polygon

@@ -1,0 +1,447 @@
+"""Scenario schema: a plain dict (as read from YAML) validated into frozen, typed objects.
+
+No file I/O here (see ``fahpnav.io``). Every parameter except the world, the robots' starts
+and goals and their radius has a default that scales with the robot radius R, so the same
+defaults serve a 20-pixel robot and a 1.1-metre one. The defaults live here only (the
+constants below): ``from_dict`` and a ``Scenario`` built in Python fill the same ones.
+
+====================  ==========================  ===========================================
+key                   default                     why
+====================  ==========================  ===========================================
+robot.max_speed       2 R per second              one decision cycle moves R/2 at dt = 0.25
+sim.dt                0.25 s                      decision cycle; step = max_speed * dt
+robot.lidar.range     10 R                        games start early enough to give way gently
+robot.lidar.rays      13 over [-pi/2, pi/2]       the paper's pi/12 resolution (section 4.1)
+planner.d_min         2 R + 0.1 R                 disks never closer than 0.1 R edge to edge
+planner.interaction   lidar range                 the paper: robots meet when in sensing range
+sim.goal_tolerance    0.1 R                       ~7 sigma of the 3% position noise
+sim.time_limit        4 x longest straight run / max_speed + 200 dt
+planner.horizon       24 cycles                   joint moves checked as if held 24 cycles
+sim.stuck_steps       200 decision cycles         no progress of R/4 toward the goal in that
+                                                  many cycles: the robot is reported stuck
+====================  ==========================  ===========================================
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..core import ahp
+from ..core.game import RULES
+from .obstacles import Circle, Polygon, Rect
+from .world import World
+
+__all__ = ["ScenarioError", "Scenario", "RobotSpec", "Lidar", "from_dict", "to_dict", "AUTO"]
+
+#: "Derive this default" (a NaN, so that the field keeps its type): a ``Scenario`` or
+#: ``RobotSpec`` built in Python fills it as ``from_dict`` does.
+AUTO = math.nan
+DT = 0.25                 # s, the decision cycle
+SPEED_R = 2.0             # max speed in R per second: a step of R/2 per cycle at DT
+LIDAR_RANGE_R = 10.0      # LiDAR range in R
+LIDAR_RAYS = 13           # the paper: rays every pi/12 over [-pi/2, pi/2]
+LIDAR_FOV = math.pi
+D_MIN_R = 2.1             # centre distance the planners keep, in R
+GOAL_TOL_R = 0.1          # arrival tolerance in R
+STUCK_STEPS = 200         # cycles without R/4 of progress before a robot is reported stuck
+HORIZON = 24              # cycles a joint move is checked over
+TIME_LIMIT_FACTOR = 4.0   # time limit: this x the longest straight run at the slowest speed
+TIME_LIMIT_EXTRA = 200    # ... plus this many cycles
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message names the key and the problem."""
+
+
+def _auto(v) -> bool:
+    return isinstance(v, float) and math.isnan(v)
+
+
+@dataclass(frozen=True)
+class Lidar:
+    """``range`` (scenario units; AUTO: LIDAR_RANGE_R x the robot radius), ``rays`` over
+    ``fov`` radians centred on the heading."""
+
+    range: float = AUTO
+    rays: int = LIDAR_RAYS
+    fov: float = LIDAR_FOV
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """One robot: ``start`` and ``goal`` (x, y), ``radius`` R; ``max_speed`` (units per
+    second; AUTO: SPEED_R x R), ``heading`` (radians; AUTO: facing the goal), ``lidar``
+    (None: the default LiDAR with range LIDAR_RANGE_R x R)."""
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    radius: float
+    max_speed: float = AUTO
+    heading: float = AUTO
+    lidar: Lidar | None = None
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "start", (float(self.start[0]), float(self.start[1])))
+        set_(self, "goal", (float(self.goal[0]), float(self.goal[1])))
+        if not (math.isfinite(self.radius) and self.radius > 0):
+            raise ScenarioError(f"robot radius must be a finite number > 0, got {self.radius!r}")
+        if _auto(self.max_speed):
+            set_(self, "max_speed", SPEED_R * self.radius)
+        if _auto(self.heading):
+            set_(self, "heading", math.atan2(self.goal[1] - self.start[1],
+                                             self.goal[0] - self.start[0]))
+        lidar = self.lidar or Lidar()
+        if _auto(lidar.range):
+            lidar = replace(lidar, range=LIDAR_RANGE_R * self.radius)
+        set_(self, "lidar", lidar)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario. Fields left AUTO are filled from the robots on construction
+    (module docstring), so a Scenario made in Python runs like one loaded from YAML."""
+
+    name: str
+    world: World
+    robots: tuple[RobotSpec, ...]
+    description: str = ""
+    dt: float = DT
+    time_limit: float = AUTO
+    goal_tolerance: float = AUTO
+    stuck_steps: int = STUCK_STEPS
+    preference: tuple[tuple[float, ...], ...] = ahp.PRESETS["dist"]
+    preference_name: str = "dist"
+    method: str = "crisp"
+    spread: float = 1.0
+    planner: str = "fahp-cgt"
+    rule: str = "utilitarian"
+    d_min: float = AUTO
+    interaction_range: float = AUTO
+    horizon: int = HORIZON
+    noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        robots = tuple(self.robots)
+        if not robots:
+            raise ScenarioError("a scenario needs at least one robot")
+        set_(self, "robots", robots)
+        rmax = max(r.radius for r in robots)
+        if _auto(self.time_limit):
+            straight = max(math.dist(r.start, r.goal) for r in robots)
+            vmin = min(r.max_speed for r in robots)
+            set_(self, "time_limit", TIME_LIMIT_FACTOR * straight / vmin
+                 + TIME_LIMIT_EXTRA * self.dt)
+        if _auto(self.goal_tolerance):
+            set_(self, "goal_tolerance", GOAL_TOL_R * rmax)
+        if _auto(self.d_min):
+            set_(self, "d_min", D_MIN_R * rmax)
+        if _auto(self.interaction_range):
+            set_(self, "interaction_range", min(r.lidar.range for r in robots))
+        for key in ("dt", "time_limit", "goal_tolerance", "d_min", "interaction_range"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v > 0):
+                raise ScenarioError(f"scenario {key} must be a finite number > 0, got {v!r}")
+
+    @property
+    def n(self) -> int:
+        return len(self.robots)
+
+    def starts(self) -> np.ndarray:
+        return np.array([r.start for r in self.robots], dtype=float)
+
+    def goals(self) -> np.ndarray:
+        return np.array([r.goal for r in self.robots], dtype=float)
+
+    def radii(self) -> np.ndarray:
+        return np.array([r.radius for r in self.robots], dtype=float)
+
+    def steps(self) -> np.ndarray:
+        """Each robot's step: the distance it covers in one decision cycle (max_speed x dt)."""
+        return np.array([r.max_speed * self.dt for r in self.robots], dtype=float)
+
+    def with_(self, **changes) -> Scenario:
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """The fully resolved scenario mapping (``to_dict``)."""
+        return to_dict(self)
+
+
+# --------------------------------------------------------------------------- parsing
+
+_TOP = {"name", "description", "world", "robot", "robots", "sim", "fahp", "planner", "noise"}
+_WORLD = {"bounds", "obstacles"}
+_ROBOT = {"radius", "max_speed", "heading", "lidar"}
+_ROBOT_ITEM = _ROBOT | {"start", "goal"}
+_LIDAR = {"range", "rays", "fov"}
+_SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps"}
+_FAHP = {"preference", "method", "spread"}
+_PLANNER = {"name", "rule", "d_min", "interaction_range", "horizon"}
+_NOISE = {"sigma"}
+
+
+def _keys(d, allowed, where):
+    if not isinstance(d, dict):
+        raise ScenarioError(f"{where}: expected a mapping, got {type(d).__name__}")
+    for k in d:
+        if k not in allowed:
+            close = difflib.get_close_matches(str(k), sorted(allowed), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else \
+                f"; valid keys: {', '.join(sorted(allowed))}"
+            raise ScenarioError(f"{where}: unknown key {k!r}{hint}")
+    return d
+
+
+def _num(v, where, *, positive=False, nonneg=False, integer=False):
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ScenarioError(f"{where}: expected a number, got {v!r}")
+    v = int(v) if integer else float(v)
+    if integer and not float(v).is_integer():
+        raise ScenarioError(f"{where}: expected an integer, got {v!r}")
+    if not math.isfinite(v):
+        raise ScenarioError(f"{where}: must be finite, got {v!r}")
+    if positive and v <= 0:
+        raise ScenarioError(f"{where}: must be > 0, got {v:g}")
+    if nonneg and v < 0:
+        raise ScenarioError(f"{where}: must be >= 0, got {v:g}")
+    return v
+
+
+def _point(v, where):
+    if not isinstance(v, list | tuple) or len(v) != 2:
+        raise ScenarioError(f"{where}: expected a point [x, y], got {v!r}")
+    return (_num(v[0], f"{where}[0]"), _num(v[1], f"{where}[1]"))
+
+
+def _obstacle(o, where):
+    if not isinstance(o, dict) or len(o) != 1:
+        raise ScenarioError(f"{where}: expected one of circle:, rect:, polygon:, got {o!r}")
+    (kind, spec), = o.items()
+    kinds = {"circle", "rect", "polygon"}
+    if kind not in kinds:
+        close = difflib.get_close_matches(str(kind), sorted(kinds), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ScenarioError(f"{where}: unknown obstacle type {kind!r}{hint}")
+    try:
+        if kind == "circle":
+            _keys(spec, {"center", "radius"}, f"{where}.circle")
+            return Circle(_point(spec.get("center"), f"{where}.circle.center"),
+                          _num(spec.get("radius"), f"{where}.circle.radius", positive=True))
+        if kind == "rect":
+            _keys(spec, {"min", "max"}, f"{where}.rect")
+            return Rect(_point(spec.get("min"), f"{where}.rect.min"),
+                        _point(spec.get("max"), f"{where}.rect.max"))
+        if not isinstance(spec, list):
+            raise ScenarioError(f"{where}.polygon: expected a list of points")
+        return Polygon(tuple(_point(p, f"{where}.polygon[{i}]") for i, p in enumerate(spec)))
+    except ValueError as exc:
+        if isinstance(exc, ScenarioError):
+            raise
+        raise ScenarioError(f"{where}: {exc}") from None
+
+
+def _preference(v, where):
+    if isinstance(v, str):
+        if v in ahp.PRESETS:
+            return ahp.PRESETS[v], v
+        try:
+            m = ahp.parse_matrix(v)
+        except ahp.FAHPError as exc:
+            if ";" not in v:
+                raise ScenarioError(f"{where}: unknown preset {v!r}; use one of "
+                                    f"{', '.join(ahp.PRESETS)} or a matrix") from None
+            raise ScenarioError(f"{where}: {exc}") from None
+    else:
+        try:
+            m = ahp.validate_matrix(v)
+        except ahp.FAHPError as exc:
+            raise ScenarioError(f"{where}: {exc}") from None
+    return tuple(tuple(float(x) for x in row) for row in m), "custom"
+
+
+def _check_placement(world: World, robots: list[RobotSpec], source: str) -> None:
+    """Starts and goals inside the bounds and off the obstacles, starts not overlapping.
+
+    Vectorised (fleets of thousands): all points in one clearance query, the start pairs
+    through a cKDTree; the first problem in robot order (start before goal) is reported."""
+    starts = np.array([r.start for r in robots])
+    radii = np.array([r.radius for r in robots])
+    pts = np.stack([starts, np.array([r.goal for r in robots])], axis=1).reshape(-1, 2)
+    rad = np.repeat(radii, 2)
+    lo, hi = np.array(world.bounds[:2]), np.array(world.bounds[2:])
+    outside = ((pts < lo + rad[:, None]) | (pts > hi - rad[:, None])).any(axis=1)
+    blocked = ~outside & (world.clearance(pts, float(np.max(rad, initial=0.0))) < rad)
+    for k in np.flatnonzero(outside | blocked)[:1]:
+        where = f"{source}: robots[{k // 2}].{('start', 'goal')[k % 2]} {pts[k].tolist()}"
+        if outside[k]:
+            raise ScenarioError(f"{where} is outside the bounds (with the robot radius "
+                                f"{rad[k]:g})")
+        raise ScenarioError(f"{where}: the robot disk overlaps an obstacle")
+    pairs = cKDTree(starts).query_pairs(2 * float(radii.max()), output_type="ndarray")
+    if len(pairs):
+        pairs = np.sort(pairs, axis=1)
+        i, j = pairs[:, 0], pairs[:, 1]
+        bad = np.linalg.norm(starts[i] - starts[j], axis=1) < radii[i] + radii[j]
+        if bad.any():
+            i, j = min(zip(i[bad].tolist(), j[bad].tolist(), strict=True))
+            raise ScenarioError(f"{source}: robots[{i}] and robots[{j}] overlap at the start")
+
+
+def _parse_world(d: dict, source: str) -> World:
+    w = _keys(d["world"], _WORLD, f"{source}: world")
+    b = w.get("bounds")
+    if not isinstance(b, list | tuple) or len(b) != 4:
+        raise ScenarioError(f"{source}: world.bounds: expected [xmin, ymin, xmax, ymax]")
+    bounds = tuple(_num(x, f"{source}: world.bounds[{i}]") for i, x in enumerate(b))
+    if bounds[2] <= bounds[0] or bounds[3] <= bounds[1]:
+        raise ScenarioError(f"{source}: world.bounds: max must exceed min, got {list(bounds)}")
+    obs = w.get("obstacles") or []
+    if not isinstance(obs, list):
+        raise ScenarioError(f"{source}: world.obstacles: expected a list")
+    return World(bounds, tuple(_obstacle(o, f"{source}: world.obstacles[{i}]")
+                               for i, o in enumerate(obs)))
+
+
+def _parse_robot(merged: dict, where: str) -> RobotSpec:
+    for req in ("start", "goal", "radius"):
+        if req not in merged:
+            raise ScenarioError(f"{where}: missing {req!r} (set it here or under robot:)")
+    start = _point(merged["start"], f"{where}.start")
+    goal = _point(merged["goal"], f"{where}.goal")
+    radius = _num(merged["radius"], f"{where}.radius", positive=True)
+    speed = _num(merged.get("max_speed", SPEED_R * radius), f"{where}.max_speed",
+                 positive=True)
+    heading = _num(merged.get("heading", math.atan2(goal[1] - start[1], goal[0] - start[0])),
+                   f"{where}.heading")
+    lid = _keys(merged.get("lidar") or {}, _LIDAR, f"{where}.lidar")
+    lidar = Lidar(
+        range=_num(lid.get("range", LIDAR_RANGE_R * radius), f"{where}.lidar.range",
+                   positive=True),
+        rays=_num(lid.get("rays", LIDAR_RAYS), f"{where}.lidar.rays", positive=True,
+                  integer=True),
+        fov=_num(lid.get("fov", LIDAR_FOV), f"{where}.lidar.fov", positive=True),
+    )
+    if lidar.fov > 2 * math.pi:
+        raise ScenarioError(f"{where}.lidar.fov: at most 2 pi, got {lidar.fov:g}")
+    return RobotSpec(start, goal, radius, speed, heading, lidar)
+
+
+def _parse_robots(d: dict, source: str) -> list[RobotSpec]:
+    base = _keys(d.get("robot") or {}, _ROBOT, f"{source}: robot")
+    items = d["robots"]
+    if not isinstance(items, list) or not items:
+        raise ScenarioError(f"{source}: robots: expected a non-empty list")
+    return [_parse_robot({**base, **_keys(item, _ROBOT_ITEM, f"{source}: robots[{i}]")},
+                         f"{source}: robots[{i}]") for i, item in enumerate(items)]
+
+
+def _parse_sim(d: dict, source: str, robots: list[RobotSpec]) -> dict:
+    sim = _keys(d.get("sim") or {}, _SIM, f"{source}: sim")
+    dt = _num(sim.get("dt", DT), f"{source}: sim.dt", positive=True)
+    rmax = max(r.radius for r in robots)
+    straight = max(math.dist(r.start, r.goal) for r in robots)
+    vmin = min(r.max_speed for r in robots)
+    limit = TIME_LIMIT_FACTOR * straight / vmin + TIME_LIMIT_EXTRA * dt
+    return {
+        "dt": dt,
+        "time_limit": _num(sim.get("time_limit", limit), f"{source}: sim.time_limit",
+                           positive=True),
+        "goal_tolerance": _num(sim.get("goal_tolerance", GOAL_TOL_R * rmax),
+                               f"{source}: sim.goal_tolerance", positive=True),
+        "stuck_steps": _num(sim.get("stuck_steps", STUCK_STEPS), f"{source}: sim.stuck_steps",
+                            positive=True, integer=True),
+    }
+
+
+def _parse_fahp(d: dict, source: str) -> dict:
+    fz = _keys(d.get("fahp") or {}, _FAHP, f"{source}: fahp")
+    pref, pref_name = _preference(fz.get("preference", "dist"), f"{source}: fahp.preference")
+    method = fz.get("method", "crisp")
+    if method not in ahp.METHODS:
+        raise ScenarioError(f"{source}: fahp.method: unknown {method!r}; choose one of "
+                            f"{', '.join(ahp.METHODS)}")
+    spread = _num(fz.get("spread", 1.0), f"{source}: fahp.spread", nonneg=True)
+    try:
+        ahp.weights(pref, method, spread)
+    except ahp.FAHPError as exc:
+        raise ScenarioError(f"{source}: fahp.preference: {exc}") from None
+    return {"preference": pref, "preference_name": pref_name, "method": method,
+            "spread": spread}
+
+
+def _parse_planner(d: dict, source: str, robots: list[RobotSpec]) -> dict:
+    pl = _keys(d.get("planner") or {}, _PLANNER, f"{source}: planner")
+    rmax = max(r.radius for r in robots)
+    d_min = _num(pl.get("d_min", D_MIN_R * rmax), f"{source}: planner.d_min", positive=True)
+    if d_min < 2 * rmax:
+        raise ScenarioError(f"{source}: planner.d_min {d_min:g} is below two robot radii "
+                            f"{2 * rmax:g}: robots could touch")
+    interaction = _num(pl.get("interaction_range", min(r.lidar.range for r in robots)),
+                       f"{source}: planner.interaction_range", positive=True)
+    horizon = _num(pl.get("horizon", HORIZON), f"{source}: planner.horizon", positive=True,
+                   integer=True)
+    name, rule = pl.get("name", "fahp-cgt"), str(pl.get("rule", "utilitarian"))
+    if not isinstance(name, str):
+        raise ScenarioError(f"{source}: planner.name: expected a planner name, got {name!r}")
+    if rule not in RULES:
+        raise ScenarioError(f"{source}: planner.rule: unknown arbitration rule {rule!r}; "
+                            f"choose one of {', '.join(RULES)}")
+    return {"planner": name, "rule": rule, "d_min": d_min, "interaction_range": interaction,
+            "horizon": horizon}
+
+
+def from_dict(d: dict, source: str = "scenario") -> Scenario:
+    """Validate a scenario mapping into a ``Scenario``; errors name ``source`` and the key.
+
+    The planner's name is not checked here (the registry is a higher layer):
+    ``fahpnav.io.parse_scenario`` does both."""
+    _keys(d, _TOP, source)
+    for req in ("world", "robots"):
+        if req not in d:
+            raise ScenarioError(f"{source}: missing required key {req!r}")
+    world = _parse_world(d, source)
+    robots = _parse_robots(d, source)
+    _check_placement(world, robots, source)
+    noise = _keys(d.get("noise") or {}, _NOISE, f"{source}: noise")
+    sigma = _num(noise.get("sigma", 0.0), f"{source}: noise.sigma", nonneg=True)
+    return Scenario(name=str(d.get("name", "scenario")), world=world, robots=tuple(robots),
+                    description=str(d.get("description", "")), **_parse_sim(d, source, robots),
+                    **_parse_fahp(d, source), **_parse_planner(d, source, robots), noise=sigma)
+
+
+def _obstacle_dict(o) -> dict:
+    if isinstance(o, Circle):
+        return {"circle": {"center": list(o.center), "radius": o.radius}}
+    if isinstance(o, Rect):
+        return {"rect": {"min": list(o.min), "max": list(o.max)}}
+    return {"polygon": [list(p) for p in o.vertices]}
+
+
+def to_dict(s: Scenario) -> dict:
+    """The fully resolved scenario: loadable again by ``from_dict`` to the same ``Scenario``."""
+    pref = s.preference_name if s.preference_name in ahp.PRESETS else \
+        [list(row) for row in s.preference]
+    return {
+        "name": s.name,
+        "description": s.description,
+        "world": {"bounds": list(s.world.bounds),
+                  "obstacles": [_obstacle_dict(o) for o in s.world.obstacles]},
+        "robots": [
+            {"start": list(r.start), "goal": list(r.goal), "radius": r.radius,
+             "max_speed": r.max_speed, "heading": r.heading, "lidar": asdict(r.lidar)}
+            for r in s.robots
+        ],
+        "sim": {"dt": s.dt, "time_limit": s.time_limit, "goal_tolerance": s.goal_tolerance,
+                "stuck_steps": s.stuck_steps},
+        "fahp": {"preference": pref, "method": s.method, "spread": s.spread},
+        "planner": {"name": s.planner, "rule": s.rule, "d_min": s.d_min,
+                    "interaction_range": s.interaction_range, "horizon": s.horizon},
+        "noise": {"sigma": s.noise},
+    }

@@ -1,0 +1,1 @@
+"""Pictures at the edge: trajectory figures, animations, sweep plots (matplotlib)."""
