@@ -321,7 +321,7 @@ def cmd_plot_sweep(args) -> int:
     from ..viz.sweep import plot_sweep
     from ..viz.trajectories import save_figure
 
-    point = {}  # the values of every other parameter behind each plotted point
+    point: dict = {}  # the values of every other parameter behind each plotted point
     for r in rows:
         for k in ["scenario", "planner", *params]:
             point.setdefault((r[args.x], r[args.hue] if args.hue else None, k), set()).add(r[k])

@@ -31,6 +31,7 @@ __all__ = [
     "WeightResult",
     "validate_matrix",
     "parse_matrix",
+    "as_matrix",
     "consistency",
     "fuzzify",
     "extent_synthesis",
@@ -296,18 +297,33 @@ def crisp_weights(matrix) -> np.ndarray:
     return v / v.sum()
 
 
+def as_matrix(spec) -> np.ndarray:
+    """A preference matrix from a preset name (``"dist"``), rows as text
+    (``"1,2,4;1/2,1,1;1/4,1,1"``) or an array-like, validated (``validate_matrix``)."""
+    if isinstance(spec, str):
+        if spec in PRESETS:
+            return validate_matrix(PRESETS[spec])
+        if ";" not in spec and "," not in spec:
+            raise FAHPError(f"unknown preset {spec!r}; use one of {', '.join(PRESETS)} or a "
+                            f"matrix such as '1,2,4;1/2,1,1;1/4,1,1'")
+        return parse_matrix(spec)
+    return validate_matrix(spec)
+
+
 def weights(matrix, method: str = "crisp", spread: float = 1.0, *,
             check_consistency: bool = True) -> WeightResult:
     """Objective weights W_obj of a preference matrix (eqs. 2-15).
 
-    Validates the matrix, rejects CR >= 0.1 (``InconsistentMatrixError``), then applies
-    ``method``. Emits ``ZeroWeightWarning`` (and lists it in ``.warnings``) if any weight is 0.
+    ``matrix``: a preset name, rows as text or an array-like (``as_matrix``). Validates the
+    matrix, rejects CR >= 0.1 (``InconsistentMatrixError``), then applies ``method``
+    (``chang``, ``buckley`` or ``crisp``) with fuzzy spread ``spread``. Emits
+    ``ZeroWeightWarning`` (and lists it in ``.warnings``) if any weight is 0.
     """
     if method not in METHODS:
         raise FAHPError(f"unknown weighting method {method!r}; choose one of {', '.join(METHODS)}")
     if not np.isfinite(spread) or spread < 0:
         raise FAHPError(f"fuzzy spread must be a number >= 0, got {spread:g}")
-    a = validate_matrix(matrix)
+    a = as_matrix(matrix)
     lam, ci, cr = consistency(a)
     if check_consistency and cr >= CR_LIMIT:
         raise InconsistentMatrixError(cr)

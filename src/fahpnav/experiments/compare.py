@@ -94,7 +94,8 @@ def compare(scenario, planners, seeds: int = 5, progress=None) -> Comparison:
     if int(seeds) < 1:
         raise ValueError(f"--seeds must be >= 1, got {seeds}")
     names = parse_planners(planners if isinstance(planners, str) else ",".join(planners))
-    rows, exact_runs = [], {}
+    rows: list[dict] = []
+    exact_runs: dict = {}
     total = len(names) * (1 + seeds)
     for idx, name in enumerate(names):
         base = idx * (1 + seeds)

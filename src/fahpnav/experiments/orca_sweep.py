@@ -56,9 +56,9 @@ def sweep(scenarios=SWEEP_SCENARIOS, grid=None, progress=None) -> dict:
     grid = grid or SWEEP_GRID
     keys = list(grid)
     combos = list(itertools.product(*(grid[k] for k in keys)))
-    entries = []
+    entries: list[dict] = []
     for values in combos:
-        params = dict(zip(keys, values, strict=True))
+        params: dict = dict(zip(keys, values, strict=True))
         entries.append({"params": params, "runs": [_run(name, params) for name in scenarios]})
         if progress:
             progress(len(entries), len(combos))

@@ -15,8 +15,39 @@ from ..sim.engine import Simulation, Timing
 from ..sim.result import SimResult
 from ..sim.scenario import Scenario
 
-__all__ = ["run_scenario", "timed_run", "write_run", "alone_paths", "result_dict",
+__all__ = ["run", "run_scenario", "timed_run", "write_run", "alone_paths", "result_dict",
            "trajectories_csv"]
+
+
+def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
+        **overrides) -> SimResult:
+    """Simulate a scenario once and return its ``SimResult``.
+
+    ``scenario``: a ``Scenario``, a bundled name (``"sim2-8"``) or a scenario file's path.
+    ``planner``: a registered name (``"fahp-cgt"``, ``"fahp"``, ``"orca"``) or a planner
+    object; default: the scenario's own (``fahp-cgt`` unless the scenario says otherwise).
+    ``seed``: the noise seed (default 0: the same run every time; ``None`` draws fresh
+    entropy). ``overrides``: scenario fields to change for this run, e.g. ``noise=0.0`` for
+    the exact run or ``horizon=6``; an unknown name raises ``ValueError`` naming the
+    closest one.
+    """
+    import dataclasses
+    import difflib
+
+    from ..io.scenarios import load_scenario
+
+    s = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    if overrides:
+        names = {f.name for f in dataclasses.fields(s)}
+        for k in overrides:
+            if k not in names:
+                close = difflib.get_close_matches(k, sorted(names), n=1)
+                raise ValueError(f"run: unknown override {k!r}"
+                                 + (f"; did you mean {close[0]!r}?" if close else ""))
+        s = s.with_(**overrides)
+    if isinstance(planner, str):
+        planner = make_planner(planner)
+    return run_scenario(s, seed=seed, planner=planner)
 
 
 def alone_paths(scenario: Scenario, seed: int | None = 0) -> np.ndarray:

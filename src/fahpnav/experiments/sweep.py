@@ -58,7 +58,9 @@ class RunSpec:
 
 def _split_top(text: str) -> list[str]:
     """Split on commas outside brackets and quotes: ``[1,2],'a,b',3`` -> three values."""
-    out, cur, depth, quote = [], [], 0, None
+    out: list[str] = []
+    cur: list[str] = []
+    depth, quote = 0, None
     for ch in text:
         if quote:
             quote = None if ch == quote else quote

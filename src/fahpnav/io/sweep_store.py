@@ -135,7 +135,7 @@ class SweepStore:
         files = sorted(self.parts.glob("*.parquet"))
         if (self.out / "runs.parquet").is_file():
             files.insert(0, self.out / "runs.parquet")
-        byid = {}
+        byid: dict[str, dict] = {}
         for f in files:
             for r in pq.read_table(f).to_pylist():
                 byid.setdefault(r["run_id"], r)

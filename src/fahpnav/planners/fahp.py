@@ -43,8 +43,10 @@ class FahpPlanner:
         s = self.s
         est = state.est[idx]
         angles = ray_angles(state.headings[idx], self.rays, self.fov)
+        noise = None if state.range_noise is None else state.range_noise[idx]
         readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
-                        radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng)
+                        radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng,
+                        noise=noise)
         disks = None
         if len(static_others):  # exclude: where robot i itself is among the disks, or -1
             where = np.full(s.n, -1)

@@ -113,7 +113,7 @@ class FahpCgtPlanner(FahpPlanner):
         self.prev = disp.copy()
         self.held[idx] = np.where(choice < 0, self.held[idx] + 1, 0)
 
-    def _pairs(self, origin, idx) -> np.ndarray:
+    def _pairs(self, origin, idx) -> tuple[np.ndarray, np.ndarray]:
         """Pairs that may play together: both in one group of mutual interaction range
         (connected components, a chain counts), and close enough to meet within the
         horizon; and each robot's range group."""

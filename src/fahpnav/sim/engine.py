@@ -14,8 +14,11 @@ a large map costs only the obstacles near each robot. A robot that has not come 
 closer to its goal in ``stuck_steps`` cycles is reported stuck and parked. The run ends
 when no robot is active or at ``time_limit``.
 
-Randomness: all of it from one explicit ``numpy.random.Generator`` made from the seed, so
-the same seed gives the same run, bit for bit.
+Randomness, on common random numbers: the seed's ``numpy.random.SeedSequence`` is split
+into three independent streams -- position noise, range noise, the planner's own draws --
+and the simulator draws the same amount of position and range noise every cycle (for every
+robot and every ray, active or not), so every planner run at seed s sees the same noise,
+whatever it does with it. The same seed gives the same run, bit for bit.
 """
 
 from __future__ import annotations
@@ -33,7 +36,13 @@ from .safety import SafetyMonitor
 from .scenario import Scenario
 from .sensing import noisy_positions
 
-__all__ = ["State", "Timing", "Simulation", "simulate"]
+__all__ = ["State", "Timing", "Simulation", "simulate", "streams"]
+
+
+def streams(seed: int | None) -> tuple[np.random.Generator, ...]:
+    """The run's three independent generators (position noise, range noise, the planner's
+    own draws), spawned from ``numpy.random.SeedSequence(seed)``."""
+    return tuple(np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3))
 
 
 @dataclass
@@ -47,6 +56,7 @@ class State:
     active: np.ndarray       # (N,) bool: still driving
     true: np.ndarray         # (N, 2) true positions: for baselines that need the true state
     sigma: float = 0.0       # sensing noise of this run (range readings x (1 + N(0, s^2)))
+    range_noise: np.ndarray | None = None  # (N, rays) this cycle's relative range errors
 
 
 @dataclass
@@ -86,7 +96,8 @@ class Simulation:
         """Start again from the scenario's starts; returns the first snapshot."""
         s = self.scenario
         self.seed = seed
-        self.rng = np.random.default_rng(seed)
+        self.rng_position, self.rng_range, self.rng = streams(seed)
+        self.rays = max(r.lidar.rays for r in s.robots)
         n = s.n
         self.radii, self.steps_len, self.goals = s.radii(), s.steps(), s.goals()
         self.pos = s.starts().copy()
@@ -117,23 +128,24 @@ class Simulation:
     def observe(self) -> State:
         """This cycle's snapshot (position estimates drawn once per cycle)."""
         if self._state is None:
-            est = noisy_positions(self.pos, self.steps_len, self.sigma, self.rng)
+            est = noisy_positions(self.pos, self.steps_len, self.sigma, self.rng_position)
+            ranges = None
+            if self.sigma > 0:
+                ranges = self.rng_range.normal(0.0, self.sigma, (self.scenario.n, self.rays))
             self._state = State(self.k * self.scenario.dt, self.k, est, self.headings.copy(),
-                                self.active.copy(), self.pos.copy(), self.sigma)
+                                self.active.copy(), self.pos.copy(), self.sigma, ranges)
         return self._state
 
     def step(self, actions=None) -> State:
-        """One decision cycle; returns the next snapshot. ``actions``: displacements (N, 2)
-        to apply instead of the planner's (capped at a step like the planner's)."""
+        """One decision cycle; returns the next snapshot. ``actions``: what a planner's
+        ``plan`` returns -- displacements (N, 2), or (displacements, headings) -- to apply
+        instead of asking the planner (capped at a step like the planner's)."""
         state = self.observe()
-        turned = None
         if actions is None:
             tp = time.perf_counter()
-            out = self.planner.plan(state, self.rng)
-            disp, turned = out if isinstance(out, tuple) else (out, None)
+            actions = self.planner.plan(state, self.rng)
             self.timing.plan_s += time.perf_counter() - tp
-        else:
-            disp = actions
+        disp, turned = actions if isinstance(actions, tuple) else (actions, None)
         disp = np.array(disp, dtype=float)
         active = self.active
         disp[~active] = 0.0

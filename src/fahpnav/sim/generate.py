@@ -37,6 +37,7 @@ Design rules (lengths in R):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -312,4 +313,5 @@ def warehouse(robots: int, seed: int = 0, radius: float = RADIUS_M) -> dict:
 
 
 #: The generators by the name ``fahpnav generate`` knows them.
-KINDS = {"circle": circle, "random-swap": random_swap, "warehouse": warehouse}
+KINDS: dict[str, Callable[..., dict]] = {"circle": circle, "random-swap": random_swap,
+                                         "warehouse": warehouse}

@@ -95,7 +95,8 @@ class Polygon:
     @property
     def bbox(self) -> tuple[float, float, float, float]:
         v = np.asarray(self.vertices)
-        return (*map(float, v.min(0)), *map(float, v.max(0)))
+        (x0, y0), (x1, y1) = v.min(0), v.max(0)
+        return (float(x0), float(y0), float(x1), float(y1))
 
 
 Obstacle = Circle | Rect | Polygon

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -83,7 +83,7 @@ class RobotSpec:
     radius: float
     max_speed: float = AUTO
     heading: float = AUTO
-    lidar: Lidar | None = None
+    lidar: Lidar = field(default_factory=Lidar)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -96,7 +96,7 @@ class RobotSpec:
         if _auto(self.heading):
             set_(self, "heading", math.atan2(self.goal[1] - self.start[1],
                                              self.goal[0] - self.start[0]))
-        lidar = self.lidar or Lidar()
+        lidar = self.lidar
         if _auto(lidar.range):
             lidar = replace(lidar, range=LIDAR_RANGE_R * self.radius)
         set_(self, "lidar", lidar)

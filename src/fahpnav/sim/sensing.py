@@ -27,14 +27,16 @@ def ray_angles(headings, rays: int, fov: float) -> np.ndarray:
 
 
 def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
-         exclude=None, sigma: float = 0.0, rng: np.random.Generator | None = None
-         ) -> np.ndarray:
+         exclude=None, sigma: float = 0.0, rng: np.random.Generator | None = None,
+         noise: np.ndarray | None = None) -> np.ndarray:
     """Range readings (N, R): first hit of each ray on the world or on another robot's disk.
 
     ``others`` (M, 2) and ``radii`` (M,) are robots seen as disks; ``exclude[i, j]`` True
     hides disk j from robot i, or ``exclude[i]`` (ints) is the one disk robot i ignores
     (itself). Readings beyond ``max_range`` (scalar or (N,)) are
-    ``inf``. With ``sigma > 0`` each finite reading is scaled by (1 + N(0, sigma^2)).
+    ``inf``. Noise: each finite reading is scaled by (1 + e), with ``e`` from ``noise``
+    (N, R) if given (drawn by the simulator: every planner sees the same numbers), else
+    drawn as N(0, sigma^2) from ``rng`` when ``sigma > 0``.
     """
     p = np.asarray(positions, dtype=float)
     a = np.asarray(angles, dtype=float)
@@ -45,10 +47,12 @@ def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
                                         np.asarray(radii, float), exclude, max_range=reach))
     rmax = np.broadcast_to(np.asarray(max_range, dtype=float).reshape(-1, 1), d.shape)
     d = np.where(d <= rmax, d, np.inf)
-    if sigma > 0:
+    if noise is None and sigma > 0:
         if rng is None:
             raise ValueError("noisy sensing needs an explicit numpy Generator")
-        d = d * (1.0 + rng.normal(0.0, sigma, size=d.shape))
+        noise = rng.normal(0.0, sigma, size=d.shape)
+    if noise is not None:
+        d = d * (1.0 + np.asarray(noise, float)[:, :d.shape[1]])
         d = np.where(d <= rmax, np.maximum(d, 0.0), np.inf)
     return d
 

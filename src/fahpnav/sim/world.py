@@ -97,7 +97,7 @@ class World(NearQueries):
         """(N,) bool: each point lies at least ``margin`` inside the bounds."""
         p = _as_points(points)
         lo, hi = np.array(self.bounds[:2]) + margin, np.array(self.bounds[2:]) - margin
-        return ((p >= lo) & (p <= hi)).all(axis=1)
+        return np.asarray(((p >= lo) & (p <= hi)).all(axis=1))
 
     def _wall_clearance(self, p: np.ndarray) -> np.ndarray:
         x0, y0, x1, y1 = self.bounds

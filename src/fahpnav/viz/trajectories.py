@@ -10,8 +10,8 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
+from matplotlib.patches import Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
-from matplotlib.patches import Rectangle
 
 from ..io.files import atomic_write
 from ..sim.obstacles import Circle, Rect
@@ -30,6 +30,7 @@ def draw_world(ax, world) -> None:
     x0, y0, x1, y1 = world.bounds
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.5, color="0.2"))
     for o in world.obstacles:
+        p: Patch
         if isinstance(o, Circle):
             p = CirclePatch(o.center, o.radius)
         elif isinstance(o, Rect):

@@ -37,7 +37,9 @@ def _bucket_search(doms: list[list[int]], cons: dict, qz: _Quantised, bound: int
     const: list[list[tuple[tuple[int, ...], np.ndarray]]] = [[] for _ in range(n)]
     for x in range(n - 1, -1, -1):  # eliminate the deepest level first
         scope = sorted(set().union(*(s for s, _ in bucket[x])))
-        tot = sum(t.reshape([size[v] if v in s else 1 for v in scope]) for s, t in bucket[x])
+        tot = np.zeros([size[v] for v in scope])  # every scope variable is in some term
+        for s, t in bucket[x]:
+            tot = tot + t.reshape([size[v] if v in s else 1 for v in scope])
         msg, ms = tot.max(axis=-1), tuple(scope[:-1])
         if ms:
             bucket[ms[-1]].append((ms, msg))
@@ -70,6 +72,8 @@ def _bucket_search(doms: list[list[int]], cons: dict, qz: _Quantised, bound: int
                 value(x + 1, acc + w[x][a])
             else:
                 best_val, best = ub[a], tuple(pos)
+
+    best_code = 0  # phase 2's incumbent code (set before ties() runs)
 
     def ties(x: int, acc: float, dig: int) -> None:  # phase 2: the optimal-valued leaves
         nonlocal best_code, best

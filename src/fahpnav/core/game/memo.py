@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from typing import Any
 
 from .model import _EXACT, _INCUMBENT, _Budget, _Quantised
 from .reduce import _masks, _static_order
@@ -69,7 +70,7 @@ class _Tree:
         1-2, 3-4, ... taken in pairs (best pair of values compatible with each other)."""
         ys, nxt = self.ys, self.nxt
         mins = [ys[m + k][(d & -d).bit_length() - 1] for k, d in enumerate(dom)]
-        tot = sum(mins) - mins[0]
+        tot: float = sum(mins) - mins[0]
         for k in range(1, len(dom) - 1, 2):
             yi, yj, dj, nx, mj = ys[m + k], ys[m + k + 1], dom[k + 1], nxt[m + k], mins[k + 1]
             best, x = math.inf, dom[k]
@@ -100,7 +101,9 @@ class _Tree:
             a = _low(dom[0]) if len(dom) == 1 else self.memo[dom][-1]
             path.append(a)
             if m + 1 < self.n:
-                dom = self.children(m, a, list(dom[1:]))
+                nd = self.children(m, a, list(dom[1:]))
+                assert nd is not None  # the cached best value was reached through it
+                dom = nd
         return self.choice(path)
 
 
@@ -109,7 +112,7 @@ def _sum_search(t: _Tree, bound: int | None):
     complete choice met (what is left when the budget stops the search)."""
     n, ys, memo, pick = t.n, t.ys, t.memo, t.pick
     children, rest_bound, expand = t.children, t.rest_bound, t.expand
-    inc = [math.inf if bound is None else bound, None]  # incumbent (value, path)
+    inc: list[Any] = [math.inf if bound is None else bound, None]  # incumbent (value, path)
     acc = [0] * (n + 1)  # acc[m]: value of the path's levels < m
 
     def f(dom: tuple[int, ...], budget) -> tuple:
@@ -160,8 +163,8 @@ def _product_search(t: _Tree, qz: _Quantised, mode: str):
     sign = 1 if mode == "min-prod" else -1
     ps = [[qz.q[r][k] if sign > 0 else qz.hold[r] - qz.q[r][k] for k in t.doms[r]]
           for r in t.order]
-    inc = [(sign * math.inf, 0), None]
-    acc = [(1, 0)] * (n + 1)
+    inc: list[Any] = [(sign * math.inf, 0), None]
+    acc: list[Any] = [(1, 0)] * (n + 1)
 
     def better(p, y, bp, by) -> bool:
         return sign * p < sign * bp or (p == bp and y < by)

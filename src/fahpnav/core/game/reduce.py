@@ -4,6 +4,7 @@ static search order of the cached branch and bound."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -16,7 +17,7 @@ def _elimination_order(n: int, edges: set[tuple[int, int]],
                        size: list[int]) -> tuple[list[int], int]:
     """Greedy min-fill order (ties: smallest table, then index); first = eliminated first.
     Also returns the largest bucket table (entries) that eliminating in this order builds."""
-    nb = {r: set() for r in range(n)}
+    nb: dict[int, set[int]] = {r: set() for r in range(n)}
     for i, j in edges:
         nb[i].add(j)
         nb[j].add(i)
@@ -76,10 +77,14 @@ def _reduce(doms: list[list[int]], cons: dict) -> bool:
     return True
 
 
+def _loss_index(qi: list[int], k: int) -> tuple[int, int]:
+    return qi[k], k
+
+
 def _reduced(game: Game, allowed: list[np.ndarray], q: list[list[int]]):
     """Domains (strategy indices, by increasing loss then index) and the constraint tables
     between them after ``_reduce`` (all-compatible pairs dropped), or None if infeasible."""
-    doms = [sorted(np.flatnonzero(a).tolist(), key=lambda k, qi=qi: (qi[k], k))
+    doms = [sorted(np.flatnonzero(a).tolist(), key=functools.partial(_loss_index, qi))
             for a, qi in zip(allowed, q, strict=True)]
     if not all(doms):
         return None

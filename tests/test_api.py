@@ -1,0 +1,122 @@
+"""The public Python API (`import fahpnav`): names, determinism, defaults, the README."""
+
+import importlib.metadata
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fahpnav
+from fahpnav.io.scenarios import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_version_matches_the_installed_distribution():
+    assert fahpnav.__version__ == importlib.metadata.version("fahpnav")
+
+
+def test_import_fahpnav_does_not_import_matplotlib():
+    code = "import sys, fahpnav; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip() == "False", out.stderr
+
+
+def test_every_public_name_has_a_docstring():
+    for name in fahpnav.__all__:
+        obj = getattr(fahpnav, name)
+        if callable(obj) or isinstance(obj, type):
+            assert (obj.__doc__ or "").strip(), name
+
+
+def test_weights_accepts_a_preset_a_text_matrix_and_an_array():
+    # SPEC section 1: crisp AHP of RM_dist -> [0.5842, 0.2318, 0.1840], CR 0.0462
+    a = fahpnav.weights("dist")
+    b = fahpnav.weights("1,2,4;1/2,1,1;1/4,1,1")
+    c = fahpnav.weights(np.array(fahpnav.PRESETS["dist"]))
+    for w in (a, b, c):
+        np.testing.assert_allclose(w.weights, [0.5842, 0.2318, 0.1840], atol=5e-5)
+        assert w.cr == pytest.approx(0.0462, abs=5e-5)
+    # SPEC: Buckley with d = 1 -> [0.5654, 0.2656, 0.1690]
+    np.testing.assert_allclose(fahpnav.weights("dist", method="buckley").weights,
+                               [0.5654, 0.2656, 0.1690], atol=5e-5)
+    with pytest.raises(ValueError, match="unknown preset 'distance'"):
+        fahpnav.weights("distance")
+
+
+def test_run_is_deterministic_by_default():
+    a, b = fahpnav.run("sim2-4"), fahpnav.run("sim2-4")
+    np.testing.assert_array_equal(a.trajectories, b.trajectories)
+    assert a.seed == 0 and a.noise == 0.03  # the scenario's noise, seed 0
+
+
+def test_run_overrides_and_their_errors():
+    exact = fahpnav.run("sim2-4", noise=0.0)
+    assert exact.noise == 0.0 and exact.success
+    with pytest.raises(ValueError, match="did you mean 'noise'"):
+        fahpnav.run("sim2-4", nois=0.0)
+
+
+def test_a_scenario_made_in_python_runs_like_the_same_one_from_yaml():
+    s = fahpnav.Scenario(
+        name="sim2-2", world=fahpnav.World((0, 0, 760, 620)), noise=0.03,
+        robots=(fahpnav.RobotSpec((70, 140), (690, 140), 20),
+                fahpnav.RobotSpec((690, 140), (70, 140), 20)))
+    y = load_scenario("sim2-2")
+    assert s.to_dict() == y.to_dict() | {"description": ""}  # every default filled
+    a, b = fahpnav.run(s, seed=4), fahpnav.run(y, seed=4)
+    np.testing.assert_array_equal(a.trajectories, b.trajectories)
+    assert a.steps > 0 and a.arrived.all()
+
+
+def test_every_planner_at_the_same_seed_sees_the_same_noise():
+    """Common random numbers: the position and range noise of cycle k is the same for every
+    planner at seed s, whatever the planner does (and whatever it draws itself)."""
+    seen = {}
+
+    class Spy:
+        def __init__(self, inner):
+            self.inner, self.name, self.stats, self.noise = inner, inner.name, {}, []
+
+        def reset(self, scenario):
+            self.inner.reset(scenario)
+
+        def plan(self, state, rng):
+            self.noise.append((state.est - state.true, state.range_noise.copy()))
+            return self.inner.plan(state, rng)
+
+    for name in ("fahp-cgt", "orca", "fahp"):
+        spy = Spy(fahpnav.make_planner(name))
+        fahpnav.Simulation(load_scenario("sim2-8"), spy).run(seed=7)
+        seen[name] = spy.noise
+    k = min(len(v) for v in seen.values())
+    assert k > 20
+    for name in ("orca", "fahp"):
+        for (pa, ra), (pb, rb) in zip(seen["fahp-cgt"][:k], seen[name][:k], strict=True):
+            np.testing.assert_allclose(pa, pb, rtol=0, atol=1e-9)  # (p + e) - p: rounding
+            np.testing.assert_array_equal(ra, rb)
+
+
+def _readme_python_blocks():
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## From Python", 1)[1].split("\n## ", 1)[0]
+    return re.findall(r"```python\n(.*?)```", section, flags=re.S)
+
+
+@pytest.mark.parametrize("k", range(2))
+def test_the_readme_from_python_examples_run(k, capsys):
+    blocks = _readme_python_blocks()
+    assert len(blocks) == 2
+    if k == 1:
+        pytest.importorskip("pettingzoo")
+    namespace: dict = {}
+    exec(compile(blocks[k], f"README.md block {k}", "exec"), namespace)
+    if k == 0:
+        assert namespace["res"].success and namespace["sim"].result().arrived.all()
+        np.testing.assert_allclose(namespace["w"].weights, [0.5654, 0.2656, 0.1690],
+                                   atol=5e-5)
+    else:
+        assert namespace["frame"].ndim == 3
