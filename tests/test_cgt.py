@@ -6,7 +6,7 @@ import pytest
 from fahpnav.core import game
 from fahpnav.io.scenarios import load_scenario
 from fahpnav.planners import fahp_cgt as cgt
-from fahpnav.planners import make_planner
+from fahpnav.planners import make_planner, planner_for
 from fahpnav.planners.game_round import pass_sides as _pass_sides
 from fahpnav.sim import simulate
 from fahpnav.sim.scenario import from_dict
@@ -43,9 +43,9 @@ def test_random_scenes_never_overlap_and_always_end(seed):
 
 
 def test_interaction_range_too_small_is_refused():
-    s = load_scenario("sim2-2").with_(interaction_range=50.0)  # < 2 x 10 + 42
+    s = load_scenario("sim2-2").with_planner(interaction_range=50.0)  # < 2 x 10 + 42
     with pytest.raises(ValueError, match="could collide within one step"):
-        simulate(s, make_planner("fahp-cgt"))
+        simulate(s, planner_for(s))
 
 
 def test_two_robot_swap_arrives_without_collision():
@@ -76,7 +76,7 @@ def test_anytime_games_never_overlap(seed):
     """With every game of 3+ robots sent to the anytime method, random scenes still never
     overlap and always end (the anytime method is feasible by construction)."""
     s = _random_scene(seed)
-    p = cgt.FahpCgtPlanner(limits=game.Limits(max_exact_robots=2))
+    p = make_planner("fahp-cgt", {"max_exact_robots": 2})
     r = simulate(s, p)
     assert not r.collisions and not r.obstacle_collisions
     assert np.all(r.arrived | r.stuck | (r.steps * s.dt >= s.time_limit - 1e-9))
@@ -88,12 +88,12 @@ def _group_game_reference(planner, c, idx, choice, seen):
     """One game over each whole range group (the paper's reading), built pair by pair by
     game.Game.from_motion (motion_conflicts, pass_side_ok): what the growing games must
     reproduce. Candidates, the slower goal-ward steps, hold; the strictest level only."""
-    s = planner.s
-    h = float(s.horizon)
+    s, cfg = planner.s, planner.config
+    h = float(cfg.horizon)
     ref = choice.copy()
-    f = np.asarray(cgt.SLOW_FRACTIONS)
+    f = np.asarray(cfg.slow_fractions)
     prev = planner.prev[idx]
-    for group in game.components(c.origin, s.interaction_range):
+    for group in game.components(c.origin, cfg.interaction_range):
         if len(group) < 2:
             continue
         ends, pays, opts = [], [], []
@@ -103,7 +103,7 @@ def _group_game_reference(planner, c, idx, choice, seen):
             if c.feasible[a, 0]:
                 pts.append(c.origin[a] + f[:, None] * (c.points[a, 0] - c.origin[a]))
                 u.append(f * c.scores[a, 0] + (1 - f) * c.hold_score[a])
-            hold = c.hold_score[a] * (cgt.PATIENCE ** planner.held[idx[a]] if len(m) else 1)
+            hold = c.hold_score[a] * (cfg.patience ** planner.held[idx[a]] if len(m) else 1)
             pts.append(c.origin[a][None])
             u.append([hold])
             ends.append(np.vstack(pts))
@@ -112,15 +112,15 @@ def _group_game_reference(planner, c, idx, choice, seen):
         o = c.origin[group]
         now = np.linalg.norm(o[:, None] - o[None], axis=-1)
         r = planner.radii[idx[group]]
-        d = np.minimum(s.d_min, np.maximum(now * (1 - 1e-9), r[:, None] + r[None]))
-        sides = _pass_sides(o, prev[group], s.d_min)
+        d = np.minimum(cfg.d_min, np.maximum(now * (1 - 1e-9), r[:, None] + r[None]))
+        sides = _pass_sides(o, prev[group], cfg.d_min)
         ahead = [p + h * (e - p) for p, e in zip(o, ends, strict=True)]
 
         def also(i, j, o=o, ahead=ahead, sides=sides):
             return game.pass_side_ok(o[i], ahead[i], o[j], ahead[j], sides[i, j])
 
         try:
-            sol = game.solve(game.Game.from_motion(o, ahead, pays, d, also), s.rule)
+            sol = game.solve(game.Game.from_motion(o, ahead, pays, d, also), cfg.rule)
         except game.InfeasibleGame:
             return None  # the fallbacks differ by design: not compared
         for a, m, p, e in zip(group, opts, sol.choice, ends, strict=True):
@@ -188,6 +188,6 @@ def test_batched_games_do_not_depend_on_the_block_size():
     gives the same run, bit for bit."""
     s = load_scenario("sim2-8")
     whole = simulate(s, make_planner("fahp-cgt"), seed=3)
-    split = simulate(s, cgt.FahpCgtPlanner(batch_elems=1), seed=3)
+    split = simulate(s, make_planner("fahp-cgt", {"batch_elems": 1}), seed=3)
     np.testing.assert_array_equal(whole.trajectories, split.trajectories)
     assert whole.extras["games"] > 10

@@ -6,6 +6,7 @@ import pytest
 import yaml
 
 from fahpnav.io.scenarios import load_scenario
+from fahpnav.planners import planner_for
 from fahpnav.sim.scenario import from_dict
 
 ROBOT_KEYS = {"id", "start", "goal", "arrived", "arrival_time", "path_length", "straight_line",
@@ -29,7 +30,12 @@ def test_run_writes_outputs_and_loadable_parameters(cli, tmp_path):
     p = r["parameters"]
     assert "max_speed" in p["robots"][0] and "dt" in p["sim"]
     again = from_dict(yaml.safe_load(json.dumps(p)))
-    assert again == load_scenario("sim1-dist")
+    want = load_scenario("sim1-dist")
+    assert again.with_(planner_params={}) == want.with_(planner_params={}, fahp_params={})
+    # the planner's section echoes its whole resolved config: the same planner again
+    assert p["planner"]["horizon" if "horizon" in p["planner"] else "goalward"] is not None
+    assert planner_for(again).base.resolve(again) == planner_for(want).base.resolve(want)
+    assert set(p["planner"]) == {"name", *planner_for(want).Config.keys()}
     lines = (out / "trajectories.csv").read_text().splitlines()
     assert lines[0] == "step,t,robot,x,y" and len(lines) == r["summary"]["steps"] + 2
 

@@ -10,7 +10,7 @@ import yaml
 from scipy.spatial.distance import pdist
 
 from fahpnav.io.scenarios import load_scenario, scenario_yaml
-from fahpnav.planners import make_planner
+from fahpnav.planners import make_planner, planner_for
 from fahpnav.sim import generate as g
 from fahpnav.sim import simulate
 from fahpnav.sim.scenario import from_dict
@@ -40,7 +40,8 @@ def test_generated_scenes_are_valid(kind, n, seed):
     if n > 1:
         sep = (g.D_MIN + g.SEPARATION_MARGIN) * R - 2 * rounded(R)
         assert pdist(starts).min() >= sep and pdist(goals).min() >= sep
-        assert s.d_min == pytest.approx(g.D_MIN * R)  # the scenario default the rule uses
+        # the planner's default clearance, which the rule is built on
+        assert planner_for(s).base.resolve(s).d_min == pytest.approx(g.D_MIN * R)
     for p in (starts, goals):
         assert s.world.inside_bounds(p, margin=g.OBSTACLE_CLEARANCE * R - rounded(R)).all()
         assert (s.world.clearance(p) >= g.OBSTACLE_CLEARANCE * R - 2 * rounded(R)).all()

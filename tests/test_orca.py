@@ -86,8 +86,8 @@ def test_missing_pyrvo_is_one_clear_error(monkeypatch):
 def test_bad_parameters_rejected():
     for kw in ({"time_horizon": 0}, {"max_neighbors": 0}, {"perturb": -1},
                {"radius_margin": "big"}, {"radius_margin": -0.1}):
-        with pytest.raises(ValueError):
-            orca.OrcaPlanner(**kw)
+        with pytest.raises(ValueError, match=f"orca.{next(iter(kw))}"):
+            make_planner("orca", kw, "orca")
 
 
 # --------------------------------------------------------------------------- behaviour
@@ -180,7 +180,7 @@ def test_same_seed_same_run_and_perturbation_uses_the_rng():
     exact = [run_scenario(s, seed=k, noise=0.0, planner=orca.OrcaPlanner()).trajectories
              for k in (0, 1)]
     assert not np.array_equal(*exact)  # the perturbation comes from the run's generator
-    plain = [run_scenario(s, seed=k, noise=0.0, planner=orca.OrcaPlanner(perturb=0))
+    plain = [run_scenario(s, seed=k, noise=0.0, planner=make_planner("orca", {"perturb": 0}))
              .trajectories for k in (0, 1)]
     assert np.array_equal(*plain)
 

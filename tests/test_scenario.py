@@ -6,6 +6,7 @@ import pytest
 import yaml
 
 from fahpnav.io.scenarios import load_scenario, parse_scenario
+from fahpnav.planners import planner_for
 from fahpnav.sim.scenario import ScenarioError, from_dict, to_dict
 
 MINIMAL = """
@@ -33,7 +34,9 @@ def test_minimal_file_and_radius_scaled_defaults():
     r = s.robots[0]
     assert r.max_speed == 40.0 and r.lidar.range == 200.0 and r.lidar.rays == 13
     assert r.lidar.fov == pytest.approx(math.pi)
-    assert s.d_min == pytest.approx(42.0) and s.noise == 0.0  # a silent file runs exact
+    assert s.noise == 0.0  # a silent file runs exact
+    cfg = planner_for(s).base.resolve(s)  # the planner's scale defaults
+    assert cfg.d_min == pytest.approx(42.0) and cfg.interaction_range == 200.0
     assert s.steps().tolist() == [10.0, 10.0]
     assert s.robots[1].heading == pytest.approx(math.pi)  # faces its goal
 
@@ -68,7 +71,12 @@ def test_round_trip_is_identical():
     (lambda d: d.update(fahp={"preference": "1,2;0.3,1"}), "not reciprocal"),
     (lambda d: d.update(fahp={"preference": "speedy"}), "unknown preset 'speedy'"),
     (lambda d: d.update(planner={"name": "magic"}), "unknown planner 'magic'"),
-    (lambda d: d.update(planner={"rule": "dictator"}), "unknown arbitration rule"),
+    (lambda d: d.update(planner={"rule": "dictator"}), "planner.rule: unknown value 'dictator'"),
+    (lambda d: d.update(planner={"horizn": 6}), "unknown key 'horizn'; did you mean 'horizon'"),
+    (lambda d: d.update(planner={"horizon": 0}), "planner.horizon: must be >= 1, got 0"),
+    (lambda d: d.update(planner={"profile": "papr"}), "did you mean 'paper'"),
+    (lambda d: d.update(planner={"d_min": 30}), "below two robot radii"),
+    (lambda d: d.update(planner={"name": "orca", "horizon": 6}), "unknown key 'horizon'"),
     (lambda d: d.update(noise={"sigma": -0.1}), "noise.sigma: must be >= 0"),
 ])
 def test_validation_errors_name_the_problem(mutate, needle):

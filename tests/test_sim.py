@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fahpnav.io.scenarios import load_scenario
-from fahpnav.planners import make_planner
+from fahpnav.planners import make_planner, planner_for
 from fahpnav.sim import simulate
 from fahpnav.sim.scenario import from_dict
 
@@ -78,8 +78,9 @@ def test_unreachable_goal_is_reported_stuck_not_looped():
 def test_simulation_one_dist_shorter_safety_safer():
     # Issue 3: both arrive without collision; RM_dist shorter, RM_safety safer (paper 5.1)
     for seed in (0, 1):
-        d = simulate(load_scenario("sim1-dist"), make_planner("fahp"), seed=seed)
-        s = simulate(load_scenario("sim1-safety"), make_planner("fahp"), seed=seed)
+        sd, ss = load_scenario("sim1-dist"), load_scenario("sim1-safety")
+        d = simulate(sd, planner_for(sd), seed=seed)  # the file's preference
+        s = simulate(ss, planner_for(ss), seed=seed)
         for r in (d, s):
             assert r.success and not r.stuck.any()
         assert d.path_length[0] < s.path_length[0]

@@ -223,18 +223,18 @@ def test_ctrl_c_exits_130_with_a_resume_hint(tmp_path):
 
 
 def test_failing_run_is_recorded_and_the_rest_complete(tmp_path, capsys):
-    # interaction_range 50 passes validation but the planner refuses it at start-up
-    # (below 2 x step + d_min = 62): those runs fail, the others must still run
+    # 7 rays for robot 0 (13 for robot 1) passes validation but the planner refuses it at
+    # start-up (every robot must share the ray count): those runs fail, the others run
     out = tmp_path / "f"
     code = cli.main(["sweep", "sim2-2", "--seeds", "2", "--workers", "2", "--set",
-                     "planner.interaction_range=50,200", "--out", str(out)])
+                     "robots.0.lidar.rays=7,13", "--out", str(out)])
     assert code == 0
     assert "(4 now, 0 recorded before, 2 failed)" in capsys.readouterr().out
     rows, _ = read_rows(out)
-    bad = [r for r in rows if r["planner.interaction_range"] == 50]
-    good = [r for r in rows if r["planner.interaction_range"] == 200]
+    bad = [r for r in rows if r["robots.0.lidar.rays"] == 7]
+    good = [r for r in rows if r["robots.0.lidar.rays"] == 13]
     assert [r["status"] for r in bad] == ["failed", "failed"]
-    assert all("ValueError" in r["error"] and "interaction_range" in r["error"] for r in bad)
+    assert all("ValueError" in r["error"] and "ray count" in r["error"] for r in bad)
     assert all(r["mean_path_length"] is None for r in bad)
     assert [r["status"] for r in good] == ["ok", "ok"] and all(r["arrived"] == 2 for r in good)
     md = (out / "aggregate.md").read_text()

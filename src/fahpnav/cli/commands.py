@@ -104,22 +104,52 @@ def cmd_validate(args) -> int:
     return 0
 
 
-def _apply_overrides(s, args):
-    from ..io.scenarios import parse_scenario
-    from ..sim.scenario import to_dict
+#: Options that set a planner parameter: option -> key under planner:.
+PLANNER_OPTIONS = {"rule": "rule", "preference": "preference", "method": "method",
+                   "profile": "profile"}
 
-    d = to_dict(s)
-    if getattr(args, "planner", None):
-        d["planner"]["name"] = args.planner
-    if getattr(args, "rule", None):
-        d["planner"]["rule"] = args.rule
-    if getattr(args, "preference", None):
-        d["fahp"]["preference"] = args.preference
-    if getattr(args, "method", None):
-        d["fahp"]["method"] = args.method
+
+def scenario_from_args(args):
+    """The scenario of ``args.scenario`` with the command's options applied: ``--planner``
+    (the file's planner parameters that the new planner takes carry over), ``--rule``,
+    ``--preference``, ``--method``, ``--profile``, ``--noise`` and each ``--set KEY=VALUE``
+    (any scenario key by its dotted name). A parameter the planner does not take is an
+    error naming it."""
+    from ..experiments.sweep import parse_set
+    from ..io.scenarios import apply_override, load_scenario, parse_scenario
+    from ..planners.registry import PLANNERS, planner_keys
+
+    s = load_scenario(args.scenario)
+    d = s.to_dict()
+    name = getattr(args, "planner", None)
+    if name and name != s.planner:
+        if name not in PLANNERS:
+            raise UsageError(f"--planner: unknown planner {name!r}; choose one of "
+                             f"{', '.join(PLANNERS)}")
+        keys = planner_keys(name)
+        d["planner"] = {"name": name, **{k: v for k, v in d["planner"].items() if k in keys}}
+    given = []
+    for opt, key in PLANNER_OPTIONS.items():
+        value = getattr(args, opt, None)
+        if value is not None:
+            d.get("fahp", {}).pop(key, None)  # the option replaces the file's fahp: key
+            d = apply_override(d, f"planner.{key}", value)
+            given.append(f"--{opt}")
     if getattr(args, "noise", None) is not None:
         d["noise"]["sigma"] = args.noise
-    return parse_scenario(d, s.name)
+    for text in getattr(args, "set", None) or []:
+        try:
+            key, values = parse_set(text)
+        except ValueError as exc:
+            raise UsageError(str(exc).replace("give planners with --planners",
+                                              "give the planner with --planner")) from None
+        if len(values) != 1:
+            raise UsageError(f"--set {key}: one value here (sweep takes several)")
+        if key.startswith("planner."):
+            d.get("fahp", {}).pop(key.split(".", 1)[1], None)
+        d = apply_override(d, key, values[0])
+        given.append(f"--set {key}")
+    return parse_scenario(d, s.name + (f" with {', '.join(given)}" if given else ""))
 
 
 def _prepare_out(path):
@@ -173,9 +203,8 @@ def print_run_table(res, timing) -> None:
 
 def cmd_run(args) -> int:
     from ..experiments.run import result_dict, timed_run, write_run
-    from ..io.scenarios import load_scenario
 
-    s = _apply_overrides(load_scenario(args.scenario), args)
+    s = scenario_from_args(args)
     if args.gif and not args.out:
         raise UsageError("--gif needs --out")
     out = _prepare_out(args.out) if args.out else None
@@ -194,12 +223,11 @@ def cmd_run(args) -> int:
 
 def cmd_compare(args) -> int:
     from ..experiments.compare import compare, markdown_table, parse_planners, write_compare
-    from ..io.scenarios import load_scenario
 
     names = parse_planners(args.planners)
     if args.seeds <= 0:
         raise UsageError(f"--seeds must be >= 1, got {args.seeds}")
-    s = load_scenario(args.scenario)
+    s = scenario_from_args(args)
     out = _prepare_out(args.out) if args.out else None
 
     def progress(done, total, name):

@@ -46,6 +46,11 @@ def _add_run(sub) -> None:
     r.add_argument("--rule", help="arbitration rule: utilitarian, nash-bargaining, nash-loss")
     r.add_argument("--preference", help='dist, safety or a matrix "1,2,4;1/2,1,1;1/4,1,1"')
     r.add_argument("--method", help=f"weighting method: {', '.join(fahp.METHODS)}")
+    r.add_argument("--profile", help="planner profile: fahpnav (default) or paper (the "
+                   "method as printed, docs/paper-profile.md)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="any scenario parameter by its dotted name, e.g. planner.horizon=6 "
+                   "(repeatable)")
     r.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
     r.add_argument("--noise", type=float, help="noise sigma; 0 gives the exact run")
     r.add_argument("--alone", action="store_true",
@@ -63,6 +68,11 @@ def _add_compare(sub) -> None:
                     help="comma-separated planner names (default fahp-cgt,orca,fahp)")
     cp.add_argument("--seeds", type=int, default=5,
                     help="noise seeds per planner, besides the exact run (default 5)")
+    cp.add_argument("--profile", help="planner profile for every planner that has one: "
+                    "fahpnav (default) or paper")
+    cp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scenario parameter by its dotted name (repeatable); planner "
+                    "parameters reach every planner that takes them")
     cp.add_argument("--out", help="write compare.json, compare.md, compare.png here")
     cp.add_argument("--gif", action="store_true",
                     help="also an animation of each planner's exact run (needs --out)")

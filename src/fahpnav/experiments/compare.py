@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
-from ..planners.registry import PLANNERS, make_planner
+from ..planners.registry import PLANNERS, planner_for
 from .run import timed_run
 
 __all__ = ["Comparison", "parse_planners", "compare", "markdown_table", "write_compare"]
@@ -100,11 +100,11 @@ def compare(scenario, planners, seeds: int = 5, progress=None) -> Comparison:
     for idx, name in enumerate(names):
         base = idx * (1 + seeds)
         try:
-            exact = timed_run(scenario, seed=0, noise=0.0, planner=make_planner(name))
+            exact = timed_run(scenario, seed=0, noise=0.0, planner=planner_for(scenario, name))
             _tick(progress, base + 1, total, name)
             seeded = []
             for k in range(seeds):
-                seeded.append(timed_run(scenario, seed=k, planner=make_planner(name)))
+                seeded.append(timed_run(scenario, seed=k, planner=planner_for(scenario, name)))
                 _tick(progress, base + k + 2, total, name)
         except Exception as exc:  # a planner that cannot run is a row, not a crash
             _tick(progress, base + 1 + seeds, total, name)

@@ -9,7 +9,7 @@ import itertools
 import numpy as np
 
 from ..io.scenarios import load_scenario
-from ..planners.orca import OrcaPlanner
+from ..planners.orca import OrcaConfig, OrcaPlanner
 from .run import run_scenario
 
 __all__ = ["sweep", "sweep_table", "robustness", "SWEEP_GRID", "SWEEP_SCENARIOS"]
@@ -28,7 +28,7 @@ def _run(name: str, params: dict, dt: float | None = None) -> dict:
         s = s.with_(dt=dt)
     p = dict(params)
     p.setdefault("time_horizon_obst", p["time_horizon"])
-    res = run_scenario(s, seed=0, noise=0.0, planner=OrcaPlanner(**p))
+    res = run_scenario(s, seed=0, noise=0.0, planner=OrcaPlanner(OrcaConfig.from_params(p, "orca")))
     sm = res.summary()
     return {"scenario": name, "dt": s.dt, "arrived": sm["arrived"], "robots": sm["robots"],
             "all_arrived": sm["arrived"] == sm["robots"], "collisions": sm["collisions"],
@@ -84,7 +84,8 @@ def robustness(params: dict, scenarios=SWEEP_SCENARIOS, seeds: int = 10) -> str:
     for name in scenarios:
         s = load_scenario(name)
         for label, noise in (("exact", 0.0), (f"noise {s.noise:g}", None)):
-            sums = [run_scenario(s, seed=k, noise=noise, planner=OrcaPlanner(**params))
+            sums = [run_scenario(s, seed=k, noise=noise, planner=OrcaPlanner(OrcaConfig.from_params(params,
+                                                                           "orca")))
                     .summary() for k in range(seeds)]
             ratios = np.array([m["makespan_ratio"] for m in sums
                                if m["makespan_ratio"] is not None])

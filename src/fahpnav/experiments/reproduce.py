@@ -16,7 +16,7 @@ import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
 from ..io.scenarios import load_scenario
-from ..planners.registry import make_planner
+from ..planners.registry import planner_for
 from .executors import make_executor
 from .progress import Bar
 from .run import alone_paths, run_scenario
@@ -68,7 +68,7 @@ def _scenario(name, rule=None):
     s = load_scenario(name)
     if name.startswith("sim1"):
         s = s.with_(planner="fahp")
-    return s if rule is None else s.with_(rule=rule)
+    return s if rule is None else s.with_planner(rule=rule)
 
 
 def _one_run(job):
@@ -78,8 +78,9 @@ def _one_run(job):
     name, label, k = job
     planner, rule = RULE_VARIANTS[label]
     try:
-        res = run_scenario(_scenario(name, rule), seed=0 if k == 0 else k - 1,
-                           noise=0.0 if k == 0 else None, planner=make_planner(planner))
+        s = _scenario(name, rule)
+        res = run_scenario(s, seed=0 if k == 0 else k - 1, noise=0.0 if k == 0 else None,
+                           planner=planner_for(s, planner))
     except Exception as exc:  # noqa: BLE001 - reported, the others still run
         return job, None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
     return job, res, None

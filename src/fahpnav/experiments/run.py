@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.files import atomic_write, write_json
-from ..planners.registry import make_planner
+from ..planners.registry import planner_for
 from ..sim.engine import Simulation, Timing
 from ..sim.result import SimResult
 from ..sim.scenario import Scenario
@@ -27,27 +27,38 @@ def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
     ``planner``: a registered name (``"fahp-cgt"``, ``"fahp"``, ``"orca"``) or a planner
     object; default: the scenario's own (``fahp-cgt`` unless the scenario says otherwise).
     ``seed``: the noise seed (default 0: the same run every time; ``None`` draws fresh
-    entropy). ``overrides``: scenario fields to change for this run, e.g. ``noise=0.0`` for
-    the exact run or ``horizon=6``; an unknown name raises ``ValueError`` naming the
-    closest one.
+    entropy). ``overrides``: scenario fields (``noise=0.0`` for the exact run,
+    ``time_limit``, ...) or the planner's parameters (``horizon=6``, ``profile="paper"``,
+    ``rule="nash-loss"``); an unknown name raises ``ValueError`` naming the closest one.
     """
     import dataclasses
     import difflib
 
     from ..io.scenarios import load_scenario
+    from ..planners.registry import planner_keys
 
     s = load_scenario(scenario) if isinstance(scenario, str) else scenario
-    if overrides:
-        names = {f.name for f in dataclasses.fields(s)}
+    if isinstance(planner, str) or planner is None:
+        name = s.planner if planner is None else planner
+        fields = {f.name for f in dataclasses.fields(s)} - {"planner", "planner_params",
+                                                           "fahp_params"}
+        keys = set(planner_keys(name)) if name in _names() else set()
         for k in overrides:
-            if k not in names:
-                close = difflib.get_close_matches(k, sorted(names), n=1)
+            if k not in fields | keys:
+                close = difflib.get_close_matches(k, sorted(fields | keys), n=1)
                 raise ValueError(f"run: unknown override {k!r}"
                                  + (f"; did you mean {close[0]!r}?" if close else ""))
+        s = s.with_(**{k: v for k, v in overrides.items() if k in fields})
+        planner = planner_for(s, name, **{k: v for k, v in overrides.items() if k in keys})
+    elif overrides:
         s = s.with_(**overrides)
-    if isinstance(planner, str):
-        planner = make_planner(planner)
     return run_scenario(s, seed=seed, planner=planner)
+
+
+def _names() -> tuple[str, ...]:
+    from ..planners.registry import planner_names
+
+    return planner_names()
 
 
 def alone_paths(scenario: Scenario, seed: int | None = 0) -> np.ndarray:
@@ -56,7 +67,7 @@ def alone_paths(scenario: Scenario, seed: int | None = 0) -> np.ndarray:
     out = np.empty(scenario.n)
     for i, r in enumerate(scenario.robots):
         solo = scenario.with_(robots=(r,), name=f"{scenario.name}-R{i + 1}-alone")
-        res = Simulation(solo, make_planner("fahp")).run(seed)
+        res = Simulation(solo, planner_for(solo, "fahp")).run(seed)
         out[i] = res.path_length[0] if res.arrived[0] else np.nan
     return out
 
@@ -66,7 +77,7 @@ def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None =
     """One run and its timing. ``planner``: a planner object (default: a fresh one of the
     scenario's planner); ``noise`` overrides the scenario's sigma; ``alone`` also runs each
     robot alone (``alone_paths``) and puts its paths in the result's extras."""
-    sim = Simulation(scenario, planner or make_planner(scenario.planner), noise=noise)
+    sim = Simulation(scenario, planner or planner_for(scenario), noise=noise)
     res = sim.run(seed)
     if alone:
         res.extras["alone_path_length"] = alone_paths(scenario.with_(noise=res.noise), seed)

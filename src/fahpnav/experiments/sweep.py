@@ -16,7 +16,6 @@ and any worker count give the same rows; only the timing columns differ.
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import itertools
 import json
@@ -25,9 +24,9 @@ import time
 from dataclasses import dataclass
 
 from ..io.files import atomic_write
-from ..io.scenarios import parse_scenario
+from ..io.scenarios import apply_override, parse_scenario
 from ..io.sweep_store import SweepError, SweepStore
-from ..sim.scenario import ScenarioError, to_dict
+from ..sim.scenario import to_dict
 from .executors import make_executor
 from .metrics import METRICS, TIMING, aggregate, aggregate_csv, aggregate_markdown, row
 from .progress import Bar
@@ -128,39 +127,6 @@ def parse_set(text: str) -> tuple[str, list]:
     if dup is not None:
         raise ValueError(f"--set {key}: the value {dup} is listed twice")
     return key, values
-
-
-def _put(node, parts, value, key):
-    for i, p in enumerate(parts):
-        last = i == len(parts) - 1
-        if isinstance(node, list):
-            if not p.isdigit() or int(p) >= len(node):
-                raise ScenarioError(f"--set {key}: {p!r} is not an index of a list of "
-                                    f"{len(node)}")
-            p = int(p)
-        elif not isinstance(node, dict):
-            raise ScenarioError(f"--set {key}: {'.'.join(parts[:i])} is not a section")
-        if last:
-            node[p] = value
-        else:
-            if isinstance(node, dict) and node.get(p) is None:
-                node[p] = {}
-            node = node[p]
-
-
-def apply_override(mapping: dict, key: str, value) -> dict:
-    """A copy of the scenario mapping with ``key`` (dotted; list items by index,
-    ``robots.0.goal``) set to ``value``. ``robot.K`` is every robot's ``K``: it is set under
-    ``robot:`` and in each robot item that gives its own ``K``. Names are checked later, by
-    ``from_dict``, which names an unknown key and the closest valid one."""
-    d = copy.deepcopy(mapping)
-    parts = key.split(".")
-    _put(d, parts, value, key)
-    if parts[0] == "robot" and len(parts) > 1:
-        for item in d.get("robots") or []:
-            if isinstance(item, dict) and parts[1] in item:
-                _put(item, parts[1:], value, key)
-    return d
 
 
 def run_id(scenario: str, content: dict, planner: str, params, seed: int) -> str:

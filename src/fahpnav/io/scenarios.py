@@ -3,17 +3,18 @@ that ``fahpnav generate`` writes."""
 
 from __future__ import annotations
 
+import copy
 import os
 from importlib import resources
 from pathlib import Path
 
 import yaml
 
-from ..planners.registry import PLANNERS
+from ..planners.registry import check_scenario
 from ..sim.scenario import Scenario, ScenarioError, from_dict
 
 __all__ = ["load_scenario", "parse_scenario", "scenario_mapping", "bundled", "read_yaml",
-           "scenario_yaml"]
+           "scenario_yaml", "apply_override"]
 
 _PKG = "fahpnav.scenarios"
 
@@ -66,12 +67,10 @@ def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
 
 
 def parse_scenario(d: dict, source: str = "scenario") -> Scenario:
-    """Validate a scenario mapping (``fahpnav.sim.scenario.from_dict``) and its planner's
-    name against the registry."""
+    """Validate a scenario mapping (``fahpnav.sim.scenario.from_dict``), then its planner
+    and the planner's parameters (``fahpnav.planners.registry.check_scenario``)."""
     s = from_dict(d, source)
-    if s.planner not in PLANNERS:
-        raise ScenarioError(f"{source}: planner.name: unknown planner {s.planner!r}; choose "
-                            f"one of {', '.join(PLANNERS)}")
+    check_scenario(s, source)
     return s
 
 
@@ -105,3 +104,36 @@ def scenario_yaml(d: dict, header: str = "") -> str:
     body = yaml.dump(d, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=1 << 20)
     lead = "".join(f"# {line}\n".replace("# \n", "#\n") for line in header.splitlines())
     return lead + body
+
+
+def _put(node, parts, value, key):
+    for i, p in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, list):
+            if not p.isdigit() or int(p) >= len(node):
+                raise ScenarioError(f"--set {key}: {p!r} is not an index of a list of "
+                                    f"{len(node)}")
+            p = int(p)
+        elif not isinstance(node, dict):
+            raise ScenarioError(f"--set {key}: {'.'.join(parts[:i])} is not a section")
+        if last:
+            node[p] = value
+        else:
+            if isinstance(node, dict) and node.get(p) is None:
+                node[p] = {}
+            node = node[p]
+
+
+def apply_override(mapping: dict, key: str, value) -> dict:
+    """A copy of the scenario mapping with ``key`` (dotted; list items by index,
+    ``robots.0.goal``) set to ``value``. ``robot.K`` is every robot's ``K``: it is set under
+    ``robot:`` and in each robot item that gives its own ``K``. Names are checked later, by
+    ``from_dict``, which names an unknown key and the closest valid one."""
+    d = copy.deepcopy(mapping)
+    parts = key.split(".")
+    _put(d, parts, value, key)
+    if parts[0] == "robot" and len(parts) > 1:
+        for item in d.get("robots") or []:
+            if isinstance(item, dict) and parts[1] in item:
+                _put(item, parts[1:], value, key)
+    return d

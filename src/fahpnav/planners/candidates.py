@@ -21,7 +21,10 @@ The three objectives become positive benefits in [0, 1] (larger is better):
 W_candi (eqs. 16-19) is computed over the feasible moves in closed form; the score of a move
 is W_candi x W_obj (eq. 20). A move is feasible when the robot's disk, inflated by a margin
 that covers the localisation noise, can sweep the segment to it without touching the static
-world (SPEC section 2: a swept-disk test, not a ray test).
+world (SPEC section 2: a swept-disk test, not a ray test). The paper's reading
+(``ray_test``): a ray candidate is feasible when its LiDAR ray reaches it unobstructed
+(Figure 4: green end points, red ones "non-movable due to obstacles"), the goal when the
+bare line to it is clear; a robot then touches what its rays pass between.
 """
 
 from __future__ import annotations
@@ -38,8 +41,9 @@ from ..sim.world import World
 __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_clear",
            "turn_in_place", "SWEEP_MARGIN"]
 
-#: The swept-disk test inflates the robot by this fraction of R: it covers the localisation
-#: noise (3% of a step of R/2 is 0.015 R per axis, so 0.1 R is ~6 sigma) and float rounding.
+#: The default swept-disk margin (``FahpConfig.sweep_margin``), a fraction of R: it covers the
+#: localisation noise (3% of a step of R/2 is 0.015 R per axis, so 0.1 R is ~6 sigma) and
+#: float rounding.
 SWEEP_MARGIN = 0.1
 
 
@@ -73,9 +77,10 @@ def candidate_points(est, headings, goals, steps, angles, goal_tol):
     return pts, reach
 
 
-def disks_clear(origin, points, radii, centers, disk_radii, exclude=None):
+def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
+                margin: float = SWEEP_MARGIN):
     """(N, K) True where robot i's move origin_i -> points_ik keeps at least
-    ``(radii[i] + disk_radii[j]) * (1 + SWEEP_MARGIN / 2)`` from every disk j (its centre
+    ``(radii[i] + disk_radii[j]) * (1 + margin / 2)`` from every disk j (its centre
     ``centers[j]``) but ``exclude[i]`` (an index, -1 for none: the robot itself).
 
     Only disks within reach of a move are tested (``fahpnav.core.spatial.near_pairs``)."""
@@ -85,7 +90,7 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None):
     if not len(centers) or not n:
         return ok
     disk_radii = np.asarray(disk_radii, float)
-    scale = 1.0 + SWEEP_MARGIN / 2
+    scale = 1.0 + margin / 2
     move = float(np.linalg.norm(points - origin[:, None, :], axis=-1).max(initial=0.0))
     i, j = near_pairs(origin, centers, move + scale * float(radii.max() + disk_radii.max()))
     if exclude is not None:
@@ -101,32 +106,43 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None):
 
 
 def evaluate(world: World, est, headings, goals, radii, steps, angles, readings, ranges,
-             w_obj, goal_tol, static_disks=None) -> Candidates:
+             w_obj, goal_tol, static_disks=None, *, margin: float = SWEEP_MARGIN,
+             goalward: bool = True, ray_test: bool = False) -> Candidates:
     """Candidates and FAHP scores for every robot (section 4.1, eqs. 16-20).
 
-    ``angles`` and ``readings`` (N, R) are the LiDAR rays and their (noisy) ranges;
-    ``ranges`` (N,) the LiDAR range; ``static_disks`` an optional ``(centers (M, 2),
-    radii (M,), exclude (N,))`` of disks a move must keep clear of (``disks_clear``: other
-    robots treated as static by the FAHP-only baseline, parked robots for the game).
+    ``steps`` (N,) is the candidates' distance; ``angles`` and ``readings`` (N, R) are the
+    LiDAR rays and their (noisy) ranges; ``ranges`` (N,) the LiDAR range; ``static_disks``
+    an optional ``(centers (M, 2), radii (M,), exclude (N,))`` of disks a move must keep
+    clear of (``disks_clear``: other robots treated as static by the FAHP-only baseline,
+    parked robots for the game). ``margin``: the swept-disk inflation in R; ``goalward``:
+    offer the step straight at the goal (else only the goal itself, once within a step);
+    ``ray_test``: the paper's feasibility (module docstring) instead of the swept disk.
     """
     est = np.asarray(est, float)
     n = len(est)
     pts, reach = candidate_points(est, headings, goals, steps, angles, goal_tol)
     k = pts.shape[1]
-    flat0 = np.repeat(est, k, axis=0)
-    flat1 = pts.reshape(-1, 2)
-    # the margin is not demanded of a robot that already stands closer than that (a start or
-    # goal within R (1 + margin) of a wall): it may move as long as it gets no closer and
-    # never closer than R itself.
-    inflated = radii * (1.0 + SWEEP_MARGIN)
-    cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
-    here = world.clearance(est, cap)
-    need = np.minimum(inflated, np.maximum(here, radii))
-    seg = world.segment_clearance(flat0, flat1, cap, np.repeat(here, k)).reshape(n, k)
-    feas = seg >= need[:, None]
-    if static_disks is not None:
-        centers, disk_radii, exclude = static_disks
-        feas &= disks_clear(est, pts, radii, centers, disk_radii, exclude)
+    if ray_test:
+        feas = np.empty((n, k), dtype=bool)
+        feas[:, 1:] = ~(readings < steps[:, None])  # inf (nothing within range) passes
+        feas[:, 0] = world.segment_clearance(est, pts[:, 0]) > 0
+    else:
+        flat0 = np.repeat(est, k, axis=0)
+        flat1 = pts.reshape(-1, 2)
+        # the margin is not demanded of a robot that already stands closer than that (a
+        # start or goal within R (1 + margin) of a wall): it may move as long as it gets no
+        # closer and never closer than R itself.
+        inflated = radii * (1.0 + margin)
+        cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
+        here = world.clearance(est, cap)
+        need = np.minimum(inflated, np.maximum(here, radii))
+        seg = world.segment_clearance(flat0, flat1, cap, np.repeat(here, k)).reshape(n, k)
+        feas = seg >= need[:, None]
+        if static_disks is not None:
+            centers, disk_radii, exclude = static_disks
+            feas &= disks_clear(est, pts, radii, centers, disk_radii, exclude, margin)
+    if not goalward:
+        feas[:, 0] &= reach
 
     # LiDAR hit points (N, R, 2); misses are far away
     dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)

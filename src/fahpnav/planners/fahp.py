@@ -1,25 +1,92 @@
 """``fahp``: the FAHP step policy of section 4.1 for every robot, the other robots seen
 only as static disks (the feasibility test keeps clear of them). It shows what the game
 prevents, and how it jams; ``fahp-cgt`` (``fahpnav.planners.fahp_cgt``) adds the game
-through the ``_decide`` hook."""
+through the ``_decide`` hook.
+
+Every tunable is a field of ``FahpConfig``; the ``paper`` profile sets each to the paper's
+reading (docs/paper-profile.md), ``fahpnav`` (the default) to ours.
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..core import ahp
 from ..sim.sensing import ray_angles, scan
-from .candidates import choose_moves, evaluate, turn_in_place
+from .candidates import SWEEP_MARGIN, choose_moves, evaluate, turn_in_place
+from .config import Config, ConfigError, param
 
-__all__ = ["FahpPlanner"]
+__all__ = ["FahpPlanner", "FahpConfig"]
+
+#: The paper's readings of the FAHP step (docs/paper-profile.md gives the sentence for each).
+PAPER_FAHP = {"method": "chang", "goalward": False, "subgoal": "boundary",
+              "feasibility": "ray", "turn_on_hold": False}
+
+
+@dataclass(frozen=True)
+class FahpConfig(Config):
+    """The FAHP step (section 4.1): the decision engine and the candidates."""
+
+    PROFILES = {"fahpnav": {}, "paper": PAPER_FAHP}
+
+    preference: Any = param(
+        "dist", "pairwise preferences of (distance, safety, rotation): a preset name "
+        "(dist, safety: the paper's), rows as text '1,2,4;1/2,1,1;1/4,1,1', or a matrix",
+        "any")
+    method: str = param(
+        "crisp", "weighting method: crisp (Saaty's eigenvector; default by measurement, "
+        "README), buckley, chang (the paper's extent analysis: zero weights, see SPEC)",
+        "choice", choices=ahp.METHODS)
+    spread: float = param(1.0, "fuzzy spread d of Table 1", "float", lo=0.0)
+    goalward: bool = param(
+        True, "offer a step straight at the goal besides the rays (ours: rays every pi/12 "
+        "that turn with the heading make a robot whose goal lies between two rays zig-zag; "
+        "without it sim2-12 exact: 14.1% instead of 6.3%)", "bool")
+    subgoal: str = param(
+        "step", "where candidates lie: 'step' (one cycle's travel, max_speed x dt, "
+        "re-decided every cycle: ours) or 'boundary' (the LiDAR range, the paper: the robot "
+        "drives to the chosen point, then decides again)", "choice",
+        choices=("step", "boundary"))
+    feasibility: str = param(
+        "swept", "which candidates are movable: 'swept' (the inflated disk sweeps the move "
+        "clear: ours, SPEC 2) or 'ray' (the candidate's ray reaches it: the paper)",
+        "choice", choices=("swept", "ray"))
+    sweep_margin: float = param(
+        SWEEP_MARGIN, "inflation of the swept disk (covers the 3% position noise, ~6 sigma)",
+        "float", lo=0.0, hi=1.0, unit="R")
+    turn_on_hold: bool = param(
+        True, "a robot with no movable candidate turns by fov/2 toward its goal's side (the "
+        "rays cover only the front half-plane: without it a robot facing a pocket never "
+        "backs out)", "bool")
+
+    def validate(self, where: str) -> None:
+        try:
+            self.weights()
+        except (ahp.FAHPError, TypeError, ValueError) as exc:
+            raise ConfigError(f"{where}.preference: {exc}") from None
+
+    def weights(self) -> np.ndarray:
+        """W_obj of the preference (``fahpnav.core.ahp.weights``)."""
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ahp.ZeroWeightWarning)  # echoed in the config
+            return ahp.weights(self.preference, self.method, self.spread).weights
 
 
 class FahpPlanner:
     """FAHP step policy for every robot; robots see each other only as static disks."""
 
     name = "fahp"
+    Config: type[FahpConfig] = FahpConfig
+    config: FahpConfig
 
-    def __init__(self, robots_static: bool = True):
+    def __init__(self, config: FahpConfig | None = None, robots_static: bool = True):
+        self.base = config if config is not None else self.Config()
+        self.config = self.base
         self.robots_static = robots_static
         self.stats: dict = {}
 
@@ -29,18 +96,22 @@ class FahpPlanner:
         fovs = {r.lidar.fov for r in s.robots}
         if len(rays) > 1 or len(fovs) > 1:
             raise ValueError("all robots must share the LiDAR ray count and field of view")
+        self.config = cfg = self.base.resolve(s)
         self.s = s
         self.rays, self.fov = rays.pop(), fovs.pop()
         self.radii = s.radii()
         self.steps = s.steps()
         self.goals = s.goals()
         self.ranges = np.array([r.lidar.range for r in s.robots])
-        self.w_obj = ahp.weights(s.preference, s.method, s.spread).weights
+        # candidates' distance: one cycle's travel, or the sensing boundary (the paper)
+        self.reach = self.ranges if cfg.subgoal == "boundary" else self.steps
+        self.target = np.full((s.n, 2), np.nan)  # the sub-goal a robot drives to (paper)
+        self.w_obj = cfg.weights()
         self.stats = {}
 
     def candidates(self, state, rng, idx, static_others):
         """Scored candidates of robots ``idx``; ``static_others`` robots block as disks."""
-        s = self.s
+        s, cfg = self.s, self.config
         est = state.est[idx]
         angles = ray_angles(state.headings[idx], self.rays, self.fov)
         noise = None if state.range_noise is None else state.range_noise[idx]
@@ -53,26 +124,50 @@ class FahpPlanner:
             where[static_others] = np.arange(len(static_others))
             disks = (state.est[static_others], self.radii[static_others], where[idx])
         return evaluate(s.world, est, state.headings[idx], self.goals[idx], self.radii[idx],
-                        self.steps[idx], angles, readings, self.ranges[idx], self.w_obj,
-                        s.goal_tolerance, disks)
+                        self.reach[idx], angles, readings, self.ranges[idx], self.w_obj,
+                        s.goal_tolerance, disks, margin=cfg.sweep_margin,
+                        goalward=cfg.goalward, ray_test=cfg.feasibility == "ray")
 
     def _decide(self, state, c, idx, choice, disp) -> None:
         """A hook after the FAHP choice (``choice`` per robot of ``idx``, -1: none feasible;
         ``disp`` their moves), for planners that revise it; FAHP alone keeps it."""
 
+    def _in_transit(self, state, idx) -> np.ndarray:
+        """Of robots ``idx``, those still driving to a sub-goal (``subgoal: boundary``): more
+        than one step from it."""
+        gap = np.linalg.norm(self.target[idx] - state.est[idx], axis=1)
+        return np.isfinite(gap) & (gap > self.steps[idx])
+
     def plan(self, state, rng):
         disp = np.zeros_like(state.est)
         headings = state.headings.copy()
         idx = np.flatnonzero(state.active)
+        boundary = self.config.subgoal == "boundary"
+        if boundary and len(idx):  # robots on their way keep going, one step at a time
+            go = self._in_transit(state, idx)
+            disp[idx[go]] = self.target[idx[go]] - state.est[idx[go]]
+            idx = idx[~go]
         if not len(idx):
-            return disp, headings
+            return (self._capped(disp) if boundary else disp), headings
         others = np.arange(self.s.n) if self.robots_static else np.flatnonzero(~state.active)
         c = self.candidates(state, rng, idx, others)
         choice = choose_moves(c)
         moving = choice >= 0
         disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
         self._decide(state, c, idx, choice, disp)
+        if boundary:
+            moved = np.linalg.norm(disp[idx], axis=1) > 0
+            self.target[idx] = np.where(moved[:, None], state.est[idx] + disp[idx], np.nan)
         blocked = idx[choice < 0]  # no safe move (or the game said hold): look elsewhere
-        headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
-                                          self.goals[blocked], self.fov)
-        return disp, headings
+        if self.config.turn_on_hold:
+            headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
+                                              self.goals[blocked], self.fov)
+        return (self._capped(disp) if boundary else disp), headings
+
+    def _capped(self, disp):
+        """Moves toward a sub-goal beyond one step cover one step of it (the simulator's
+        cap, done here so that the planner plans what it executes)."""
+        norm = np.linalg.norm(disp, axis=1)
+        over = norm > self.steps
+        disp[over] *= (self.steps[over] / norm[over])[:, None]
+        return disp

@@ -32,79 +32,135 @@ conflict over the horizon, which contains the one step actually taken.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..core import game
-from .fahp import FahpPlanner
+from ..sim.scenario import D_MIN_R
+from .config import AUTO, ConfigError, param
+from .config import _is_auto as isauto
+from .fahp import PAPER_FAHP, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
 
-__all__ = ["FahpCgtPlanner"]
+__all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 
 
-#: Patience, the generic jam-breaker: in a game, holding is scored honestly as a candidate,
-#: times PATIENCE ** (cycles the robot has already held in a row). Scored honestly and no
-#: more, holding beats every sideways move on distance, so in a symmetric jam "everybody
-#: holds" is the optimum of every rule for ever (measured: the exact 4- and 8-robot swaps
-#: froze); a robot that has waited grows impatient and moves. Measured on the Sim II swaps
-#: (exact + 2 noise seeds, horizon 12, range 10 R, before the slower steps and pass sides
-#: existed; with them, 0.7 to 0.97 measured the same), mean increase 2/4/8/12 robots:
-#: PATIENCE 0.9 -> 1.26/3.57/7.07/15.3%; 0.7 -> 1.85/3.96/8.51/20.2%; a fixed hold worth
-#: half the worst safe move (HOLD_DISCOUNT, PATIENCE = None) -> 1.85/4.10/15.4/25.9%.
-PATIENCE: float | None = 0.9
-#: Used only when PATIENCE is None: hold is worth this fraction of the worst safe move.
-HOLD_DISCOUNT = 0.5
-#: Games of up to this many robots are solved together, one batch per size and cycle
-#: (``game.solve_batch``: 18 ** 3 joint choices per game with 13 rays; its temporaries are
-#: (games x 18 ** 3) arrays, tens of MB for hundreds of games).
-BATCH_ROBOTS = 3
-#: Fractions of the goal-ward step offered as extra strategies in a game (when the goal-ward
-#: move is feasible: they lie on its swept segment). Payoff: the FAHP score interpolated
-#: between hold and the goal-ward move (exact for the distance objective, which is linear in
-#: progress). Measured (utilitarian, horizon 24, pass sides on; exact run / mean over 20
-#: noise seeds): sim2-8 3.82 / 4.68%, sim2-12 6.26 / 9.33%; without them, at horizon 12,
-#: sim2-8 4.56 / 5.9% and sim2-12 13.7 / 13.4% (10 seeds) -- a robot that can only swerve
-#: or stop pays for every yield in path.
-SLOW_FRACTIONS = (0.75, 0.5, 0.25)
+#: The paper's readings of the game (docs/paper-profile.md gives the sentence for each).
+PAPER_CGT = {**PAPER_FAHP, "rule": "nash-loss", "horizon": 1, "conflict": "end-points",
+             "hold": False, "patience": 1.0, "slow_fractions": (), "pass_sides": False,
+             "interaction": "sensing"}
 
 
-def _hold_payoffs(scores, feasible, hold_score, held):
-    """Each robot's payoff for holding in a game: its hold score x PATIENCE ** (cycles
-    already held), or HOLD_DISCOUNT x its worst feasible move if PATIENCE is None; the
-    plain hold score for a robot with no feasible move."""
-    if PATIENCE is not None:
-        out = hold_score * PATIENCE ** held.astype(float)
-    else:
-        out = HOLD_DISCOUNT * np.where(feasible, scores, np.inf).min(axis=1)
-    return np.where(feasible.any(axis=1), out, hold_score)
+@dataclass(frozen=True)
+class FahpCgtConfig(FahpConfig):
+    """FAHP plus the cooperative game (section 4.2): who plays, the strategies, the
+    exclusion of colliding pairs, the arbitration rule, and the solver's limits."""
 
+    PROFILES = {"fahpnav": {}, "paper": PAPER_CGT}
+
+    rule: str = param(
+        "utilitarian", "arbitration rule: utilitarian (min sum of losses; default by "
+        "measurement, README), nash-bargaining, nash-loss (eq. 21 as printed)", "choice",
+        choices=game.RULES)
+    d_min: float = param(AUTO, "centre distance two robots' moves must keep (AUTO: 2.1 R)",
+                         "float", lo=0.0, unit="scenario units")
+    interaction_range: float = param(
+        AUTO, "robots this close (centre to centre, chains join) are in one range group "
+        "(AUTO: the LiDAR range); at least 2 steps + d_min", "float", lo=0.0,
+        unit="scenario units")
+    interaction: str = param(
+        "range", "who meets whom: 'range' (within interaction_range) or 'sensing' (the "
+        "paper: one of the two is within the other's LiDAR fan, 'within the sensing "
+        "boundary')", "choice", choices=("range", "sensing"))
+    horizon: int = param(
+        24, "a joint move is checked as if continued this many cycles at constant "
+        "velocity, so robots start to give way in time (only with conflict: swept). "
+        "Measured (Sim II exact, 2/4/8/12 robots): 1 -> 2.5/10.1/15.6/25.9%, 24 -> "
+        "1.1/2.5/3.8/6.3%", "int", lo=1, unit="cycles")
+    conflict: str = param(
+        "swept", "which pairs of moves collide: 'swept' (the disks come closer than d_min "
+        "at any instant of the simultaneous motion: ours, SPEC 3) or 'end-points' (eq. 23: "
+        "the end points only; robots that swap through each other pass unnoticed)",
+        "choice", choices=("swept", "end-points"))
+    hold: bool = param(
+        True, "offer 'hold position' as a strategy, so that a safe joint choice always "
+        "exists (SPEC 3); the paper's strategies are the candidates only", "bool")
+    patience: float = param(
+        0.9, "holding is worth its honest score x patience ** (cycles held in a row): "
+        "scored honestly, 'everybody holds' wins every symmetric jam for ever (the exact "
+        "4- and 8-robot swaps froze); measured 2/4/8/12 robots: 0.9 -> "
+        "1.26/3.57/7.07/15.3%, 0.7 -> 1.85/3.96/8.51/20.2% (horizon 12, before slower "
+        "steps and pass sides)", "float", lo=0.0, hi=1.0)
+    slow_fractions: tuple = param(
+        (0.75, 0.5, 0.25), "fractions of the goal-ward step offered as extra strategies, "
+        "payoff interpolated between hold and the full step, so that giving way can cost "
+        "time instead of path: without them sim2-8 4.56 / 5.9%, sim2-12 13.7 / 13.4% "
+        "(exact / 10 seeds, horizon 12); with them 3.82 / 4.68%, 6.26 / 9.33%",
+        "fractions")
+    pass_sides: bool = param(
+        True, "each approaching pair keeps the side its motion already passes on, or "
+        "passes on the right on a collision course (without: sim2-12 16.7% over 20 seeds, "
+        "9.33% with)", "bool")
+    batch_robots: int = param(
+        3, "games of up to this many robots are solved together, one batch per size and "
+        "cycle (utilitarian; results do not depend on it)", "int", lo=1)
+    batch_elems: int = param(
+        BATCH_ELEMS, "joint choices per block of batched games (bounds memory to ~100 MB; "
+        "results do not depend on it, tested)", "int", lo=1)
+    node_limit: int = param(game.LIMITS.node_limit, "search-node budget of one exact "
+                            "search (past it: best found, counted inexact)", "int", lo=1)
+    enumerate_limit: int = param(game.LIMITS.enumerate_limit, "games with at most this "
+                                 "many joint choices are enumerated", "int", lo=0)
+    bucket_limit: int = param(game.LIMITS.bucket_limit, "largest bucket-elimination "
+                              "table", "int", lo=0)
+    max_exact_robots: int = param(game.LIMITS.max_exact_robots, "larger games go to the "
+                                  "anytime method (counted)", "int", lo=1)
+
+    def limits(self) -> game.Limits:
+        return game.Limits(self.node_limit, self.enumerate_limit, self.bucket_limit,
+                           self.max_exact_robots)
+
+    def resolve(self, scenario) -> FahpCgtConfig:
+        rmax = float(scenario.radii().max())
+        d_min = D_MIN_R * rmax if isauto(self.d_min) else self.d_min
+        if d_min < 2 * rmax:
+            raise ConfigError(f"planner.d_min {d_min:g} is below two robot radii "
+                              f"{2 * rmax:g}: robots could touch")
+        rng = (min(r.lidar.range for r in scenario.robots) if isauto(self.interaction_range)
+               else self.interaction_range)
+        need = 2 * float(scenario.steps().max()) + d_min
+        if rng < need:
+            raise ConfigError(
+                f"planner.interaction_range {rng:g} is below 2 x step + d_min = {need:g}: "
+                "robots in different games could collide within one step")
+        return self.replace(d_min=d_min, interaction_range=rng)
 
 
 class FahpCgtPlanner(FahpPlanner):
     name = "fahp-cgt"
+    Config: type[FahpCgtConfig] = FahpCgtConfig
+    config: FahpCgtConfig
 
-    def __init__(self, limits: game.Limits = game.LIMITS, batch_elems: int = BATCH_ELEMS):
-        super().__init__(robots_static=False)
-        self.limits, self.batch_elems = limits, batch_elems
+    def __init__(self, config: FahpCgtConfig | None = None):
+        super().__init__(config, robots_static=False)
 
     def reset(self, scenario) -> None:
         super().reset(scenario)
         s = scenario
-        if s.rule not in game.RULES:
-            raise ValueError(f"unknown arbitration rule {s.rule!r}; choose one of "
-                             f"{', '.join(game.RULES)}")
-        need = 2 * float(self.steps.max()) + s.d_min
-        if s.interaction_range < need:
-            raise ValueError(
-                f"planner.interaction_range {s.interaction_range:g} is below 2 x step + d_min "
-                f"= {need:g}: robots in different games could collide within one step")
+        self.limits = self.config.limits()
         self.held = np.zeros(s.n, dtype=int)
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "anytime_games": 0, "game_robot_steps": 0}
+
+    def plan(self, state, rng):
+        self._headings = state.headings  # for the sensing fan (interaction: sensing)
+        return super().plan(state, rng)
 
     def _decide(self, state, c, idx, choice, disp) -> None:
         """The game on top of the FAHP choices (``FahpPlanner.plan``'s hook)."""
@@ -117,14 +173,29 @@ class FahpCgtPlanner(FahpPlanner):
         """Pairs that may play together: both in one group of mutual interaction range
         (connected components, a chain counts), and close enough to meet within the
         horizon; and each robot's range group."""
-        s, n = self.s, len(origin)
+        cfg, n = self.config, len(origin)
         tree = cKDTree(origin)
-        reach = s.d_min + 2 * s.horizon * float(self.steps[idx].max())
-        pairs = tree.query_pairs(max(reach, s.interaction_range), output_type="ndarray")
-        near = tree.query_pairs(s.interaction_range, output_type="ndarray")
+        h = cfg.horizon if cfg.conflict == "swept" else 1
+        reach = cfg.d_min + 2 * h * float(self.reach[idx].max())
+        pairs = tree.query_pairs(max(reach, cfg.interaction_range), output_type="ndarray")
+        near = tree.query_pairs(cfg.interaction_range, output_type="ndarray")
+        if cfg.interaction == "sensing":
+            near = near[self._sensed(origin, idx, near)]
         graph = coo_matrix((np.ones(len(near)), (near[:, 0], near[:, 1])), shape=(n, n))
         group = connected_components(graph, directed=False)[1]
         return pairs[group[pairs[:, 0]] == group[pairs[:, 1]]], group
+
+    def _sensed(self, origin, idx, pairs) -> np.ndarray:
+        """(P,) True where one robot of the pair lies within the other's LiDAR fan (the
+        paper's 'within the sensing boundary'; the range is checked by the caller)."""
+        i, j = pairs[:, 0], pairs[:, 1]
+        head = self._headings[idx]
+        rel = origin[j] - origin[i]
+        bear = np.arctan2(rel[:, 1], rel[:, 0])
+        half = self.fov / 2
+        sees_j = np.abs(_wrap(bear - head[i])) <= half
+        sees_i = np.abs(_wrap(bear + np.pi - head[j])) <= half
+        return sees_j | sees_i
 
     def _play(self, k, c, idx, choice, disp) -> None:
         """Settle the games of this cycle: writes each player's pick into ``choice`` (a
@@ -143,24 +214,28 @@ class FahpCgtPlanner(FahpPlanner):
         only the games that exist: full (strategy x strategy) tables are computed only for
         pairs that need them.
         """
-        s, n = self.s, len(idx)
+        cfg, n = self.config, len(idx)
         pairs, group = self._pairs(c.origin, idx)
         if not len(pairs):
             return
         kk = c.points.shape[1]  # columns: kk candidates, the slower steps, hold (last)
-        f = np.asarray(SLOW_FRACTIONS, float)
+        f = np.asarray(cfg.slow_fractions, float)
         slow_end = c.origin[:, None, :] + f[None, :, None] * (c.points[:, :1] - c.origin[:, None])
         ends = np.concatenate([c.points, slow_end, c.origin[:, None, :]], axis=1)
         step = ends - c.origin[:, None, :]
         slow_ok = np.repeat(c.feasible[:, :1], len(f), axis=1)
-        strat = np.concatenate([c.feasible, slow_ok, np.ones((n, 1), bool)], axis=1)
+        # hold: a strategy (ours), or only for a robot with no movable candidate (paper)
+        can_hold = np.ones((n, 1), bool) if cfg.hold else ~c.feasible.any(axis=1)[:, None]
+        strat = np.concatenate([c.feasible, slow_ok, can_hold], axis=1)
         hold = kk + len(f)
         pay = np.concatenate([c.scores, f * c.scores[:, :1] + (1 - f) * c.hold_score[:, None],
                               np.zeros((n, 1))], axis=1)
-        pay[:, hold] = _hold_payoffs(c.scores, c.feasible, c.hold_score, self.held[idx])
-        sides = pair_sides(c.origin, self.prev[idx], pairs, s.d_min)
-        ctx = Round(c.origin, step, strat, self.radii[idx], pairs, sides, pay, s.d_min,
-                    float(s.horizon), s.rule, self.limits, self.batch_elems)
+        pay[:, hold] = _hold_payoffs(c.feasible, c.hold_score, self.held[idx], cfg.patience)
+        sides = (pair_sides(c.origin, self.prev[idx], pairs, cfg.d_min) if cfg.pass_sides
+                 else np.zeros(len(pairs)))
+        ctx = Round(c.origin, step, strat, self.radii[idx], pairs, sides, pay, cfg.d_min,
+                    float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems,
+                    endpoints=cfg.conflict == "end-points")
         cur = zero_loss(np.where(strat, pay, -np.inf), group)
         label = np.full(n, -1)  # the game each robot is in
         solved: dict[tuple, tuple] = {}
@@ -179,8 +254,8 @@ class FahpCgtPlanner(FahpPlanner):
             label = np.where(in_game, lab, -1)
             games = groups(label)
             fresh = [m for m in games if tuple(m.tolist()) not in solved]
-            if s.rule == "utilitarian":  # small games of one size: all at once
-                for size in range(2, min(BATCH_ROBOTS, self.limits.max_exact_robots) + 1):
+            if cfg.rule == "utilitarian":  # small games of one size: all at once
+                for size in range(2, min(cfg.batch_robots, self.limits.max_exact_robots) + 1):
                     solved.update(ctx.settle_batch([m for m in fresh if len(m) == size]))
             for members in fresh:
                 if tuple(members.tolist()) not in solved:
@@ -202,3 +277,15 @@ class FahpCgtPlanner(FahpPlanner):
             self.stats["anytime_games"] += len(members) > self.limits.max_exact_robots
             self.stats["inexact_games"] += not exact
             self.stats["infeasible_games"] += infeasible
+
+
+def _hold_payoffs(feasible, hold_score, held, patience):
+    """Each robot's payoff for holding in a game: its hold score x patience ** (cycles
+    already held); the plain hold score for a robot with no feasible move. (A fixed hold
+    worth half the worst safe move was measured worse: 1.85/4.10/15.4/25.9% on Sim II.)"""
+    out = hold_score * patience ** held.astype(float)
+    return np.where(feasible.any(axis=1), out, hold_score)
+
+
+def _wrap(a):
+    return (a + np.pi) % (2 * np.pi) - np.pi

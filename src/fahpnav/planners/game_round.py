@@ -20,9 +20,10 @@ BATCH_ELEMS = 1 << 21
 PAIR_BLOCK = 4096
 
 
-def _conflicts(origin, disp, strat, radii, pairs, d_min):
+def _conflicts(origin, disp, strat, radii, pairs, d_min, endpoints=False):
     """(P, S, S) bool: strategies a, b of pair p = (i, j) conflict when the two move by
-    ``disp`` (S strategies each, ``strat`` marks the real ones) simultaneously.
+    ``disp`` (S strategies each, ``strat`` marks the real ones) simultaneously (or, with
+    ``endpoints``, when their end points are too close: the paper's eq. 23).
 
     A pair whose estimated centres are already closer than ``d_min`` (localisation noise can
     do that) is held to "get no closer than now, and never closer than R_i + R_j":
@@ -32,7 +33,8 @@ def _conflicts(origin, disp, strat, radii, pairs, d_min):
     for lo in range(0, len(pairs), PAIR_BLOCK):
         i, j = pairs[lo:lo + PAIR_BLOCK, 0], pairs[lo:lo + PAIR_BLOCK, 1]
         r0, d = _pair_offsets(origin, radii, i, j, d_min)
-        conf = game.pair_conflicts(r0, disp[i], disp[j], d)
+        test = game.endpoint_conflicts if endpoints else game.pair_conflicts
+        conf = test(r0, disp[i], disp[j], d)
         out.append(conf & strat[i][:, :, None] & strat[j][:, None, :])
     s = disp.shape[1]
     return np.concatenate(out) if out else np.zeros((0, s, s), dtype=bool)
@@ -126,11 +128,12 @@ class Round:
     R_i + R_j; its robots then all hold."""
 
     def __init__(self, origin, step, strat, radii, pairs, sides, pay, d_min, horizon, rule,
-                 limits=game.LIMITS, batch_elems=BATCH_ELEMS):
+                 limits=game.LIMITS, batch_elems=BATCH_ELEMS, endpoints=False):
         self.origin, self.step, self.strat, self.radii = origin, step, strat, radii
         self.pairs, self.sides, self.pay = pairs, sides, pay
-        self.d_min, self.h, self.rule = d_min, horizon, rule
-        self.limits, self.batch_elems = limits, batch_elems
+        self.d_min, self.rule = d_min, rule
+        self.h = 1.0 if endpoints else horizon  # end points: the move itself only
+        self.limits, self.batch_elems, self.endpoints = limits, batch_elems, endpoints
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
@@ -142,8 +145,8 @@ class Round:
         i, j = self.pairs[ps, 0], self.pairs[ps, 1]
         r0, d = _pair_offsets(self.origin, self.radii, i, j, self.d_min)
         di, dj = self.step[i, cur[i]], self.step[j, cur[j]]
-        out = game.pair_conflicts(r0, (self.h * di)[:, None], (self.h * dj)[:, None],
-                                  d)[:, 0, 0]
+        test = game.endpoint_conflicts if self.endpoints else game.pair_conflicts
+        out = test(r0, (self.h * di)[:, None], (self.h * dj)[:, None], d)[:, 0, 0]
         wrong = ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None], self.sides[ps])[:, 0, 0]
         if wrong.any():  # the side rule binds only pairs that can meet at all
             k = np.flatnonzero(wrong)
@@ -154,7 +157,7 @@ class Round:
         """Horizon conflict tables of pairs ``ps``, computed once per pair and cycle."""
         new = ps[~self.known[ps]]
         self.table[new] = _conflicts(self.origin, self.h * self.step, self.strat, self.radii,
-                                     self.pairs[new], self.d_min)
+                                     self.pairs[new], self.d_min, self.endpoints)
         self.known[new] = True
         return self.table[ps]
 

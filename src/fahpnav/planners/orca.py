@@ -40,12 +40,17 @@ The parameter sweep behind the defaults is ``fahpnav.experiments.orca_sweep`` (d
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..sim.obstacles import Circle
+from ..sim.scenario import D_MIN_R
+from .config import AUTO, Config, ConfigError, param
+from .config import _is_auto as isauto
 
-__all__ = ["OrcaPlanner", "obstacle_polygons", "circle_polygon"]
+__all__ = ["OrcaPlanner", "OrcaConfig", "obstacle_polygons", "circle_polygon"]
 
 PYRVO_MISSING = "the orca planner needs pyrvo: pip install 'fahpnav[orca]'"
 
@@ -77,79 +82,90 @@ def obstacle_polygons(world, circle_sides: int = 16) -> list[list[tuple[float, f
     return polys
 
 
-class OrcaPlanner:
-    """ORCA through pyrvo; the defaults are the best setting of ``sweep()`` (docs/orca.md).
-
-    ``time_horizon`` and ``time_horizon_obst`` in seconds; ``neighbor_dist`` in robot radii
-    (each agent gets ``neighbor_dist`` times its radius); ``max_neighbors`` agents
-    considered; ``perturb`` a fraction of the preferred speed (0 = plain ORCA).
-
-    ``radius_margin``: RVO2 plans with the agent radius R (1 + margin); the simulator still
-    judges the true radius. ``"d_min"`` (the default) gives ORCA the same planning clearance
-    as fahp-cgt: the margin makes two agents' radii add up to the scenario's ``d_min``
-    (default 2.1 R, i.e. a margin of 0.05). ``0`` plans exact contact, which float32 rounding
-    and localisation noise turn into overlaps (docs/orca.md).
+@dataclass(frozen=True)
+class OrcaConfig(Config):
+    """ORCA's parameters; the defaults are the best setting of the sweep of docs/orca.md
+    (``fahpnav.experiments.orca_sweep``). ORCA has no paper profile: ``profile: paper``
+    leaves it as it is, so that a comparison under the paper's profile keeps its baseline.
     """
 
+    PROFILES = {"fahpnav": {}, "paper": {}}
+
+    time_horizon: float = param(5.0, "time horizon toward other agents", "float", lo=1e-9,
+                                unit="s")
+    time_horizon_obst: float = param(5.0, "time horizon toward obstacles", "float",
+                                     lo=1e-9, unit="s")
+    neighbor_dist: float = param(10.0, "neighbours considered within this distance",
+                                 "float", lo=1e-9, unit="R")
+    max_neighbors: int = param(10, "neighbours considered at most", "int", lo=1)
+    perturb: float = param(
+        0.01, "a random preferred-velocity perturbation of this fraction of the speed "
+        "(symmetry breaking; 0 = plain ORCA: the exact 8- and 12-robot swaps jam)", "float",
+        lo=0.0)
+    radius_margin: Any = param(
+        "d_min", "RVO2 plans with radius R (1 + margin); 'd_min' (default) gives ORCA the "
+        "clearance fahp-cgt keeps (two radii add up to d_min); 0 plans exact contact, which "
+        "float32 rounding and noise turn into overlaps (docs/orca.md)", "any")
+    d_min: float = param(AUTO, "the clearance behind radius_margin 'd_min' (AUTO: 2.1 R)",
+                         "float", lo=0.0, unit="scenario units")
+    circle_sides: int = param(16, "circles become circumscribed polygons of this many sides",
+                              "int", lo=3)
+
+    def validate(self, where: str) -> None:
+        m = self.radius_margin
+        if m != "d_min" and (isinstance(m, bool) or not isinstance(m, int | float) or m < 0):
+            raise ConfigError(f"{where}.radius_margin: expected 'd_min' or a number >= 0, "
+                              f"got {m!r}")
+
+    def resolve(self, scenario) -> OrcaConfig:
+        if isauto(self.d_min):
+            return self.replace(d_min=D_MIN_R * float(scenario.radii().max()))
+        return self
+
+
+class OrcaPlanner:
+    """ORCA through pyrvo (``OrcaConfig``; units in its fields' docs)."""
+
     name = "orca"
+    Config: type[OrcaConfig] = OrcaConfig
 
-    def __init__(self, time_horizon: float = 5.0, time_horizon_obst: float = 5.0,
-                 neighbor_dist: float = 10.0, max_neighbors: int = 10,
-                 perturb: float = 0.01, radius_margin: float | str = "d_min",
-                 circle_sides: int = 16):
-        if not (time_horizon > 0 and time_horizon_obst > 0 and neighbor_dist > 0):
-            raise ValueError("orca: time horizons and neighbour distance must be > 0")
-        if int(max_neighbors) < 1 or perturb < 0 or int(circle_sides) < 3:
-            raise ValueError("orca: need max_neighbors >= 1, perturb >= 0, circle_sides >= 3")
-        if radius_margin != "d_min" and not (isinstance(radius_margin, int | float)
-                                             and radius_margin >= 0):
-            raise ValueError(f"orca: radius_margin must be 'd_min' or a number >= 0, got "
-                             f"{radius_margin!r}")
-        self.time_horizon = float(time_horizon)
-        self.time_horizon_obst = float(time_horizon_obst)
-        self.neighbor_dist = float(neighbor_dist)
-        self.max_neighbors = int(max_neighbors)
-        self.perturb = float(perturb)
-        self.radius_margin = radius_margin if radius_margin == "d_min" else float(radius_margin)
-        self.circle_sides = int(circle_sides)
+    def __init__(self, config: OrcaConfig | None = None):
+        self.base = config if config is not None else self.Config()
+        self.config = self.base
         self.stats: dict = {}
-
-    def params(self) -> dict:
-        return {"time_horizon": self.time_horizon, "time_horizon_obst": self.time_horizon_obst,
-                "neighbor_dist": self.neighbor_dist, "max_neighbors": self.max_neighbors,
-                "perturb": self.perturb, "radius_margin": self.radius_margin}
 
     def margin(self, scenario) -> float:
         """The radius margin as a fraction of R (resolving ``"d_min"`` for ``scenario``)."""
-        if self.radius_margin != "d_min":
-            return float(self.radius_margin)
+        cfg = self.base.resolve(scenario)
+        if cfg.radius_margin != "d_min":
+            return float(cfg.radius_margin)
         rmax = float(scenario.radii().max())
-        return max(0.0, scenario.d_min - 2.0 * rmax) / (2.0 * rmax)
+        return max(0.0, cfg.d_min - 2.0 * rmax) / (2.0 * rmax)
 
     def reset(self, scenario) -> None:
         pyrvo = _import_pyrvo()
         s = scenario
+        self.config = cfg = self.base.resolve(s)
         self.dt = float(s.dt)
         self.goals = s.goals()
         self.vmax = np.array([r.max_speed for r in s.robots], dtype=float)
         margin = self.margin(s)
         r0 = s.robots[0]
-        sim = pyrvo.RVOSimulator(self.dt, self.neighbor_dist * r0.radius, self.max_neighbors,
-                                 self.time_horizon, self.time_horizon_obst, r0.radius,
+        sim = pyrvo.RVOSimulator(self.dt, cfg.neighbor_dist * r0.radius, cfg.max_neighbors,
+                                 cfg.time_horizon, cfg.time_horizon_obst, r0.radius,
                                  r0.max_speed)
         for r in s.robots:
             sim.add_agent((float(r.start[0]), float(r.start[1])),
-                          self.neighbor_dist * r.radius, self.max_neighbors, self.time_horizon,
-                          self.time_horizon_obst, float(r.radius * (1.0 + margin)),
+                          cfg.neighbor_dist * r.radius, cfg.max_neighbors, cfg.time_horizon,
+                          cfg.time_horizon_obst, float(r.radius * (1.0 + margin)),
                           float(r.max_speed))
-        polys = obstacle_polygons(s.world, self.circle_sides)
+        polys = obstacle_polygons(s.world, cfg.circle_sides)
         for poly in polys:
             sim.add_obstacle([(float(x), float(y)) for x, y in poly])
         sim.process_obstacles()
         self.sim = sim
         self.n = s.n
-        self.stats = {"orca": {**self.params(), "radius_margin_used": margin},
-                      "rvo_obstacles": len(polys)}
+        self.stats = {"radius_margin_used": margin, "rvo_obstacles": len(polys)}
 
     def plan(self, state, rng):
         sim, n, dt = self.sim, self.n, self.dt
@@ -161,9 +177,9 @@ class OrcaPlanner:
         unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
                          where=dist[:, None] > 0)
         pref = unit * speed[:, None]
-        if self.perturb > 0:
+        if self.config.perturb > 0:
             a = rng.uniform(0.0, 2.0 * np.pi, n)
-            pref += (self.perturb * speed)[:, None] * np.column_stack([np.cos(a), np.sin(a)])
+            pref += (self.config.perturb * speed)[:, None] * np.column_stack([np.cos(a), np.sin(a)])
         pref[~active] = 0.0
         for i in range(n):
             sim.set_agent_position(i, (float(est[i, 0]), float(est[i, 1])))

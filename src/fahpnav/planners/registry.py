@@ -1,26 +1,33 @@
 """Planners behind one small interface (``fahpnav.planners.base.Planner``), registered by
-name.
+name, each with its config class (``fahpnav.planners.config``).
 
 * ``fahp``     -- FAHP alone (section 4.1): other robots are static disks for the
   feasibility test. Shows what the game prevents (and how it jams).
 * ``fahp-cgt`` -- FAHP plus the cooperative game (section 4.2): robots within interaction
   range settle a joint move (see ``fahpnav.core.game``).
 * ``orca``     -- the ORCA baseline through pyrvo (RVO2), see ``fahpnav.planners.orca``.
+
+Parameters across planners (``planner_for``): a scenario's ``planner:`` parameters belong
+to its planner; another planner run on the same scenario (``compare``, ``reproduce``) takes
+those of them that it has too (``d_min``, ``profile``, ...) and its defaults for the rest.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import Any
 
 from .base import Planner
+from .config import ConfigError
 from .fahp import FahpPlanner
 from .fahp_cgt import FahpCgtPlanner
 from .orca import OrcaPlanner
 
-__all__ = ["PLANNERS", "make_planner", "planner_names"]
+__all__ = ["PLANNERS", "make_planner", "planner_names", "planner_for", "check_scenario",
+           "planner_keys"]
 
-#: Name -> a factory of fresh planners.
-PLANNERS: dict[str, Callable[[], Planner]] = {
+#: Name -> a planner class (or factory); ``.Config`` is its config class.
+PLANNERS: dict[str, Callable[..., Planner]] = {
     "fahp": FahpPlanner,
     "fahp-cgt": FahpCgtPlanner,
     "orca": OrcaPlanner,
@@ -31,9 +38,53 @@ def planner_names() -> tuple[str, ...]:
     return tuple(PLANNERS)
 
 
-def make_planner(name: str) -> Planner:
-    """A fresh planner by registered name; an unknown name raises ``ValueError`` naming
-    the registered ones."""
+def planner_keys(name: str) -> tuple[str, ...]:
+    """The parameters planner ``name`` takes."""
+    cfg = getattr(PLANNERS[name], "Config", None)
+    return cfg.keys() if cfg is not None else ()
+
+
+def make_planner(name: str, params: Mapping[str, Any] | None = None,
+                 where: str = "planner", sections: Mapping[str, str] | None = None
+                 ) -> Planner:
+    """A fresh planner by registered name, its config built from ``params`` (unknown keys
+    and bad values raise ``ConfigError`` naming ``where``.key); an unknown name raises
+    ``ValueError`` naming the registered ones."""
     if name not in PLANNERS:
         raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")
-    return PLANNERS[name]()
+    factory = PLANNERS[name]
+    cfg = getattr(factory, "Config", None)
+    if cfg is None:  # a planner without parameters
+        if params:
+            raise ConfigError(f"{where}: planner {name!r} takes no parameters")
+        return factory()
+    return factory(cfg.from_params(params, where, sections))
+
+
+def planner_for(scenario, name: str | None = None, **params) -> Planner:
+    """The planner ``name`` (default: the scenario's) with the scenario's parameters that it
+    takes (module docstring) and ``params`` on top."""
+    name = scenario.planner if name is None else name
+    given = scenario.params
+    if name != scenario.planner:
+        keys = planner_keys(name) if name in PLANNERS else ()
+        given = {k: v for k, v in given.items() if k in keys}
+    return make_planner(name, {**given, **params})
+
+
+def check_scenario(scenario, source: str = "scenario") -> None:
+    """Raise ``ConfigError`` if the scenario's planner or its parameters cannot be used
+    (including what depends on the scenario: d_min against the radii, the interaction
+    range against the steps)."""
+    if scenario.planner not in PLANNERS:
+        raise ConfigError(f"{source}: planner.name: unknown planner {scenario.planner!r}; "
+                          f"choose one of {', '.join(PLANNERS)}")
+    fahp = {k: f"{source}: fahp" for k in scenario.fahp_params
+            if k not in scenario.planner_params}
+    p = make_planner(scenario.planner, scenario.params, f"{source}: planner", fahp)
+    base = getattr(p, "base", None)
+    if base is not None:
+        try:
+            base.resolve(scenario)
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None

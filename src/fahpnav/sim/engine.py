@@ -207,7 +207,13 @@ class Simulation:
             obstacle_collisions=list(self.safety.obstacle_collisions), steps=self.k,
             extras=dict(getattr(p, "stats", {}) or {}),
             game_log=list(getattr(p, "game_log", [])),
+            planner_config=_config_dict(p),
         )
+
+
+def _config_dict(planner) -> dict:
+    to_dict = getattr(getattr(planner, "config", None), "to_dict", None)
+    return to_dict() if callable(to_dict) else {}
 
 
 def simulate(scenario: Scenario, planner, *, seed: int | None = 0,

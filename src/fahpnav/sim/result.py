@@ -53,6 +53,7 @@ class SimResult:
     steps: int = 0
     extras: dict = field(default_factory=dict)
     game_log: list = field(default_factory=list)       # (cycle, robots in one game)
+    planner_config: dict = field(default_factory=dict)  # the planner's resolved config
 
     @property
     def straight_line(self) -> np.ndarray:
@@ -116,6 +117,14 @@ class SimResult:
             "steps": self.steps,
         }
 
+    def parameters(self) -> dict:
+        """The scenario as run, the planner's section being its resolved config in full."""
+        d = self.scenario.to_dict()
+        if self.planner_config:  # every parameter, fahp: ones included
+            d.pop("fahp", None)
+            d["planner"] = {"name": self.planner, **self.planner_config}
+        return d
+
     def to_dict(self) -> dict:
         """Every number of the run, JSON-ready (the run's ``result.json`` adds timings)."""
         return {
@@ -123,7 +132,7 @@ class SimResult:
             "planner": self.planner,
             "seed": self.seed,
             "noise": self.noise,
-            "parameters": self.scenario.to_dict(),
+            "parameters": self.parameters(),
             "robots": self.robot_dicts(),
             "summary": self.summary(),
             "collisions": self.collisions,

@@ -12,14 +12,15 @@ robot.max_speed       2 R per second              one decision cycle moves R/2 a
 sim.dt                0.25 s                      decision cycle; step = max_speed * dt
 robot.lidar.range     10 R                        games start early enough to give way gently
 robot.lidar.rays      13 over [-pi/2, pi/2]       the paper's pi/12 resolution (section 4.1)
-planner.d_min         2 R + 0.1 R                 disks never closer than 0.1 R edge to edge
-planner.interaction   lidar range                 the paper: robots meet when in sensing range
 sim.goal_tolerance    0.1 R                       ~7 sigma of the 3% position noise
 sim.time_limit        4 x longest straight run / max_speed + 200 dt
-planner.horizon       24 cycles                   joint moves checked as if held 24 cycles
 sim.stuck_steps       200 decision cycles         no progress of R/4 toward the goal in that
                                                   many cycles: the robot is reported stuck
 ====================  ==========================  ===========================================
+
+The ``planner:`` section names the planner and holds its parameters, checked by the
+planner's own config (``fahpnav.planners``: the registry is a layer above); the ``fahp:``
+section (preference, method, spread) is read as more planner parameters.
 """
 
 from __future__ import annotations
@@ -31,8 +32,6 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..core import ahp
-from ..core.game import RULES
 from .obstacles import Circle, Polygon, Rect
 from .world import World
 
@@ -49,7 +48,6 @@ LIDAR_FOV = math.pi
 D_MIN_R = 2.1             # centre distance the planners keep, in R
 GOAL_TOL_R = 0.1          # arrival tolerance in R
 STUCK_STEPS = 200         # cycles without R/4 of progress before a robot is reported stuck
-HORIZON = 24              # cycles a joint move is checked over
 TIME_LIMIT_FACTOR = 4.0   # time limit: this x the longest straight run at the slowest speed
 TIME_LIMIT_EXTRA = 200    # ... plus this many cycles
 
@@ -115,15 +113,9 @@ class Scenario:
     time_limit: float = AUTO
     goal_tolerance: float = AUTO
     stuck_steps: int = STUCK_STEPS
-    preference: tuple[tuple[float, ...], ...] = ahp.PRESETS["dist"]
-    preference_name: str = "dist"
-    method: str = "crisp"
-    spread: float = 1.0
     planner: str = "fahp-cgt"
-    rule: str = "utilitarian"
-    d_min: float = AUTO
-    interaction_range: float = AUTO
-    horizon: int = HORIZON
+    planner_params: dict = field(default_factory=dict)   # the planner: section, as given
+    fahp_params: dict = field(default_factory=dict)      # the fahp: section, as given
     noise: float = 0.0
 
     def __post_init__(self) -> None:
@@ -140,11 +132,9 @@ class Scenario:
                  + TIME_LIMIT_EXTRA * self.dt)
         if _auto(self.goal_tolerance):
             set_(self, "goal_tolerance", GOAL_TOL_R * rmax)
-        if _auto(self.d_min):
-            set_(self, "d_min", D_MIN_R * rmax)
-        if _auto(self.interaction_range):
-            set_(self, "interaction_range", min(r.lidar.range for r in robots))
-        for key in ("dt", "time_limit", "goal_tolerance", "d_min", "interaction_range"):
+        set_(self, "planner_params", dict(self.planner_params))
+        set_(self, "fahp_params", dict(self.fahp_params))
+        for key in ("dt", "time_limit", "goal_tolerance"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
                 raise ScenarioError(f"scenario {key} must be a finite number > 0, got {v!r}")
@@ -167,7 +157,20 @@ class Scenario:
         return np.array([r.max_speed * self.dt for r in self.robots], dtype=float)
 
     def with_(self, **changes) -> Scenario:
+        """A copy with scenario fields changed (``planner_params`` replaced whole)."""
         return replace(self, **changes)
+
+    @property
+    def params(self) -> dict:
+        """The planner's parameters: the ``fahp:`` section's, then the ``planner:``
+        section's (``planner:`` wins a key both give)."""
+        return {**self.fahp_params, **self.planner_params}
+
+    def with_planner(self, name: str | None = None, **params) -> Scenario:
+        """A copy with the planner renamed (if given) and ``params`` set on top of its
+        parameters (checked when the planner is made)."""
+        return replace(self, planner=self.planner if name is None else name,
+                       planner_params={**self.planner_params, **params})
 
     def to_dict(self) -> dict:
         """The fully resolved scenario mapping (``to_dict``)."""
@@ -183,7 +186,6 @@ _ROBOT_ITEM = _ROBOT | {"start", "goal"}
 _LIDAR = {"range", "rays", "fov"}
 _SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps"}
 _FAHP = {"preference", "method", "spread"}
-_PLANNER = {"name", "rule", "d_min", "interaction_range", "horizon"}
 _NOISE = {"sigma"}
 
 
@@ -245,25 +247,6 @@ def _obstacle(o, where):
         if isinstance(exc, ScenarioError):
             raise
         raise ScenarioError(f"{where}: {exc}") from None
-
-
-def _preference(v, where):
-    if isinstance(v, str):
-        if v in ahp.PRESETS:
-            return ahp.PRESETS[v], v
-        try:
-            m = ahp.parse_matrix(v)
-        except ahp.FAHPError as exc:
-            if ";" not in v:
-                raise ScenarioError(f"{where}: unknown preset {v!r}; use one of "
-                                    f"{', '.join(ahp.PRESETS)} or a matrix") from None
-            raise ScenarioError(f"{where}: {exc}") from None
-    else:
-        try:
-            m = ahp.validate_matrix(v)
-        except ahp.FAHPError as exc:
-            raise ScenarioError(f"{where}: {exc}") from None
-    return tuple(tuple(float(x) for x in row) for row in m), "custom"
 
 
 def _check_placement(world: World, robots: list[RobotSpec], source: str) -> None:
@@ -360,48 +343,28 @@ def _parse_sim(d: dict, source: str, robots: list[RobotSpec]) -> dict:
     }
 
 
-def _parse_fahp(d: dict, source: str) -> dict:
-    fz = _keys(d.get("fahp") or {}, _FAHP, f"{source}: fahp")
-    pref, pref_name = _preference(fz.get("preference", "dist"), f"{source}: fahp.preference")
-    method = fz.get("method", "crisp")
-    if method not in ahp.METHODS:
-        raise ScenarioError(f"{source}: fahp.method: unknown {method!r}; choose one of "
-                            f"{', '.join(ahp.METHODS)}")
-    spread = _num(fz.get("spread", 1.0), f"{source}: fahp.spread", nonneg=True)
-    try:
-        ahp.weights(pref, method, spread)
-    except ahp.FAHPError as exc:
-        raise ScenarioError(f"{source}: fahp.preference: {exc}") from None
-    return {"preference": pref, "preference_name": pref_name, "method": method,
-            "spread": spread}
-
-
-def _parse_planner(d: dict, source: str, robots: list[RobotSpec]) -> dict:
-    pl = _keys(d.get("planner") or {}, _PLANNER, f"{source}: planner")
-    rmax = max(r.radius for r in robots)
-    d_min = _num(pl.get("d_min", D_MIN_R * rmax), f"{source}: planner.d_min", positive=True)
-    if d_min < 2 * rmax:
-        raise ScenarioError(f"{source}: planner.d_min {d_min:g} is below two robot radii "
-                            f"{2 * rmax:g}: robots could touch")
-    interaction = _num(pl.get("interaction_range", min(r.lidar.range for r in robots)),
-                       f"{source}: planner.interaction_range", positive=True)
-    horizon = _num(pl.get("horizon", HORIZON), f"{source}: planner.horizon", positive=True,
-                   integer=True)
-    name, rule = pl.get("name", "fahp-cgt"), str(pl.get("rule", "utilitarian"))
+def _parse_planner(d: dict, source: str) -> dict:
+    """The planner's name and its parameters as given (``planner:`` then ``fahp:``); the
+    planner's config checks them."""
+    pl = d.get("planner") or {}
+    if not isinstance(pl, dict):
+        raise ScenarioError(f"{source}: planner: expected a mapping, got {type(pl).__name__}")
+    name = pl.get("name", "fahp-cgt")
     if not isinstance(name, str):
         raise ScenarioError(f"{source}: planner.name: expected a planner name, got {name!r}")
-    if rule not in RULES:
-        raise ScenarioError(f"{source}: planner.rule: unknown arbitration rule {rule!r}; "
-                            f"choose one of {', '.join(RULES)}")
-    return {"planner": name, "rule": rule, "d_min": d_min, "interaction_range": interaction,
-            "horizon": horizon}
+    params = {str(k): v for k, v in pl.items() if k != "name"}
+    fz = dict(_keys(d.get("fahp") or {}, _FAHP, f"{source}: fahp"))
+    for k in fz:
+        if k in params:
+            raise ScenarioError(f"{source}: {k} is given under both planner: and fahp:")
+    return {"planner": name, "planner_params": params, "fahp_params": fz}
 
 
 def from_dict(d: dict, source: str = "scenario") -> Scenario:
     """Validate a scenario mapping into a ``Scenario``; errors name ``source`` and the key.
 
-    The planner's name is not checked here (the registry is a higher layer):
-    ``fahpnav.io.parse_scenario`` does both."""
+    The planner's name and parameters are not checked here (the registry is a higher
+    layer): ``fahpnav.io.parse_scenario`` does both."""
     _keys(d, _TOP, source)
     for req in ("world", "robots"):
         if req not in d:
@@ -413,7 +376,7 @@ def from_dict(d: dict, source: str = "scenario") -> Scenario:
     sigma = _num(noise.get("sigma", 0.0), f"{source}: noise.sigma", nonneg=True)
     return Scenario(name=str(d.get("name", "scenario")), world=world, robots=tuple(robots),
                     description=str(d.get("description", "")), **_parse_sim(d, source, robots),
-                    **_parse_fahp(d, source), **_parse_planner(d, source, robots), noise=sigma)
+                    **_parse_planner(d, source), noise=sigma)
 
 
 def _obstacle_dict(o) -> dict:
@@ -424,10 +387,19 @@ def _obstacle_dict(o) -> dict:
     return {"polygon": [list(p) for p in o.vertices]}
 
 
+def _plain(v):
+    """Tuples as lists, recursively (YAML and JSON both read them back as lists)."""
+    if isinstance(v, list | tuple):
+        return [_plain(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    return v
+
+
 def to_dict(s: Scenario) -> dict:
-    """The fully resolved scenario: loadable again by ``from_dict`` to the same ``Scenario``."""
-    pref = s.preference_name if s.preference_name in ahp.PRESETS else \
-        [list(row) for row in s.preference]
+    """The resolved scenario: loadable again by ``from_dict`` to the same ``Scenario``. The
+    planner's parameters are as given (its own config resolves them: a run's result.json
+    echoes that)."""
     return {
         "name": s.name,
         "description": s.description,
@@ -440,8 +412,7 @@ def to_dict(s: Scenario) -> dict:
         ],
         "sim": {"dt": s.dt, "time_limit": s.time_limit, "goal_tolerance": s.goal_tolerance,
                 "stuck_steps": s.stuck_steps},
-        "fahp": {"preference": pref, "method": s.method, "spread": s.spread},
-        "planner": {"name": s.planner, "rule": s.rule, "d_min": s.d_min,
-                    "interaction_range": s.interaction_range, "horizon": s.horizon},
+        **({"fahp": _plain(s.fahp_params)} if s.fahp_params else {}),
+        "planner": {"name": s.planner, **_plain(s.planner_params)},
         "noise": {"sigma": s.noise},
     }

@@ -56,12 +56,20 @@ Games of more than ``Limits.max_exact_robots`` robots go to ``anytime`` (``paral
 feasible by construction, not optimal, reported ``exact=False``.
 """
 
-from .conflicts import components, motion_conflicts, pair_conflicts, pair_sides_ok, pass_side_ok
+from .conflicts import (
+    components,
+    endpoint_conflicts,
+    motion_conflicts,
+    pair_conflicts,
+    pair_sides_ok,
+    pass_side_ok,
+)
 from .model import LIMITS, RULES, TIE_TOL, Game, GameSolution, InfeasibleGame, Limits
 from .solve import anytime, greedy, parallel_greedy, solve, solve_batch, solve_brute_force
 
 __all__ = [
     "RULES", "TIE_TOL", "LIMITS", "Limits", "Game", "GameSolution", "InfeasibleGame",
-    "components", "motion_conflicts", "pair_conflicts", "pass_side_ok", "pair_sides_ok",
+    "components", "endpoint_conflicts", "motion_conflicts", "pair_conflicts", "pass_side_ok",
+    "pair_sides_ok",
     "solve", "solve_brute_force", "solve_batch", "anytime", "greedy", "parallel_greedy",
 ]

@@ -32,6 +32,18 @@ def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
     return cx * cx + cy * cy < d2
 
 
+def endpoint_conflicts(r0, di, dj, d_min) -> np.ndarray:
+    """The paper's eq. 23, batched like ``pair_conflicts``: ``(P, A, B)`` True where the two
+    end points (p_i + di[a], p_j + dj[b]) are closer than ``d_min``; the motion between is
+    not looked at (two robots that swap places through each other pass)."""
+    r0 = np.asarray(r0, float).reshape(-1, 2)
+    di, dj = np.asarray(di, float), np.asarray(dj, float)
+    cx = r0[:, 0, None, None] + di[:, :, None, 0] - dj[:, None, :, 0]
+    cy = r0[:, 1, None, None] + di[:, :, None, 1] - dj[:, None, :, 1]
+    d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
+    return cx * cx + cy * cy < d2
+
+
 def motion_conflicts(p_i, ends_i, p_j, ends_j, d_min: float) -> np.ndarray:
     """``(k_i, k_j)`` bool: True where robots i, j moving ``p -> ends[a]``, ``p -> ends[b]``
     simultaneously (linear, same duration) come closer than ``d_min`` for some t in [0, 1]
