@@ -88,7 +88,7 @@ def _group_game_reference(planner, c, idx, choice, seen):
     """One game over each whole range group (the paper's reading), built pair by pair by
     game.Game.from_motion (motion_conflicts, pass_side_ok): what the growing games must
     reproduce. Candidates, the slower goal-ward steps, hold; the strictest level only."""
-    s, cfg = planner.s, planner.config
+    cfg = planner.config
     h = float(cfg.horizon)
     ref = choice.copy()
     f = np.asarray(cfg.slow_fractions)

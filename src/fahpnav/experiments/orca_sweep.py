@@ -84,9 +84,9 @@ def robustness(params: dict, scenarios=SWEEP_SCENARIOS, seeds: int = 10) -> str:
     for name in scenarios:
         s = load_scenario(name)
         for label, noise in (("exact", 0.0), (f"noise {s.noise:g}", None)):
-            sums = [run_scenario(s, seed=k, noise=noise, planner=OrcaPlanner(OrcaConfig.from_params(params,
-                                                                           "orca")))
-                    .summary() for k in range(seeds)]
+            cfg = OrcaConfig.from_params(params, "orca")
+            sums = [run_scenario(s, seed=k, noise=noise, planner=OrcaPlanner(cfg)).summary()
+                    for k in range(seeds)]
             ratios = np.array([m["makespan_ratio"] for m in sums
                                if m["makespan_ratio"] is not None])
             rs = f"{ratios.mean():.2f} +- {ratios.std():.2f} ({len(ratios)})" \
