@@ -6,6 +6,8 @@ name, each with its config class (``fahpnav.planners.config``).
 * ``fahp-cgt`` -- FAHP plus the cooperative game (section 4.2): robots within interaction
   range settle a joint move (see ``fahpnav.core.game``).
 * ``orca``     -- the ORCA baseline through pyrvo (RVO2), see ``fahpnav.planners.orca``.
+* ``hrvo``, ``hl``, ``social-force``, ``navground-orca`` -- navground's behaviours
+  (``fahpnav.planners.navground``, docs/baselines.md).
 
 Parameters across planners (``planner_for``): a scenario's ``planner:`` parameters belong
 to its planner; another planner run on the same scenario (``compare``, ``reproduce``) takes
@@ -21,6 +23,7 @@ from .base import Planner
 from .config import ConfigError
 from .fahp import FahpPlanner
 from .fahp_cgt import FahpCgtPlanner
+from .navground import NAVGROUND_PLANNERS
 from .orca import OrcaPlanner
 
 __all__ = ["PLANNERS", "make_planner", "planner_names", "planner_for", "check_scenario",
@@ -31,6 +34,7 @@ PLANNERS: dict[str, Callable[..., Planner]] = {
     "fahp": FahpPlanner,
     "fahp-cgt": FahpCgtPlanner,
     "orca": OrcaPlanner,
+    **NAVGROUND_PLANNERS,  # hrvo, hl, social-force, navground-orca (extra [navground])
 }
 
 

@@ -136,7 +136,7 @@ class Scenario:
         set_(self, "fahp_params", dict(self.fahp_params))
         for key in ("dt", "time_limit", "goal_tolerance"):
             v = getattr(self, key)
-            if not (math.isfinite(v) and v > 0):
+            if not (math.isfinite(v) and (v > 0 or (v == 0 and key == "goal_tolerance"))):
                 raise ScenarioError(f"scenario {key} must be a finite number > 0, got {v!r}")
 
     @property
