@@ -96,4 +96,5 @@ def test_compare_counts_failures_and_collisions(monkeypatch):
     assert r["runs"] == 3 and r["success_rate"] == 0.0
     assert r["collisions"] == 3 and r["deepest_overlap"] > 30
     assert r["min_separation"] < 10
-    assert "| blind | 0/3 (0%) | 3 + 0 |" in markdown_table(c)
+    table = markdown_table(c)
+    assert "| blind | 0/3 (0%) | 0.000 +- 0.000 (0.000) | 3 + 0 |" in table  # nobody clean

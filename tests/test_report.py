@@ -2,12 +2,18 @@
 
 import json
 
-from fahpnav.experiments.reproduce import PAPER, RULE_VARIANTS, reproduce
+import numpy as np
+import pytest
+
+from fahpnav.experiments.paper import PAPER, VARIANTS
+from fahpnav.experiments.reproduce import metric_620, reproduce
+from fahpnav.io.scenarios import load_scenario
+from fahpnav.sim.result import SimResult
 
 
 def test_reproduce_subset_writes_report(tmp_path):
     table = reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim1-dist", "sim2-2"])
-    for col in RULE_VARIANTS:
+    for col in VARIANTS:
         assert col in table
     assert "1.7% (ROA 3.9%, SDA 3.4%)" in table  # quoted from the paper's Table 4
     for f in ("report.md", "report.html", "results.json", "sim2-2.png", "sim1-dist.png"):
@@ -16,7 +22,7 @@ def test_reproduce_subset_writes_report(tmp_path):
     assert "data:image/png;base64," in html  # self-contained
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["sim2-2"]["paper"] == PAPER["sim2-2"]
-    cgt = data["sim2-2"]["planners"]["fahp-cgt (utilitarian)"]
+    cgt = data["sim2-2"]["planners"]["fahp-cgt (ours)"]
     assert cgt["status"] == "ok" and cgt["runs"] == 2 and cgt["success"] == 2
     assert cgt["exact"]["collisions"] == 0
 
@@ -43,10 +49,34 @@ def test_reproduce_numbers_do_not_depend_on_the_worker_count(tmp_path):
     one = json.loads((tmp_path / "one" / "results.json").read_text())
     two = json.loads((tmp_path / "two" / "results.json").read_text())
     assert _timeless(one) == _timeless(two)
-    cell = one["sim2-4"]["planners"]["fahp-cgt (utilitarian)"]
+    cell = one["sim2-4"]["planners"]["fahp-cgt (ours)"]
     assert cell["runs"] == 3 and cell["seeds"][0] != cell["seeds"][1]  # seeds differ
 
 
 def test_reproduce_rejects_bad_workers(cli, tmp_path):
     code, out, err = cli("reproduce", "--workers", "0", "--out", str(tmp_path / "r"))
     assert code == 2 and "--workers must be >= 1" in err and out == ""
+
+
+def test_the_paper_unit_divides_every_path_by_620_px():
+    """The paper's Table 4: R1 of the 4-robot case drove 641.42 px, "+3.5%" (over 620 px,
+    though its straight line is 622.25 px)."""
+    s = load_scenario("sim2-4")
+    n = s.n
+    res = SimResult(s, "x", 0, 0.0, np.zeros((1, n, 2)), np.ones(n, bool), np.ones(n),
+                    np.zeros(n, bool), np.full(n, 641.42), np.ones(n), np.ones(n),
+                    np.ones(n))
+    assert metric_620(res) == pytest.approx(3.4548, abs=1e-4)  # 641.42 / 620 - 1
+    straight = np.hypot(440.0, 440.0)  # (160, 160) -> (600, 600): 622.25 px
+    assert float(res.increase_pct.mean()) == pytest.approx(100 * (641.42 / straight - 1))
+    res.arrived[:] = False
+    assert metric_620(res) is None  # no arrived robot: no path figure
+
+
+def test_the_paper_profile_column_is_in_the_report_and_shows_its_collisions(tmp_path):
+    reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim2-4"])
+    data = json.loads((tmp_path / "results.json").read_text())
+    paper = data["sim2-4"]["planners"]["paper as printed"]
+    assert paper["status"] == "ok" and paper["collisions"] > 0  # eq. 23 on end points
+    ours = data["sim2-4"]["planners"]["fahp-cgt (ours)"]
+    assert ours["collisions"] == 0 and ours["exact"]["metric_620"] > ours["exact"]["metric"]

@@ -76,7 +76,10 @@ def cmd_reproduce(args) -> int:
     _prepare_out(args.out)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1, got {args.workers}")
-    print(reproduce(args.out, seeds=args.seeds, workers=args.workers))
+    profile = getattr(args, "profile", None)
+    if profile is not None and profile not in ("fahpnav", "paper"):
+        raise UsageError(f"--profile: unknown profile {profile!r}; choose fahpnav or paper")
+    print(reproduce(args.out, seeds=args.seeds, workers=args.workers, profile=profile))
     print(f"\nreport: {args.out}/report.md and report.html (figures embedded), every number: "
           f"{args.out}/results.json")
     return 0
@@ -194,9 +197,11 @@ def print_run_table(res, timing) -> None:
     over = ""
     if sm.get("mean_increase_over_alone_pct") is not None:
         over = f" ({sm['mean_increase_over_alone_pct']:.2f}% over driving alone)"
+    inc = ("- (nobody arrived)" if sm["mean_increase_pct"] is None
+           else f"{sm['mean_increase_pct']:.2f}%")
     print(f"arrived {sm['arrived']}/{sm['robots']}, collisions {sm['collisions']} robot pairs "
           f"+ {sm['obstacle_collisions']} with obstacles, mean increase over the straight line "
-          f"{sm['mean_increase_pct']:.2f}%{over}, makespan "
+          f"of the robots that arrived {inc}{over}, makespan "
           f"{'-' if sm['makespan'] is None else format(sm['makespan'], '.2f')}, "
           f"stuck {sm['stuck'] or 'none'}, {sm['steps']} steps in {sm['wall_s']:.2f} s")
 
@@ -298,6 +303,8 @@ def cmd_sweep(args) -> int:
     if args.address and args.executor != "ray":
         raise UsageError("--address goes with --executor ray")
     sets = [parse_set(text) for text in args.set]
+    if args.profile is not None:  # sugar for --set planner.profile=P (several: P1,P2)
+        sets.append(parse_set(f"planner.profile={args.profile}"))
     planners = parse_planners(args.planners) if args.planners else None
     specs = expand([(ref, scenario_mapping(ref)[0]) for ref in args.scenario], sets, args.seeds,
                    planners)
@@ -357,4 +364,37 @@ def cmd_plot_sweep(args) -> int:
     out = Path(args.out) if args.out else Path(args.dir) / f"{args.y}-vs-{args.x}.png"
     save_figure(plot_sweep(data, args.x, args.y, args.hue, pooled), out)
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_ablate(args) -> int:
+    from ..experiments import ablate
+    from ..experiments.sweep import SweepError
+    from ..io.files import atomic_write
+    from ..viz.ablation import plot_effects
+    from ..viz.trajectories import save_figure
+
+    if args.seeds < 1:
+        raise UsageError(f"--seeds: expected an integer >= 1, got {args.seeds}")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
+    profiles = ("fahpnav", "paper") if args.profile is None else (args.profile,)
+    if args.profile not in (None, "fahpnav", "paper"):
+        raise UsageError(f"--profile: unknown profile {args.profile!r}; choose fahpnav or "
+                         "paper (remove-one from ours, add-one to the paper's)")
+    out = _prepare_out(args.out)
+    try:
+        rows = ablate.run_ablation(args.scenario, out, seeds=args.seeds, profiles=profiles,
+                                   workers=args.workers, resume=args.resume)
+    except SweepError as exc:
+        raise UsageError(str(exc).replace("sweep", "ablation")) from None
+    summary = ablate.summarise(rows, profiles)
+    md = ablate.markdown(summary, args.seeds)
+    with atomic_write(out / "ablation.md") as fh:
+        fh.write("# fahpnav ablation\n\n" + md + "\n![effects](ablation.png)\n")
+    with atomic_write(out / "ablation.csv") as fh:
+        fh.write(ablate.to_csv(summary))
+    save_figure(plot_effects(ablate.effects(summary)), out / "ablation.png")
+    print(md)
+    print(f"wrote {out}/ablation.md, ablation.csv, ablation.png; every run in {out}/runs")
     return 0

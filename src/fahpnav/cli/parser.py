@@ -84,6 +84,8 @@ def _add_reproduce(sub) -> None:
     rp.add_argument("--seeds", type=int, default=5, help="noise seeds per scenario (default 5)")
     rp.add_argument("--out", default="out/reproduce", help="output directory")
     rp.add_argument("--workers", type=int, help="processes (default: one per core)")
+    rp.add_argument("--profile", help="run every column under this planner profile "
+                    "(fahpnav or paper; default: each column's own)")
     rp.set_defaults(func=c.cmd_reproduce)
 
 
@@ -118,6 +120,8 @@ def _add_sweep(sub) -> None:
                     help="a scenario parameter by its dotted name and the values to sweep, "
                     "e.g. planner.rule=nash-loss,utilitarian or fahp.spread=0.5,1,2 "
                     "(repeatable)")
+    sw.add_argument("--profile", help="planner profile(s): fahpnav, paper or fahpnav,paper "
+                    "(= --set planner.profile=...)")
     sw.add_argument("--workers", type=int, help="local: processes (default: one per core); "
                     "ray: CPUs of the local instance it starts")
     sw.add_argument("--executor", choices=("local", "ray"), default="local",
@@ -149,6 +153,22 @@ def _add_demo(sub) -> None:
     d.set_defaults(func=c.cmd_demo)
 
 
+def _add_ablate(sub) -> None:
+    a = sub.add_parser("ablate", help="each addition of ours alone: remove-one from ours, "
+                       "add-one to the paper's method, over seeds, with 95% intervals")
+    a.add_argument("scenario", nargs="+", help="scenario files or bundled names")
+    a.add_argument("--profile", help="only one family: fahpnav (remove-one) or paper "
+                   "(add-one); default both")
+    a.add_argument("--seeds", type=int, default=10, help="noise seeds per variant "
+                   "(default 10)")
+    a.add_argument("--workers", type=int, help="processes (default: one per core)")
+    a.add_argument("--resume", action="store_true", help="finish the ablation already in "
+                   "--out")
+    a.add_argument("--out", default="out/ablate", help="output directory (default "
+                   "out/ablate)")
+    a.set_defaults(func=c.cmd_ablate)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="fahpnav", description="Multi-robot navigation with fuzzy AHP and "
                 "cooperative game theory (Sensors 2020, 20(10), 2827).")
@@ -161,6 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_reproduce(sub)
     _add_generate(sub)
     _add_sweep(sub)
+    _add_ablate(sub)
     _add_plot_sweep(sub)
     _add_demo(sub)
     return p

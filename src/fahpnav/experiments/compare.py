@@ -17,6 +17,7 @@ import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
 from ..planners.registry import PLANNERS, planner_for
+from .metrics import ci95, row
 from .run import timed_run
 
 __all__ = ["Comparison", "parse_planners", "compare", "markdown_table", "write_compare"]
@@ -50,32 +51,41 @@ def parse_planners(text: str) -> list[str]:
 
 
 def _stats(values) -> dict:
-    v = np.asarray([x for x in values if x is not None], dtype=float)
-    if not len(v):
-        return {"mean": None, "std": None, "n": 0}
-    return {"mean": float(v.mean()), "std": float(v.std()), "n": int(len(v))}
+    """mean, population std, n and the 95% CI half-width (``metrics.ci95``) of the values
+    that exist."""
+    v = [x for x in values if x is not None]
+    if not v:
+        return {"mean": None, "std": None, "n": 0, "ci95": None}
+    return {"mean": float(np.mean(v)), "std": float(np.std(v)), "n": len(v),
+            "ci95": ci95(v)[1]}
+
+
+#: Per-run metrics of the seeds summarised in a compare row (besides the exact run's).
+SEED_METRICS = ("mean_increase_pct", "makespan_ratio", "success_rate", "spl",
+                "extra_time_p90", "min_time_to_collision")
 
 
 def _aggregate(exact, seeded) -> dict:
-    """exact, seeded: (SimResult, Timing) pairs."""
-    runs = [exact] + seeded
-    sums = [r.summary() for r, _ in runs]
-    seps = [s["min_separation"] for s in sums if s["min_separation"] is not None]
-    return {
+    """exact, seeded: (SimResult, Timing) pairs; the figures come from the rows of
+    ``metrics.row`` (the sweep's schema)."""
+    runs = [row(r, t) for r, t in [exact] + seeded]
+    seps = [r["min_separation"] for r in runs if r["min_separation"] is not None]
+    out: dict = {
         "runs": len(runs),
-        "success_rate": float(np.mean([s["success"] for s in sums])),
-        "collisions": int(sum(s["collisions"] for s in sums)),
-        "obstacle_collisions": int(sum(s["obstacle_collisions"] for s in sums)),
-        "deepest_overlap": float(max(s["deepest_overlap"] for s in sums)),
+        "success_rate": float(np.mean([r["success"] for r in runs])),
+        "collisions": int(sum(r["collisions"] for r in runs)),
+        "obstacle_collisions": int(sum(r["obstacle_collisions"] for r in runs)),
+        "deepest_overlap": float(max(r["deepest_overlap"] for r in runs)),
         "min_separation": float(min(seps)) if seps else None,
-        "increase_pct_exact": sums[0]["mean_increase_pct"],
-        "increase_pct_seeds": _stats([s["mean_increase_pct"] for s in sums[1:]]),
-        "makespan_ratio_exact": sums[0]["makespan_ratio"],
-        "makespan_ratio_seeds": _stats([s["makespan_ratio"] for s in sums[1:]]),
-        "stuck": int(sum(len(s["stuck"]) for s in sums)),
-        "timed_out": int(sum(len(s["timed_out"]) for s in sums)),
-        "us_per_robot_step": float(np.mean([t.us_per_robot_step for _, t in runs])),
+        "stuck": int(sum(r["stuck"] for r in runs)),
+        "timed_out": int(sum(r["timed_out"] for r in runs)),
+        "us_per_robot_step": float(np.mean([r["us_per_robot_step"] for r in runs])),
     }
+    for m in SEED_METRICS:
+        short = m.replace("mean_", "")
+        out[f"{short}_exact"] = runs[0][m]
+        out[f"{short}_seeds"] = _stats([r[m] for r in runs[1:]])
+    return out
 
 
 def _tick(progress, done, total, name) -> None:
@@ -128,29 +138,48 @@ def _ms(st, fmt=".2f") -> str:
     return f"{st['mean']:{fmt}} +- {st['std']:{fmt}}"
 
 
-HEADER = ("| planner | success | collisions (pairs + obstacle) | deepest overlap | "
-          "min separation | path increase %: seeds (exact) | makespan ratio: seeds (exact) | "
-          "stuck | us / robot-step |")
+HEADER = ("| planner | runs all home, no overlap | robots home, no overlap | collisions "
+          "(pairs + obstacle) | min separation | path increase % (arrived): seeds (exact) | "
+          "SPL | makespan / straight-line time: seeds (exact) | extra time p90 (s) | "
+          "min time to collision (s) | stuck | us / robot-step |")
+
+
+def _ci(st, fmt=".2f") -> str:
+    if not st["n"]:
+        return "-"
+    half = "" if st["ci95"] is None else f" +- {st['ci95']:{fmt}}"
+    return f"{st['mean']:{fmt}}{half}"
 
 
 def markdown_table(c: Comparison) -> str:
-    """The comparison as a Markdown table (also what the CLI prints)."""
+    """The comparison as a Markdown table (also what the CLI prints): seeds as mean +- the
+    95% confidence half-width (Student t), the exact run in brackets."""
+    cols = HEADER.count("|") - 1
     lines = [f"{c.scenario}: exact run + {c.seeds} noise seed(s) (sigma {c.noise:g}) per "
-             "planner; success = all arrived, no collision", "", HEADER,
-             "|---|---|---|---|---|---|---|---|---|"]
+             "planner, common random numbers; path figures over the robots that arrived",
+             "", HEADER, "|" + "---|" * cols]
     for r in c.rows:
         if r["status"] != "ok":
-            lines.append(f"| {r['planner']} | failed: {r['reason']} |  |  |  |  |  |  |  |")
+            lines.append(f"| {r['planner']} | failed: {r['reason']} |" + "  |" * (cols - 2))
             continue
         ok = round(r["success_rate"] * r["runs"])
         lines.append(
             f"| {r['planner']} | {ok}/{r['runs']} ({100 * r['success_rate']:.0f}%) | "
-            f"{r['collisions']} + {r['obstacle_collisions']} | "
-            f"{_f(r['deepest_overlap'], '.3g')} | {_f(r['min_separation'])} | "
-            f"{_ms(r['increase_pct_seeds'])} ({_f(r['increase_pct_exact'])}) | "
-            f"{_ms(r['makespan_ratio_seeds'])} ({_f(r['makespan_ratio_exact'])}) | "
+            f"{_ci(r['success_rate_seeds'], '.3f')} ({_f(r['success_rate_exact'], '.3f')}) | "
+            f"{r['collisions']} + {r['obstacle_collisions']} | {_f(r['min_separation'])} | "
+            f"{_ci(r['increase_pct_seeds'])} ({_f(r['increase_pct_exact'])}) | "
+            f"{_ci(r['spl_seeds'], '.3f')} | "
+            f"{_ci(r['makespan_ratio_seeds'])} ({_f(r['makespan_ratio_exact'])}) | "
+            f"{_ci(r['extra_time_p90_seeds'])} | {_ci(r['min_time_to_collision_seeds'])} | "
             f"{r['stuck']} | {r['us_per_robot_step']:.1f} |")
     return "\n".join(lines)
+
+
+def _path(res) -> str:
+    sm = res.summary()
+    inc = sm["mean_increase_pct"]
+    arrived = f"{sm['arrived']}/{sm['robots']} arrived"
+    return arrived if inc is None else f"path {inc:+.2f}% ({arrived})"
 
 
 def write_compare(c: Comparison, out) -> None:
@@ -167,8 +196,8 @@ def write_compare(c: Comparison, out) -> None:
                  "(compare.png)\n")
     results = [c.exact[r["planner"]] for r in c.rows if r["planner"] in c.exact]
     if results:
-        titles = [f"{res.planner}: {'success' if res.success else 'FAIL'}, "
-                  f"path {res.summary()['mean_increase_pct']:+.2f}%" for res in results]
+        titles = [f"{res.planner}: {'success' if res.success else 'FAIL'}, " + _path(res)
+                  for res in results]
         fig = plot_results(results, titles=titles, ncols=len(results))
     else:
         fig = blank_figure("no planner ran")

@@ -15,15 +15,20 @@ import math
 import numpy as np
 
 __all__ = ["METRICS", "TIMING", "AGG_METRICS", "row", "aggregate", "aggregate_csv",
-           "aggregate_markdown", "series", "stats"]
+           "aggregate_markdown", "series", "stats", "ci95"]
 
-#: Metric columns of a row, with their kind.
+#: Metric columns of a row, with their kind (``SimResult.summary`` documents them; path
+#: figures are over the robots that arrived, None when none did).
 METRICS = {
-    "robots": "int", "arrived": "int", "success": "bool", "stuck": "int", "timed_out": "int",
+    "robots": "int", "arrived": "int", "success": "bool", "success_rate": "float",
+    "collision_rate": "float", "timeout_rate": "float", "stuck_rate": "float",
+    "stuck": "int", "timed_out": "int",
     "collisions": "int", "collision_events": "int", "obstacle_collisions": "int",
     "deepest_overlap": "float", "min_separation": "float", "min_clearance": "float",
+    "min_time_to_collision": "float",
     "mean_increase_pct": "float", "mean_path_length": "float", "mean_safety_score": "float",
-    "makespan": "float", "makespan_ratio": "float", "steps": "int",
+    "spl": "float", "extra_time_mean": "float", "extra_time_p90": "float", "jerk": "float",
+    "total_rotation": "float", "makespan": "float", "makespan_ratio": "float", "steps": "int",
     # the game's counters (fahp-cgt only; None for the other planners)
     "games": "int", "largest_game": "int", "infeasible_games": "int", "inexact_games": "int",
 }
@@ -32,6 +37,7 @@ TIMING = {"wall_s": "float", "us_per_robot_step": "float"}
 #: The aggregated metrics: all but the fleet size, which is the scenario's, not the run's.
 AGG_METRICS = tuple(m for m in METRICS if m != "robots")
 _GAME = ("games", "largest_game", "infeasible_games", "inexact_games")
+_LISTS = ("stuck", "timed_out")  # the summary lists robots; a row counts them
 
 
 def _f(x):
@@ -43,16 +49,31 @@ def row(res, timing=None) -> dict:
     """One run's metric (and, given its ``Timing``, timing) columns, from
     ``SimResult.summary()`` and the planner's counters."""
     sm = res.summary()
-    out = {k: sm[k] for k in ("robots", "arrived", "success", "collisions", "collision_events",
-                              "obstacle_collisions", "deepest_overlap", "min_separation",
-                              "mean_increase_pct", "mean_path_length", "mean_safety_score",
-                              "makespan", "makespan_ratio", "steps")}
-    out.update(stuck=len(sm["stuck"]), timed_out=len(sm["timed_out"]),
-               min_clearance=_f(res.min_clearance.min()))
+    out = {k: (len(sm[k]) if k in _LISTS else sm[k]) for k in METRICS
+           if k in sm and k not in _GAME}
+    out["min_clearance"] = _f(res.min_clearance.min())
     out.update({k: (int(res.extras[k]) if k in res.extras else None) for k in _GAME})
     if timing is not None:
         out.update(wall_s=timing.wall_s, us_per_robot_step=timing.us_per_robot_step)
     return out
+
+
+#: Two-sided 95% Student t quantiles by degrees of freedom (scipy.stats.t.ppf(0.975, df)).
+def t95(df: int) -> float:
+    from scipy.stats import t
+
+    return float(t.ppf(0.975, df))
+
+
+def ci95(values) -> tuple[float | None, float | None]:
+    """(mean, half-width of the 95% confidence interval of the mean: Student t, sample
+    std), None where there are no values (half-width None for one value)."""
+    v = np.asarray([float(x) for x in values if x is not None], dtype=float)
+    if not len(v):
+        return None, None
+    if len(v) == 1:
+        return float(v[0]), None
+    return float(v.mean()), float(t95(len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
 
 
 def stats(values) -> dict:

@@ -45,7 +45,7 @@ def _rank(entry) -> tuple:
     runs = entry["runs"]
     fails = sum(not r["success"] for r in runs)
     ratio = sum(r["makespan_ratio"] if r["makespan_ratio"] is not None else 1e6 for r in runs)
-    path = sum(r["mean_increase_pct"] for r in runs)
+    path = sum(r["mean_increase_pct"] or 0.0 for r in runs)  # ranked after failures
     return (fails, ratio / len(runs), path / len(runs))
 
 
@@ -73,7 +73,8 @@ def _cell(r) -> str:
     col = r["collisions"] + r["obstacle_collisions"]
     ov = f" ({r['deepest_overlap']:.2g})" if col else ""
     ratio = "-" if r["makespan_ratio"] is None else f"{r['makespan_ratio']:.2f}"
-    return f"{ok}, {col}{ov}, {r['mean_increase_pct']:.2f}%, x{ratio}"
+    inc = "-" if r["mean_increase_pct"] is None else f"{r['mean_increase_pct']:.2f}%"
+    return f"{ok}, {col}{ov}, {inc}, x{ratio}"
 
 
 def robustness(params: dict, scenarios=SWEEP_SCENARIOS, seeds: int = 10) -> str:

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from .result import SimResult
-from .safety import SafetyMonitor
+from .safety import TTC_HORIZON, SafetyMonitor
 from .scenario import Scenario
 from .sensing import noisy_positions
 
@@ -208,6 +208,8 @@ class Simulation:
             extras=dict(getattr(p, "stats", {}) or {}),
             game_log=list(getattr(p, "game_log", [])),
             planner_config=_config_dict(p),
+            min_time_to_collision=(self.safety.min_ttc if self.safety.min_ttc <= TTC_HORIZON
+                                   else math.inf),
         )
 
 

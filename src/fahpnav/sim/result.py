@@ -19,6 +19,12 @@ def _f(x) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _mean(values) -> float | None:
+    """The mean, or None for no values (never a silent 0)."""
+    v = np.asarray(values, float)
+    return float(v.mean()) if v.size else None
+
+
 def safety_score(edge_clearance, radius):
     """Safety score 0-100 at an instant: 100 x min(1, edge clearance / (2 R)).
 
@@ -54,6 +60,7 @@ class SimResult:
     extras: dict = field(default_factory=dict)
     game_log: list = field(default_factory=list)       # (cycle, robots in one game)
     planner_config: dict = field(default_factory=dict)  # the planner's resolved config
+    min_time_to_collision: float = math.inf  # s, least over the run (safety.TTC_HORIZON)
 
     @property
     def straight_line(self) -> np.ndarray:
@@ -92,30 +99,94 @@ class SimResult:
             })
         return out
 
+    @property
+    def collided(self) -> np.ndarray:
+        """(N,) bool: the robot was in at least one overlap (with a robot or an obstacle)."""
+        out = np.zeros(self.scenario.n, bool)
+        for c in self.collisions:
+            out[c["robots"]] = True
+        for c in self.obstacle_collisions:
+            out[c["robot"]] = True
+        return out
+
     def summary(self) -> dict:
+        """The run's figures. Path figures (increase, length, SPL's ratio, extra time) are
+        over the robots that arrived only (None when none did; ``arrived`` says how many):
+        a robot that never arrives is never averaged into a path figure. Rates are per
+        robot: success = arrived with no overlap; collision = in at least one overlap;
+        timeout = neither arrived nor reported stuck."""
         s = self.scenario
-        straight_time = float(np.max(self.straight_line / np.array(
-            [r.max_speed for r in s.robots])))
+        n = s.n
+        speed = np.array([r.max_speed for r in s.robots])
+        straight_time = float(np.max(self.straight_line / speed))
         deepest = max([c["depth"] for c in self.collisions + self.obstacle_collisions],
                       default=0.0)
+        arr = self.arrived
+        ok = arr & ~self.collided
+        extra = (self.arrival_time - self.straight_line / speed)[arr]
+        spl = np.where(ok, self.straight_line / np.maximum(self.path_length,
+                                                           self.straight_line), 0.0)
+        timeout = ~arr & ~self.stuck
         return {
-            "robots": s.n,
-            "arrived": int(self.arrived.sum()),
+            "robots": n,
+            "arrived": int(arr.sum()),
             "success": self.success,
+            "success_rate": float(ok.mean()),
+            "collision_rate": float(self.collided.mean()),
+            "timeout_rate": float(timeout.mean()),
+            "stuck_rate": float(self.stuck.mean()),
             "collisions": len({tuple(c["robots"]) for c in self.collisions}),
             "collision_events": len(self.collisions),
             "obstacle_collisions": len(self.obstacle_collisions),
             "deepest_overlap": deepest,
-            "min_separation": _f(np.min(self.min_separation)) if s.n > 1 else None,
-            "mean_increase_pct": float(np.mean(self.increase_pct)),
-            "mean_path_length": float(np.mean(self.path_length)),
+            "min_separation": _f(np.min(self.min_separation)) if n > 1 else None,
+            "min_time_to_collision": _f(self.min_time_to_collision),
+            "mean_increase_pct": _mean(self.increase_pct[arr]),
+            "mean_path_length": _mean(self.path_length[arr]),
             "mean_safety_score": float(np.mean(self.safety)),
+            "spl": float(spl.mean()),
+            "extra_time_mean": _mean(extra),
+            "extra_time_p90": float(np.percentile(extra, 90)) if len(extra) else None,
+            "jerk": _mean(self._jerk()),
+            "total_rotation": float(np.mean(self._rotation())),
             "makespan": _f(self.makespan),
             "makespan_ratio": _f(self.makespan / straight_time) if straight_time > 0 else None,
             "stuck": [int(i) for i in np.flatnonzero(self.stuck)],
-            "timed_out": [int(i) for i in np.flatnonzero(~self.arrived & ~self.stuck)],
+            "timed_out": [int(i) for i in np.flatnonzero(timeout)],
             "steps": self.steps,
         }
+
+    def _driving(self) -> np.ndarray:
+        """(N,) the cycles each robot drove: up to its last move."""
+        step = np.linalg.norm(np.diff(self.trajectories, axis=0), axis=2) > 0  # (T, N)
+        last = np.where(step.any(axis=0), step.shape[0] - np.argmax(step[::-1], axis=0), 0)
+        return last
+
+    def _jerk(self) -> np.ndarray:
+        """Per robot that drove 4 cycles or more: mean squared jerk (third difference of the
+        true positions over dt^3) over the cycles it drove, in (units / s^3)^2."""
+        p, dt = self.trajectories, self.scenario.dt
+        if len(p) < 4:
+            return np.zeros(0)
+        j = (p[3:] - 3 * p[2:-1] + 3 * p[1:-2] - p[:-3]) / dt ** 3  # (T-2, N, 2)
+        j2 = (j * j).sum(axis=2)
+        last = self._driving()
+        k = np.arange(len(j2))[:, None]
+        use = k < (last - 2)[None, :]  # third differences within the driving cycles
+        has = use.any(axis=0)
+        return (np.where(use, j2, 0.0).sum(axis=0)[has] / use.sum(axis=0)[has])
+
+    def _rotation(self) -> np.ndarray:
+        """Per robot: the total turning of its direction of motion, radians (turns in place
+        do not move it and are not counted)."""
+        d = np.diff(self.trajectories, axis=0)  # (T, N, 2)
+        out = np.zeros(self.scenario.n)
+        for i in range(self.scenario.n):
+            v = d[:, i][np.hypot(d[:, i, 0], d[:, i, 1]) > 0]
+            if len(v) > 1:
+                a = np.arctan2(v[:, 1], v[:, 0])
+                out[i] = np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi).sum()
+        return out
 
     def parameters(self) -> dict:
         """The scenario as run, the planner's section being its resolved config in full."""

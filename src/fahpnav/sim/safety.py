@@ -11,11 +11,31 @@ from scipy.spatial import cKDTree
 from .result import safety_score
 from .scenario import Scenario
 
-__all__ = ["SafetyMonitor", "COLLISION_TOL", "pair_min_distance"]
+__all__ = ["SafetyMonitor", "COLLISION_TOL", "TTC_HORIZON", "pair_min_distance",
+           "time_to_collision"]
 
 #: Overlap depths below this fraction of R are float rounding of a touching contact, not a
 #: collision (2R apart exactly is allowed: the disks touch, they do not overlap).
 COLLISION_TOL = 1e-9
+
+
+#: Times to collision beyond this (s) are not looked for: the metric reports the least one
+#: below it (CrowdNav and SocNavBench report it for imminent encounters only).
+TTC_HORIZON = 5.0
+
+
+def time_to_collision(r0, v, contact) -> np.ndarray:
+    """(P,) seconds until two disks at offset ``r0`` (P, 2) with relative velocity ``v``
+    (P, 2) first touch (centre distance ``contact``); 0 if they overlap already, inf if
+    they never do at these velocities."""
+    vv = np.einsum("ij,ij->i", v, v)
+    rv = np.einsum("ij,ij->i", r0, v)
+    cc = np.einsum("ij,ij->i", r0, r0) - contact * contact
+    disc = rv * rv - vv * cc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where((vv > 0) & (rv < 0) & (disc >= 0), (-rv - np.sqrt(np.maximum(disc, 0)))
+                     / vv, np.inf)
+    return np.where(cc <= 0, 0.0, t)
 
 
 def pair_min_distance(p0, p1, i, j):
@@ -48,6 +68,10 @@ class SafetyMonitor:
         self.safety_cnt = np.zeros(n)
         self.collisions: list[dict] = []
         self.obstacle_collisions: list[dict] = []
+        self.min_ttc = np.inf
+        # pairs within this can come into contact within TTC_HORIZON at full speed
+        vmax = max(r.max_speed for r in s.robots)
+        self.reach_ttc = 2 * self.radii.max() + 2 * vmax * TTC_HORIZON
 
     def check(self, k: int, pos: np.ndarray, new: np.ndarray, active: np.ndarray) -> None:
         """Check the move of cycle ``k`` (``pos`` -> ``new``, true positions)."""
@@ -63,7 +87,19 @@ class SafetyMonitor:
         self.safety_cnt[active] += 1
         if s.n < 2:
             return
-        pairs = cKDTree(pos).query_pairs(self.reach, output_type="ndarray")
+        pairs = cKDTree(pos).query_pairs(max(self.reach, self.reach_ttc),
+                                         output_type="ndarray")
+        if not len(pairs):
+            return
+        i, j = pairs[:, 0], pairs[:, 1]
+        moving = active[i] | active[j]
+        if moving.any():
+            ttc = time_to_collision(pos[i[moving]] - pos[j[moving]],
+                                    ((new - pos)[i[moving]] - (new - pos)[j[moving]]) / s.dt,
+                                    radii[i[moving]] + radii[j[moving]])
+            self.min_ttc = min(self.min_ttc, float(ttc.min()))
+        near = np.einsum("ij,ij->i", pos[i] - pos[j], pos[i] - pos[j]) <= self.reach ** 2
+        pairs = pairs[near]
         if not len(pairs):
             return
         i, j = pairs[:, 0], pairs[:, 1]

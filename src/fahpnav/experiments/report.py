@@ -1,0 +1,172 @@
+"""The reproduction report's layout: the summary table (Markdown), report.md, a
+self-contained report.html (figures embedded, captions, the best cell of each row marked),
+results.json and the figures. ``fahpnav.experiments.reproduce`` computes the cells."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+import numpy as np
+
+from ..io.files import atomic_write, jsonable, write_json
+from .paper import PAPER, PAPER_UNIT, SIM1_VARIANTS, VARIANTS
+
+__all__ = ["write_report", "cell_text", "paper_text"]
+
+
+def _ms(values, fmt=".2f") -> str:
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], dtype=float)
+    if not len(v):
+        return "-"
+    return f"{v.mean():{fmt}} +- {v.std():{fmt}}"
+
+
+def _finished(c) -> list[dict]:
+    return [s for s in c["seeds"] if s["arrived"] == s["robots"]]
+
+
+def cell_text(name: str, c) -> str:
+    """A cell: the exact run's number (makespan / straight-line time), mean +- std over the
+    seeds where every robot arrived, how many runs were clean; Sim II also in 620 px."""
+    if c["status"] != "ok":
+        return f"failed: {c['reason']}"
+    ex, sd = c["exact"], c["seeds"]
+    ok = f"{c['success']}/{c['runs']} ok" + (f", {c['collisions']} coll."
+                                            if c["collisions"] else "")
+    if name.startswith("sim1"):
+        if ex["metric"] is None:
+            return f"exact: did not arrive; {ok}"
+        return (f"{ex['metric']:.2f} m, safety {ex['mean_safety_score']:.1f}; seeds "
+                f"{_ms([s['metric'] for s in sd])} m; {ok}")
+    done = _finished(c)
+    mk = "-" if ex["makespan_ratio"] is None else f"x{ex['makespan_ratio']:.2f}"
+    if ex["arrived"] == ex["robots"]:
+        first = f"{ex['metric']:.2f}%"
+        if "metric_620" in ex:
+            first += f" [{ex['metric_620']:.2f}%]"
+        first += f" ({mk})"
+    else:
+        first = f"exact: {ex['arrived']}/{ex['robots']} arrived"
+    seeds = f"seeds {_ms([s['metric'] for s in done])}%"
+    if done and "metric_620" in done[0]:
+        seeds += f" [{_ms([s['metric_620'] for s in done])}%]"
+    if len(done) < len(sd):
+        seeds += f" ({len(done)}/{len(sd)} finished)"
+    return f"{first}; {seeds}; {ok}"
+
+
+def paper_text(name: str) -> str:
+    p = PAPER[name]
+    if "path" in p:
+        return f"{p['path']} m, safety {p['safety']}"
+    if "roa" in p:
+        return f"{p['increase']}% (ROA {p['roa']}%, SDA {p['sda']}%)"
+    return f"{p['increase']}%"
+
+
+def _best(name: str, cells: dict) -> str | None:
+    """The column with the least seed-mean headline number among those whose every run
+    was clean (all home, no overlap), Sim II and III; None for Sim I (two preferences)."""
+    if name.startswith("sim1"):
+        return None
+    best, arg = np.inf, None
+    for label, c in cells.items():
+        if c["status"] != "ok" or c["success"] < c["runs"]:
+            continue
+        v = [s["metric"] for s in c["seeds"]] or [c["exact"]["metric"]]
+        if all(x is not None for x in v) and float(np.mean(v)) < best:
+            best, arg = float(np.mean(v)), label
+    return arg
+
+
+def _legend(seeds: int, profile: str | None) -> str:
+    prof = f" Every column under profile '{profile}'." if profile else ""
+    return (
+        f"Each cell: the exact run's number (makespan / straight-line time), then mean +- "
+        f"std over {seeds} noise seeds (3%, common random numbers: every column sees the "
+        f"same noise) where every robot arrived, then how many of the {1 + seeds} runs "
+        "arrived with no collision and nobody stuck. Sim I: path length and our safety score "
+        "(100 x min(1, edge clearance / 2R)). Sim II: mean path increase over the straight "
+        f"line, and [in brackets] over {PAPER_UNIT:g} px for every robot, the paper's unit. "
+        "Sim III: mean increase of each robot's path over its own FAHP-alone path (Table 8). "
+        "Path figures count only robots that arrived. Bold: the least mean among the "
+        "columns whose every run was clean. Paper figures are single runs, quoted; ROA and "
+        "SDA cannot be rebuilt from the paper. 'paper as printed' is our reading of the "
+        "paper's method (docs/paper-profile.md). Sim I and Sim III layouts are ours." + prof)
+
+
+def _caption(name: str) -> str:
+    if name == "sim1":
+        return ("Simulation I (Figure 5): the exact runs of RM_dist and RM_safety on our "
+                "obstacle field; RM_dist is shorter, RM_safety keeps farther from obstacles.")
+    return (f"{name}: each column's exact run (noise 0), true trajectories; robots to scale at "
+            "a few instants; a red cross marks any overlap.")
+
+
+def write_report(out: Path, names, cells: dict, alone: dict, seeds: int,
+                 profile: str | None) -> str:
+    """report.md, report.html, results.json and the figures; returns the table."""
+    from ..viz.trajectories import plot_results, save_figure, sim1_figure
+
+    data, rows, figures, sim1 = {}, [], [], []
+    cols = list(VARIANTS)
+    for name in names:
+        variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
+        mine = {label: cells[name, label] for label in variants}
+        data[name] = {"paper": PAPER[name],
+                      "planners": {k: {kk: vv for kk, vv in v.items() if kk != "result"}
+                                   for k, v in mine.items()}}
+        ref = alone.get((name, profile or "fahpnav"))
+        if ref is not None:
+            data[name]["alone_path_length_exact"] = [float(x) for x in ref[0]]
+        best = _best(name, mine)
+        rows.append((name, paper_text(name), {k: cell_text(name, v) for k, v in mine.items()},
+                     best))
+        ran = [(k, v["result"]) for k, v in mine.items() if v["status"] == "ok"]
+        if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
+            sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
+        if ran:
+            fig = plot_results([r for _, r in ran], ncols=min(4, len(ran)),
+                               titles=[k for k, _ in ran], size=4.0)
+            save_figure(fig, out / f"{name}.png")
+            figures.append(name)
+    if sim1:
+        save_figure(sim1_figure(sim1), out / "sim1.png")
+        figures.insert(0, "sim1")
+    head = "| scenario | paper (quoted) | " + " | ".join(cols) + " |"
+    lines = [head, "|" + "---|" * (len(cols) + 2)]
+    for name, paper, texts, best in rows:
+        shown = [(f"**{texts[c]}**" if c == best else texts.get(c, "n/a")) for c in cols]
+        lines.append(f"| {name} | {paper} | " + " | ".join(shown) + " |")
+    table = "\n".join(lines)
+    legend = _legend(seeds, profile)
+    md = "\n".join(["# fahpnav reproduction report", "", legend, "", table, "",
+                    *[f"## {n}\n\n![{n}]({n}.png)\n\n*{_caption(n)}*\n" for n in figures]])
+    with atomic_write(out / "report.md") as fh:
+        fh.write(md)
+    with atomic_write(out / "report.html") as fh:
+        fh.write(_html(legend, rows, cols, figures, out))
+    write_json(out / "results.json", jsonable(data))
+    return table
+
+
+def _html(legend, rows, cols, figures, out) -> str:
+    th = "".join(f"<th>{html.escape(c)}</th>" for c in ["scenario", "paper (quoted)", *cols])
+    trs = "".join(
+        "<tr>" + f"<td>{html.escape(n)}</td><td>{html.escape(p)}</td>" +
+        "".join(f"<td class='best'>{html.escape(cells[c])}</td>" if c == best else
+                f"<td>{html.escape(cells.get(c, 'n/a'))}</td>" for c in cols) + "</tr>"
+        for n, p, cells, best in rows)
+    imgs = "".join(
+        f"<figure><img alt='{n}' src='data:image/png;base64,"
+        f"{base64.b64encode((out / f'{n}.png').read_bytes()).decode()}'/>"
+        f"<figcaption>{html.escape(_caption(n))}</figcaption></figure>" for n in figures)
+    return ("<!doctype html><html><head><meta charset='utf-8'><title>fahpnav reproduction"
+            "</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:"
+            "collapse}td,th{border:1px solid #999;padding:4px 8px;font-size:13px}"
+            "td.best{background:#dff0d8;font-weight:bold}img{max-width:100%}"
+            "figcaption{font-style:italic;margin-bottom:2em}</style>"
+            f"</head><body><h1>fahpnav reproduction report</h1><p>{html.escape(legend)}</p>"
+            f"<table><tr>{th}</tr>{trs}</table>{imgs}</body></html>\n")
