@@ -1,15 +1,18 @@
 """The benchmark harness (``make bench``): prints a table and writes ``docs/benchmarks.md``.
 
-Sections: the machine; FAHP decision cost per robot-step in isolation; whole-step cost and
-peak memory for N robots on generated random-swap and warehouse scenes, ours (fahp-cgt) and
-ORCA (pyrvo) on the same scenes in the same run; a full warehouse run; the whole
-reproduction (``fahpnav reproduce --seeds 1``); the game solver (``bench_game.py``,
-regenerated); and a profile of our step. Medians everywhere; progress on stderr.
+Sections: the machine; **whole runs** (start to the last arrival, stuck or time limit) of
+fahp-cgt and ORCA (pyrvo) on the same generated random-swap and warehouse scenes, N = 100,
+200 and 1,000, three seeds each: success rate, path increase over the robots that arrived,
+makespan, and the whole-run cost per robot-step; a scale row at N = 5,000; FAHP's decision
+cost for one robot alone; the reproduction (``fahpnav reproduce --seeds 1``) and ``make
+demo``; the game solver (``bench_game.py``); a profile of a whole run. Costs are medians over
+the seeds, ratios against ORCA measured in the same run; quality figures are means.
 
-Each (scene, N, planner) cell runs in a subprocess of its own (a clean peak RSS, no
-interference between cells) that reports one line per decision cycle; a cell that
-outlasts ``--budget`` seconds is stopped and reported from the cycles it finished.
-``python benchmarks/run.py --quick`` is a smoke run (small N, docs left alone).
+Each (scene, N, seed, planner) cell runs in a subprocess of its own (a clean peak RSS, no
+interference between cells) that reports one line per decision cycle; a cell that outlasts
+``--budget`` seconds is stopped and reported as *partial* from the cycles it finished (its
+robots still driving count as not arrived). ``python benchmarks/run.py --quick`` is a smoke
+run (small N, docs left alone). No test asserts a timing.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ except ImportError:  # running from a clone without an install
 import bench_game  # noqa: E402
 
 from fahpnav.io.files import atomic_write  # noqa: E402
-from fahpnav.planners import make_planner  # noqa: E402
+from fahpnav.planners import make_planner, planner_for  # noqa: E402
 from fahpnav.sim import (  # noqa: E402
     Simulation,
     State,
@@ -52,16 +55,20 @@ from fahpnav.sim import (  # noqa: E402
 from fahpnav.sim.scenario import from_dict  # noqa: E402
 
 DOC = HERE.parent / "docs" / "benchmarks.md"
-SIZES = (10, 100, 1000, 5000)
-QUICK_SIZES = (10, 100)
+SIZES = (100, 200, 1000)
+QUICK_SIZES = (20, 50)
+SEEDS = (0, 1, 2)
+SCALE_N = 5000
 SCENES = ("random-swap", "warehouse")
 PLANNERS = ("fahp-cgt", "orca")
 OBSTACLES_PER_ROBOT = 0.2  # random-swap scenes: M = N / 5 obstacles
-SCALE_COLUMNS = ("scene", "N", "obstacles", "planner", "cycles", "us/robot-step",
-                 "planner us/robot-step", "ours/ORCA", "peak RSS MB", "largest game",
+WHOLE_COLUMNS = ("scene", "N", "planner", "seeds", "arrived %", "stuck", "collisions",
+                 "obstacle hits", "increase % (arrived)", "makespan s", "cycles",
+                 "us/robot-step", "planner us/robot-step", "ours/ORCA", "peak RSS MB",
                  "note")
-#: The issue's targets (#6), quoted in the summary.
-TARGET_STEP_US, TARGET_GAME_MS, TARGET_REPRODUCE_S = 10.0, 2.0, 10.0
+#: The issues' targets (#11, #14), quoted in the summary.
+TARGET_STEP_US, TARGET_GAME_MS, TARGET_REPRODUCE_S = 10.0, 5.0, 10.0
+TARGET_RATIO, TARGET_DEMO_S = 6.0, 60.0
 
 
 def say(msg: str) -> None:
@@ -155,7 +162,7 @@ def child(spec: dict) -> None:
         s = s.with_(time_limit=spec["cycles"] * s.dt)  # exactly that many decision cycles
     emit = lambda obj: print(json.dumps(obj), flush=True)  # noqa: E731
     emit({"generate_s": t1 - t0, "load_s": t2 - t1, "rss_mb": _rss_mb(),
-          "obstacles": len(s.world.obstacles)})
+          "obstacles": len(s.world.obstacles), "limit": int(math.ceil(s.time_limit / s.dt))})
     last = {"t": None, "plan": 0.0, "active": 0}
 
     def on_plan(state, plan_s):
@@ -169,20 +176,25 @@ def child(spec: dict) -> None:
               "active": last["active"], "rss_mb": _rss_mb()})
         last["t"] = now
 
-    sim = Simulation(s, Timed(make_planner(spec["planner"]), on_plan))
-    res = sim.run(0, progress)
+    sim = Simulation(s, Timed(planner_for(s, spec["planner"]), on_plan))
+    res = sim.run(spec.get("seed", 0), progress)
     sm = res.summary()
     emit({"done": True, "steps": res.steps, "wall_s": sim.timing.wall_s, "rss_mb": _rss_mb(),
           "arrived": sm["arrived"], "stuck": len(sm["stuck"]),
           "timed_out": len(sm["timed_out"]), "collisions": sm["collisions"],
           "obstacle_collisions": sm["obstacle_collisions"],
+          "increase": sm["mean_increase_pct"], "makespan": sm["makespan"],
+          "last_arrival": (float(np.nanmax(res.arrival_time)) if res.arrived.any() else None),
           "largest_game": res.extras.get("largest_game"),
           "inexact_games": res.extras.get("inexact_games"),
+          "anytime_games": res.extras.get("anytime_games"),
           "games": res.extras.get("games")})
 
 
 def run_cell(spec: dict, budget: float) -> dict:
-    """Run ``child(spec)`` in a subprocess, stopped after ``budget`` s; what it reported."""
+    """Run ``child(spec)`` in a subprocess, stopped after ``budget`` s; what it reported.
+    Costs: the whole run's step time (planner and simulator) and planner time, each over the
+    robot-steps of the robots still driving (``active``), in microseconds."""
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", json.dumps(spec)]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     stopped = False
@@ -199,15 +211,13 @@ def run_cell(spec: dict, budget: float) -> dict:
     done = next((x for x in lines if x.get("done")), None)
     if done is None and not stopped:
         raise RuntimeError(f"benchmark cell {spec} failed: {err.strip()[-500:]}")
-    per = [x["step_s"] / max(1, x["active"]) for x in steps]
-    plan = [x["plan_s"] / max(1, x["active"]) for x in steps]
+    robot_steps = sum(max(1, x["active"]) for x in steps)
     rss = max([head["rss_mb"]] + [x["rss_mb"] for x in steps] + ([done["rss_mb"]] if done
                                                                   else []))
     return {**spec, "head": head, "done": done, "stopped": stopped, "cycles_done": len(steps),
-            "us": 1e6 * float(np.median(per)) if per else None,
-            "plan_us": 1e6 * float(np.median(plan)) if plan else None,
-            "step_s": float(np.median([x["step_s"] for x in steps])) if steps else None,
-            "rss_mb": rss}
+            "us": 1e6 * sum(x["step_s"] for x in steps) / robot_steps if steps else None,
+            "plan_us": 1e6 * sum(x["plan_s"] for x in steps) / robot_steps if steps else None,
+            "wall": sum(x["step_s"] for x in steps), "rss_mb": rss}
 
 
 # --------------------------------------------------------------------------- sections
@@ -240,43 +250,65 @@ def bench_fahp(calls: int, repeats: int) -> list[dict]:
     return rows
 
 
-def bench_scale(sizes, cycles: int, budget: float) -> list[dict]:
+def _median(xs):
+    xs = [x for x in xs if x is not None]
+    return float(np.median(xs)) if xs else None
+
+
+def _mean(xs):
+    xs = [x for x in xs if x is not None]
+    return float(np.mean(xs)) if xs else None
+
+
+def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
+    """Whole runs of fahp-cgt and ORCA on each (scene, N, seed); one row per (scene, N,
+    planner): quality as means over the seeds, costs as medians, ours / ORCA the ratio of
+    the median whole-run costs."""
     rows = []
-    for kind in SCENES:
+    for kind in kinds:
         for n in sizes:
             cells = {}
             for planner in PLANNERS:
-                say(f"scale: {kind} N={n} {planner} ({cycles} cycles, budget {budget:g} s) ...")
-                t = time.perf_counter()
-                c = run_cell({"scene": kind, "n": n, "planner": planner, "cycles": cycles},
-                             budget)
-                cells[planner] = c
-                say(f"  {c['cycles_done']} cycles in {time.perf_counter() - t:.1f} s, "
-                    f"{_fmt(c['us'])} us/robot-step"
-                    + (" (stopped at the budget)" if c["stopped"] else ""))
-            ours, orca = cells["fahp-cgt"], cells["orca"]
-            for planner, c in cells.items():
-                note = []
-                if c["stopped"]:
-                    note.append(f"stopped after {budget:g} s: {c['cycles_done']} of {cycles} "
-                                f"cycles" + ("" if c["cycles_done"] else
-                                             f", so > {1e6 * budget / n:,.0f} us/robot-step"))
-                done = c["done"] or {}
-                if done.get("collisions") or done.get("obstacle_collisions"):
-                    note.append(f"{done['collisions']} colliding pairs, "
-                                f"{done['obstacle_collisions']} obstacle hits")
-                if done.get("inexact_games"):
-                    note.append(f"{done['inexact_games']} inexact games")
+                cells[planner] = []
+                for seed in seeds:
+                    say(f"whole: {kind} N={n} seed {seed} {planner} (budget {budget:g} s) ...")
+                    c = run_cell({"scene": kind, "n": n, "seed": seed, "planner": planner},
+                                 budget)
+                    cells[planner].append(c)
+                    d = c["done"] or {}
+                    say(f"  {c['cycles_done']} cycles in {c['wall']:.1f} s, "
+                        f"{_fmt(c['us'])} us/robot-step, arrived {d.get('arrived', '?')}/{n}"
+                        + (" (stopped at the budget: partial)" if c["stopped"] else ""))
+            cost = {p: _median([c["us"] for c in cs]) for p, cs in cells.items()}
+            for planner, cs in cells.items():
+                done = [c["done"] or {} for c in cs]
+                arrived = [d.get("arrived", 0) for d in done]
+                notes = []
+                partial = sum(c["stopped"] for c in cs)
+                if partial:
+                    notes.append(f"{partial} of {len(cs)} runs stopped at the {budget:g} s "
+                                 "budget (partial: robots still driving count as not "
+                                 "arrived)")
+                inexact = sum(d.get("inexact_games") or 0 for d in done)
+                if inexact:
+                    notes.append(f"{inexact} inexact games")
                 rows.append({
-                    "scene": kind, "N": n, "obstacles": c["head"]["obstacles"],
-                    "planner": planner, "cycles": c["cycles_done"], "us/robot-step": c["us"],
-                    "planner us/robot-step": c["plan_us"],
-                    "ours/ORCA": (ours["us"] / orca["us"]) if planner == "fahp-cgt"
-                    and ours["us"] and orca["us"] else None,
-                    "peak RSS MB": c["rss_mb"],
-                    "largest game": done.get("largest_game"),
-                    "note": "; ".join(note) or None,
-                    "generate_s": c["head"]["generate_s"], "load_s": c["head"]["load_s"]})
+                    "scene": kind, "N": n, "planner": planner, "seeds": len(cs),
+                    "arrived %": 100.0 * float(np.mean(arrived)) / n,
+                    "stuck": sum(d.get("stuck", 0) for d in done),
+                    "collisions": sum(d.get("collisions", 0) for d in done),
+                    "obstacle hits": sum(d.get("obstacle_collisions", 0) for d in done),
+                    "increase % (arrived)": _mean([d.get("increase") for d in done]),
+                    "makespan s": _mean([d.get("makespan") for d in done]),
+                    "cycles": _median([c["cycles_done"] for c in cs]),
+                    "us/robot-step": cost[planner],
+                    "planner us/robot-step": _median([c["plan_us"] for c in cs]),
+                    "ours/ORCA": (cost["fahp-cgt"] / cost["orca"]) if planner == "fahp-cgt"
+                    and cost["fahp-cgt"] and cost["orca"] else None,
+                    "peak RSS MB": max(c["rss_mb"] for c in cs),
+                    "note": "; ".join(notes) or None,
+                    "generate_s": cs[0]["head"]["generate_s"],
+                    "load_s": cs[0]["head"]["load_s"]})
     return rows
 
 
@@ -284,24 +316,21 @@ def _fmt(x) -> str:
     return "-" if x is None else f"{x:,.1f}"
 
 
-def bench_full(n: int, budget: float, cycles_hint: float | None) -> dict:
-    """A whole warehouse run of fahp-cgt; if the cycles it may need exceed the budget at the
-    measured cycle time, it is cut to what fits (reported as partial)."""
-    s = from_dict(make_scene("warehouse", n))
-    limit = int(math.ceil(s.time_limit / s.dt))
-    cycles = None
-    if cycles_hint:
-        cycles = max(2, min(limit, int(0.9 * budget / cycles_hint)))
-    say(f"full: warehouse N={n}, fahp-cgt, up to {cycles or limit} of {limit} cycles ...")
-    t = time.perf_counter()
-    spec = {"scene": "warehouse", "n": n, "planner": "fahp-cgt"}
-    if cycles and cycles < limit:
-        spec["cycles"] = cycles
-    c = run_cell(spec, budget)
-    c["wall"] = time.perf_counter() - t
-    c["limit"] = limit
-    say(f"  {c['cycles_done']} cycles in {c['wall']:.0f} s")
-    return c
+def bench_demo(budget: float) -> dict:
+    """``fahpnav demo --seeds 3`` (what ``make demo`` runs), one run, wall time."""
+    with tempfile.TemporaryDirectory() as tmp:
+        say("demo: fahpnav demo --seeds 3 ...")
+        t = time.perf_counter()
+        try:
+            p = subprocess.run([sys.executable, "-m", "fahpnav.cli", "demo", "--seeds", "3",
+                                "--out", tmp + "/d"], capture_output=True, text=True,
+                               timeout=budget)
+            ok = p.returncode == 0
+        except subprocess.TimeoutExpired:
+            ok = False
+        wall = time.perf_counter() - t
+    say(f"  {wall:.1f} s" + ("" if ok else " (failed or stopped)"))
+    return {"wall_s": wall, "ok": ok}
 
 
 def bench_reproduce(budget: float) -> dict:
@@ -340,15 +369,14 @@ def game_median(text: str, instance: str, rule: str = "utilitarian") -> float | 
     return None
 
 
-def profile_step(kind: str, n: int, cycles: int, top: int = 10) -> str:
-    """cProfile of fahp-cgt on a generated scene for a few cycles: top functions by
-    cumulative time (in this process)."""
-    say(f"profile: {kind} N={n}, fahp-cgt, {cycles} cycles ...")
+def profile_run(kind: str, n: int, top: int = 12) -> str:
+    """cProfile of a whole fahp-cgt run on a generated scene (in this process): our
+    functions (and scipy's) by cumulative time."""
+    say(f"profile: {kind} N={n}, fahp-cgt, whole run ...")
     s = from_dict(make_scene(kind, n))
-    s = s.with_(time_limit=cycles * s.dt)
     prof = cProfile.Profile()
     prof.enable()
-    simulate(s, make_planner("fahp-cgt"), seed=0)
+    simulate(s, planner_for(s), seed=0)
     prof.disable()
     buf = io.StringIO()
     st = pstats.Stats(prof, stream=buf).sort_stats("cumulative")
@@ -371,106 +399,87 @@ def render(m: dict, sections: dict, opts: dict) -> str:
            f"Generated by `python benchmarks/run.py` (`make bench`) on "
            f"{datetime.date.today().isoformat()}. Machine: {m['platform']}; {m['cpu']}, "
            f"{m['cores']} cores; Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, "
-           f"pyrvo {m['pyrvo']}. A shared machine: every figure is a median, and timings "
-           f"move by tens of percent from run to run. No test asserts a timing.", ""]
+           f"pyrvo {m['pyrvo']}. A shared machine: costs are medians, and timings move by "
+           f"tens of percent from run to run. No test asserts a timing.", ""]
     if "summary" in sections:
-        out += ["## Targets (issue #6)", "", sections["summary"], ""]
+        out += ["## Targets (issues #11, #14)", "", sections["summary"], ""]
+    if "whole" in sections:
+        out += ["## Whole runs", "",
+                f"Generated scenes (`fahpnav generate`, the scene's seed = the noise seed "
+                f"{', '.join(map(str, opts['seeds']))}): *random-swap* with M = N/5 obstacles, "
+                f"*warehouse* (N shelves); noise 3% (the files' default); fahp-cgt "
+                f"(default profile) and ORCA (pyrvo) on the same files, each run in a "
+                f"subprocess of its own, from the start to the last arrival, stuck robot or "
+                f"the time limit. *arrived %*: mean over the seeds; *stuck*, *collisions* "
+                f"(colliding pairs), *obstacle hits*: summed over the seeds; *increase %*: "
+                f"mean path increase over the straight line of the robots that arrived; "
+                f"*makespan*: the last arrival, runs where all arrived; *us/robot-step*: the "
+                f"whole run's step time (planner plus the simulator's continuous collision "
+                f"checks) over the robot-steps of the robots still driving, median over the "
+                f"seeds; *planner*: the `plan` calls alone; *ours/ORCA*: the ratio of the "
+                f"medians. A run is stopped after {opts['budget']:g} s and reported as "
+                f"partial.", "", sections["whole"], ""]
+        if sections.get("gen"):
+            out += ["Generating and loading the scenes (s, one process):", "",
+                    sections["gen"], ""]
     if "fahp" in sections:
         out += ["## FAHP decision cost, one robot alone", "",
                 f"`planner.plan` for a single robot with no neighbours (LiDAR scan, candidate "
                 f"scoring, choice; no game can form), {opts['calls']} calls per repeat, median "
                 f"of {opts['repeats']} repeats; noise sigma 0.03 as in the bundled scenes.", "",
                 sections["fahp"], ""]
-    if "scale" in sections:
-        out += ["## Whole-step cost and memory by fleet size", "",
-                f"Generated scenes (`fahpnav generate`, seed 0): *random-swap* with M = N/5 "
-                f"obstacles, *warehouse* (N shelves); fahp-cgt and ORCA (pyrvo) on the same "
-                f"scene in the same run, each cell in a subprocess of its own, "
-                f"{opts['cycles']} decision cycles from the start, noise 0.03. "
-                f"*us/robot-step*: median over cycles of the cycle's wall time (planner plus the "
-                f"simulator's continuous collision checks) divided by the robots still "
-                f"driving; *planner*: the `plan` call alone; *ours/ORCA*: the ratio of the "
-                f"whole-step costs; *peak RSS*: the cell's process (Python, scene and run). "
-                f"A cell is stopped after {opts['budget']:g} s and reported from the cycles it "
-                f"finished.", "", sections["scale"], ""]
-        if sections.get("gen"):
-            out += ["Generating and loading the scenes (s, one process):", "",
-                    sections["gen"], ""]
-    if "full" in sections:
-        out += ["## A whole warehouse run", "", sections["full"], ""]
     if "reproduce" in sections:
-        out += ["## Reproduction", "", sections["reproduce"], ""]
+        out += ["## Reproduction and demo", "", sections["reproduce"], ""]
     if "profile" in sections:
-        out += ["## Where our step's time goes", "", sections["profile"], ""]
+        out += ["## Where a whole run's time goes", "", sections["profile"], ""]
     if "game" in sections:
         out += [sections["game"].rstrip("\n"), ""]
     return "\n".join(out).rstrip("\n") + "\n"
 
 
-def full_text(c: dict) -> str:
-    done = c["done"] or {}
-    n, cyc = c["n"], c["cycles_done"]
-    head = (f"fahp-cgt on the generated {n}-robot warehouse (`fahpnav generate warehouse "
-            f"--robots {n} --seed 0`), noise 0.03, seed 0.")
-    if not done:
-        return head + (f" **Partial**: stopped at the {c.get('budget', 0):g} s budget after "
-                       f"{cyc} decision cycles of the {c['limit']} the time limit allows.")
-    partial = done["steps"] < c["limit"] and (done["arrived"] + done["stuck"] < n)
-    rows = [{"robots": n, "cycles": done["steps"], "arrived": done["arrived"],
-             "stuck": done["stuck"], "still driving": done["timed_out"],
-             "colliding pairs": done["collisions"],
-             "obstacle hits": done["obstacle_collisions"], "wall s": c["wall"],
-             "largest game": done.get("largest_game"),
-             "inexact games": done.get("inexact_games")}]
-    note = (f" **Partial**: at the measured cycle time the whole run (up to {c['limit']} "
-            f"cycles) does not fit the budget, so it stopped after {done['steps']} cycles; "
-            f"'still driving' robots had not arrived by then." if partial else "")
-    return head + note + "\n\n" + markdown_table(list(rows[0]), rows)
-
-
-def summary_text(scale_rows, game_text, repro, full) -> str:
+def summary_text(whole, game_text, repro, demo) -> str:
     rows = []
-    ours = {r["N"]: r for r in scale_rows if r["scene"] == "random-swap"
-            and r["planner"] == "fahp-cgt"}
-    orca = {r["N"]: r for r in scale_rows if r["scene"] == "random-swap"
-            and r["planner"] == "orca"}
-    if 1000 in ours and ours[1000]["us/robot-step"]:
-        v, o = ours[1000], orca.get(1000, {})
-        rows.append({"target": f"step cost at N = 1,000, random-swap <= {TARGET_STEP_US:g} us "
-                               f"per robot-step",
-                     "measured": f"{cell(v['us/robot-step'])} us whole step (ORCA "
-                                 f"{cell(o.get('us/robot-step'))}); planner alone "
-                                 f"{cell(v['planner us/robot-step'])} us (ORCA "
-                                 f"{cell(o.get('planner us/robot-step'))})",
-                     "met": "yes" if v["us/robot-step"] <= TARGET_STEP_US else
-                     f"no ({v['us/robot-step'] / TARGET_STEP_US:,.0f}x over)"})
-    ns = sorted(n for n in ours if ours[n]["us/robot-step"])
-    if len(ns) > 1:
-        a, b = ns[-2], ns[-1]
-        g = ours[b]["us/robot-step"] / ours[a]["us/robot-step"]
-        rows.append({"target": f"per robot-step cost no worse than flat (total linear in N) "
-                               f"up to {b:,} (issue: 5,000), random-swap",
-                     "measured": f"x{g:.1f} from N = {a:,} to {b:,}",
-                     "met": "yes" if g <= 1.5 else "no"})
+    by = {(r["scene"], r["N"], r["planner"]): r for r in whole}
+    for kind in SCENES:
+        ns = sorted({r["N"] for r in whole if r["scene"] == kind})
+        for n in ns:
+            o, c = by.get((kind, n, "fahp-cgt")), by.get((kind, n, "orca"))
+            if not o:
+                continue
+            need = 100.0 if n <= 200 else 99.5
+            rows.append({"target": f"{kind} N = {n:,}: arrived >= {need:g}%, 0 collisions",
+                         "measured": f"{o['arrived %']:.1f}% arrived, {o['collisions']} "
+                                     f"colliding pairs, {o['obstacle hits']} obstacle hits",
+                         "met": "yes" if o["arrived %"] >= need and not o["collisions"]
+                         and not o["obstacle hits"] else "no"})
+            if c and o["increase % (arrived)"] is not None and c["increase % (arrived)"]:
+                ratio = o["increase % (arrived)"] / c["increase % (arrived)"]
+                rows.append({"target": f"{kind} N = {n:,}: path increase <= 1.5 x ORCA's",
+                             "measured": f"{o['increase % (arrived)']:.2f}% vs ORCA "
+                                         f"{c['increase % (arrived)']:.2f}% (x{ratio:.2f})",
+                             "met": "yes" if ratio <= 1.5 else "no"})
+            if c and o["makespan s"] is not None:
+                cm = c["makespan s"]
+                rows.append({"target": f"{kind} N = {n:,}: makespan <= ORCA's",
+                             "measured": f"{o['makespan s']:.1f} s vs ORCA "
+                                         + ("never all home" if cm is None else f"{cm:.1f} s"),
+                             "met": "yes" if cm is None or o["makespan s"] <= cm else "no"})
+            if n >= 1000 and o["ours/ORCA"]:
+                rows.append({"target": f"{kind} N = {n:,}: whole run <= {TARGET_RATIO:g} x "
+                                       f"ORCA per robot-step",
+                             "measured": f"{o['us/robot-step']:,.0f} us vs ORCA "
+                                         f"{c['us/robot-step']:,.1f} us (x{o['ours/ORCA']:.0f})",
+                             "met": "yes" if o["ours/ORCA"] <= TARGET_RATIO else "no"})
     am = game_median(game_text or "", "all-meet 12")
     if am is not None:
         rows.append({"target": f"12-robot all-meet game median <= {TARGET_GAME_MS:g} ms",
                      "measured": f"{am:.2f} ms", "met": "yes" if am <= TARGET_GAME_MS else "no"})
-    if repro:
-        w = repro["wall_s"]
-        rows.append({"target": f"`fahpnav reproduce --seeds 1` <= {TARGET_REPRODUCE_S:g} s",
-                     "measured": f"{w:.1f} s" + ("" if repro["ok"] else " (failed)"),
-                     "met": "yes" if repro["ok"] and w <= TARGET_REPRODUCE_S else "no"})
-    if full:
-        d = full["done"] or {}
-        complete = bool(d) and d["arrived"] + d["stuck"] == full["n"]
-        rows.append({"target": f"{full['n']:,}-robot warehouse: 0 collisions, every robot "
-                               f"arrived or stuck (goal: none stuck)",
-                     "measured": (f"{d['collisions']} collisions, {d['arrived']} arrived, "
-                                  f"{d['stuck']} stuck, {d['timed_out']} still driving"
-                                  if d else "no result within the budget"),
-                     "met": "yes" if complete and not d["collisions"] else
-                     ("no (partial run)" if not complete else "no")})
+    for label, r, target in (("`fahpnav reproduce --seeds 1`", repro, TARGET_REPRODUCE_S),
+                             ("`make demo` (`fahpnav demo --seeds 3`)", demo, TARGET_DEMO_S)):
+        if r:
+            rows.append({"target": f"{label} <= {target:g} s",
+                         "measured": f"{r['wall_s']:.1f} s" + ("" if r["ok"] else " (failed)"),
+                         "met": "yes" if r["ok"] and r["wall_s"] <= target else "no"})
     return markdown_table(("target", "measured", "met"), rows)
 
 
@@ -488,21 +497,20 @@ def parse_sizes(text: str) -> tuple[int, ...]:
     return sizes
 
 
-SECTIONS = ("fahp", "scale", "full", "reproduce", "profile", "game")
+SECTIONS = ("whole", "fahp", "reproduce", "profile", "game")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true",
-                    help="smoke run: N = 10, 100, few cycles and instances, docs untouched")
-    ap.add_argument("--sizes", help="fleet sizes, e.g. 10,100,1000,5000 (the default)")
-    ap.add_argument("--cycles", type=int, help="decision cycles per scale cell (default 20)")
-    ap.add_argument("--budget", type=float, default=300.0,
-                    help="seconds per scale cell before it is stopped (default 300)")
-    ap.add_argument("--full-robots", type=int, help="robots of the whole warehouse run "
-                    "(default 1000; 30 with --quick)")
-    ap.add_argument("--full-budget", type=float, default=600.0,
-                    help="seconds for the whole warehouse run (default 600)")
+                    help="smoke run: N = 20, 50, one seed, few instances, docs untouched")
+    ap.add_argument("--sizes", help="fleet sizes of the whole runs, e.g. 100,200,1000 "
+                    "(the default)")
+    ap.add_argument("--seeds", help="seeds of the whole runs (default 0,1,2)")
+    ap.add_argument("--scale", type=int, default=SCALE_N, help="one more whole run per scene "
+                    "and planner at this N, seed 0 (default 5000; 0: none)")
+    ap.add_argument("--budget", type=float, default=1800.0,
+                    help="seconds per whole run before it is stopped (default 1800)")
     ap.add_argument("--skip", default="", help=f"comma-separated sections to leave out: "
                     f"{', '.join(SECTIONS)}")
     ap.add_argument("--out", help=f"Markdown file to write (default {DOC.relative_to(HERE.parent)}"
@@ -519,46 +527,43 @@ def main(argv=None) -> int:
                          f"{', '.join(sorted(skip - set(SECTIONS)))}; choose from "
                          f"{', '.join(SECTIONS)}")
     sizes = parse_sizes(args.sizes) if args.sizes else (QUICK_SIZES if args.quick else SIZES)
-    cycles = args.cycles or (5 if args.quick else 20)
+    seeds = parse_sizes(args.seeds) if args.seeds else ((0,) if args.quick else SEEDS)
     opts = {"calls": 20 if args.quick else 200, "repeats": 3 if args.quick else 7,
-            "cycles": cycles, "budget": args.budget}
+            "budget": args.budget, "seeds": seeds}
     m = machine()
     say("machine: " + ", ".join(f"{k} {v}" for k, v in m.items()))
     sec: dict[str, str] = {}
-    scale_rows, game_text, repro, full = [], None, None, None
+    whole, game_text, repro, demo = [], None, None, None
+    if "whole" not in skip:
+        whole = bench_whole(SCENES, sizes, seeds, args.budget)
+        if args.scale and not args.quick:
+            whole += bench_whole(SCENES, (args.scale,), (0,), args.budget)
+        sec["whole"] = markdown_table(WHOLE_COLUMNS, whole)
+        gen = [{"scene": r["scene"], "N": r["N"], "generate s": r["generate_s"],
+                "load s": r["load_s"]} for r in whole if r["planner"] == "orca"]
+        sec["gen"] = markdown_table(("scene", "N", "generate s", "load s"), gen)
     if "fahp" not in skip:
         sec["fahp"] = markdown_table(("scene", "planner", "obstacles", "us/robot-step",
                                       "min us"), bench_fahp(opts["calls"], opts["repeats"]))
-    if "scale" not in skip:
-        scale_rows = bench_scale(sizes, cycles, args.budget)
-        sec["scale"] = markdown_table(SCALE_COLUMNS, scale_rows)
-        gen = [{"scene": r["scene"], "N": r["N"], "generate s": r["generate_s"],
-                "load s": r["load_s"]} for r in scale_rows if r["planner"] == "orca"]
-        sec["gen"] = markdown_table(("scene", "N", "generate s", "load s"), gen)
-    if "full" not in skip:
-        n = args.full_robots or (30 if args.quick else 1000)
-        hint = next((r for r in scale_rows if r["scene"] == "warehouse" and r["N"] == n
-                     and r["planner"] == "fahp-cgt"), None)
-        step = hint and hint["us/robot-step"] and hint["us/robot-step"] * 1e-6 * n
-        full = bench_full(n, args.full_budget, step)
-        full["budget"] = args.full_budget
-        sec["full"] = full_text(full)
     if "reproduce" not in skip:
-        repro = bench_reproduce(600.0)
-        sec["reproduce"] = (f"`fahpnav reproduce --seeds 1` (every paper scenario with each "
-                            f"rule, FAHP alone and ORCA; the exact run and one noise seed "
-                            f"each), one run, wall time: **{repro['wall_s']:.1f} s**"
-                            + ("" if repro["ok"] else " (failed or stopped)") + ".")
+        repro = bench_reproduce(1200.0)
+        demo = None if args.quick else bench_demo(1200.0)
+        sec["reproduce"] = (f"`fahpnav reproduce --seeds 1` (every paper scenario, every "
+                            f"column; the exact run and one noise seed each), one run, wall "
+                            f"time: **{repro['wall_s']:.1f} s**"
+                            + ("" if repro["ok"] else " (failed or stopped)") + "."
+                            + ("" if demo is None else
+                               f" `fahpnav demo --seeds 3` (what `make demo` runs, the install "
+                               f"aside): **{demo['wall_s']:.1f} s**."))
     if "profile" not in skip:
-        n = 100 if args.quick else 1000
-        pc = 2 if args.quick else 3
-        sec["profile"] = (f"cProfile of fahp-cgt on the generated {n}-robot random-swap scene, "
-                          f"{pc} decision cycles; our functions (and scipy's) by cumulative "
-                          f"time:\n\n" + profile_step("random-swap", n, pc))
+        n = 50 if args.quick else 200
+        sec["profile"] = (f"cProfile of a whole fahp-cgt run on the generated {n}-robot "
+                          f"random-swap scene (seed 0); our functions (and scipy's) by "
+                          f"cumulative time:\n\n" + profile_run("random-swap", n))
     if "game" not in skip:
         game_text = bench_games(5 if args.quick else 50, alternatives=not args.quick)
         sec["game"] = game_text
-    sec["summary"] = summary_text(scale_rows, game_text, repro, full)
+    sec["summary"] = summary_text(whole, game_text, repro, demo)
     text = render(m, sec, opts)
     print(text)
     out = args.out or (None if args.quick else DOC)

@@ -13,25 +13,46 @@ def harness():
     return mod
 
 
-def test_scale_table_has_the_documented_columns():
+def _whole(planner, n, arrived, inc, makespan, us, ratio=None, collisions=0):
+    return {"scene": "random-swap", "N": n, "planner": planner, "seeds": 3,
+            "arrived %": arrived, "stuck": 0, "collisions": collisions, "obstacle hits": 0,
+            "increase % (arrived)": inc, "makespan s": makespan, "cycles": 400,
+            "us/robot-step": us, "planner us/robot-step": us * 0.9, "ours/ORCA": ratio,
+            "peak RSS MB": 150.25, "note": None}
+
+
+def test_whole_run_table_has_the_documented_columns():
     run = harness()
-    rows = [{"scene": "random-swap", "N": 1000, "obstacles": 200, "planner": "fahp-cgt",
-             "cycles": 20, "us/robot-step": 1234.5, "planner us/robot-step": 1200.0,
-             "ours/ORCA": 2.5, "peak RSS MB": 150.25, "largest game": 16, "note": None},
-            {"scene": "random-swap", "N": 1000, "obstacles": 200, "planner": "orca",
-             "cycles": 20, "us/robot-step": 493.8, "planner us/robot-step": 0.07,
-             "peak RSS MB": 90.0, "note": "stopped"}]
-    lines = run.markdown_table(run.SCALE_COLUMNS, rows).splitlines()
-    assert [c.strip() for c in lines[0].strip("|").split("|")] == [
-        "scene", "N", "obstacles", "planner", "cycles", "us/robot-step",
-        "planner us/robot-step", "ours/ORCA", "peak RSS MB", "largest game", "note"]
+    rows = [_whole("fahp-cgt", 1000, 99.7, 2.0, 120.0, 1234.5, 2.5),
+            _whole("orca", 1000, 98.0, 1.5, None, 493.8)]
+    lines = run.markdown_table(run.WHOLE_COLUMNS, rows).splitlines()
+    assert [c.strip() for c in lines[0].strip("|").split("|")] == list(run.WHOLE_COLUMNS)
     align = lines[1].strip("|").split("|")
     assert align[1] == "---:" and align[0] == "---" and align[-1] == "---"  # numbers right
     cells = [c.strip() for c in lines[2].strip("|").split("|")]
-    assert cells[:6] == ["random-swap", "1,000", "200", "fahp-cgt", "20", "1,234"]
-    assert cells[7] == "2.5" and cells[-1] == ""
+    assert cells[:2] == ["random-swap", "1,000"] and cells[-1] == ""
     orca = [c.strip() for c in lines[3].strip("|").split("|")]
-    assert orca[6] == "0.07" and orca[7] == "" and orca[-1] == "stopped"  # a missing cell
+    assert orca[9] == ""  # no makespan: not every robot arrived
+
+
+def test_summary_states_each_target_and_whether_it_is_met():
+    run = harness()
+    rows = [_whole("fahp-cgt", 1000, 99.7, 2.0, 120.0, 60.0, 6.5),
+            _whole("orca", 1000, 98.0, 1.5, None, 9.2),
+            _whole("fahp-cgt", 200, 99.5, 1.0, 50.0, 30.0, 3.0),
+            _whole("orca", 200, 100.0, 1.0, 40.0, 10.0)]
+    text = run.summary_text(rows, None, {"wall_s": 9.0, "ok": True}, None)
+    met = {}
+    for line in text.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        met[cells[0]] = cells[2]
+    assert met["random-swap N = 1,000: arrived >= 99.5%, 0 collisions"] == "yes"
+    assert met["random-swap N = 200: arrived >= 100%, 0 collisions"] == "no"  # 99.5 < 100
+    assert met["random-swap N = 1,000: path increase <= 1.5 x ORCA's"] == "yes"  # 1.33
+    assert met["random-swap N = 1,000: makespan <= ORCA's"] == "yes"  # ORCA never all home
+    assert met["random-swap N = 200: makespan <= ORCA's"] == "no"  # 50 > 40
+    assert met["random-swap N = 1,000: whole run <= 6 x ORCA per robot-step"] == "no"
+    assert met["`fahpnav reproduce --seeds 1` <= 10 s"] == "yes"
 
 
 def test_game_median_reads_the_solver_table():

@@ -18,12 +18,60 @@ from ..core import ahp
 from ..sim.sensing import ray_angles, scan
 from .candidates import SWEEP_MARGIN, choose_moves, evaluate, turn_in_place
 from .config import Config, ConfigError, param
+from .route import Roadmap, Routes
 
 __all__ = ["FahpPlanner", "FahpConfig"]
 
 #: The paper's readings of the FAHP step (docs/paper-profile.md gives the sentence for each).
 PAPER_FAHP = {"method": "chang", "goalward": False, "subgoal": "boundary",
-              "feasibility": "ray", "turn_on_hold": False}
+              "feasibility": "ray", "turn_on_hold": False, "route": "straight"}
+
+#: The route switch, shared by every planner that steers at a goal (FAHP's distance and
+#: rotation objectives, ORCA's and navground's preferred velocity): SPEC 6.
+ROUTE_DOC = ("'straight': the distance objective (or the preferred velocity) aims at the "
+             "goal; 'geodesic': at a waypoint on the shortest path over the static map "
+             "(planners/route.py: a visibility roadmap, one search per robot), so a goal behind "
+             "a shelf or a pocket is reached round it; open space is unchanged")
+ROUTE_MARGIN_DOC = ("routes keep this much more than the robot's radius from obstacles "
+                    "(1 R: measured, docs/crowds.md)")
+
+
+class RouteMixin:
+    """The route layer for a planner (``route``, ``route_margin`` in its config)."""
+
+    routes: Routes | None = None
+
+    def _reset_routes(self, scenario, cfg) -> None:
+        self.routes = None
+        if cfg.route == "geodesic":
+            rm = Roadmap.build(scenario.world, float(scenario.radii().max()),
+                               cfg.route_margin)
+            self.routes = Routes(rm, scenario.goals(), scenario.starts())
+
+    def _targets(self, state, goals) -> np.ndarray:
+        """Where each robot steers this cycle: its waypoint, or its goal."""
+        if self.routes is None:
+            return goals
+        w, _ = self.routes.waypoints(state.est, state.active)
+        return np.where(np.asarray(state.active)[:, None], w, goals)
+
+    def _virtual_goals(self, state, goals) -> np.ndarray:
+        """For velocity planners: a point in the waypoint's direction as far away as the
+        route's remaining length (the goal itself without a route)."""
+        if self.routes is None:
+            return goals
+        est = np.asarray(state.est, float)
+        w, rem = self.routes.waypoints(est, state.active)
+        d = w - est
+        n = np.hypot(d[:, 0], d[:, 1])
+        unit = np.divide(d, n[:, None], out=np.zeros_like(d), where=n[:, None] > 0)
+        virtual = est + unit * (n + rem)[:, None]
+        return np.where(np.asarray(state.active)[:, None], virtual, goals)
+
+    def distance_to_goal(self, positions) -> np.ndarray | None:
+        """The distance still to go along the route (None: the straight line): the
+        simulator's stuck rule measures progress by it."""
+        return None if self.routes is None else self.routes.remaining(positions)
 
 
 @dataclass(frozen=True)
@@ -61,6 +109,8 @@ class FahpConfig(Config):
         True, "a robot with no movable candidate turns by fov/2 toward its goal's side (the "
         "rays cover only the front half-plane: without it a robot facing a pocket never "
         "backs out)", "bool")
+    route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
+    route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
 
     def validate(self, where: str) -> None:
         try:
@@ -77,7 +127,7 @@ class FahpConfig(Config):
             return ahp.weights(self.preference, self.method, self.spread).weights
 
 
-class FahpPlanner:
+class FahpPlanner(RouteMixin):
     """FAHP step policy for every robot; robots see each other only as static disks."""
 
     name = "fahp"
@@ -107,6 +157,8 @@ class FahpPlanner:
         self.reach = self.ranges if cfg.subgoal == "boundary" else self.steps
         self.target = np.full((s.n, 2), np.nan)  # the sub-goal a robot drives to (paper)
         self.w_obj = cfg.weights()
+        self._reset_routes(s, cfg)
+        self.aims = self.goals  # where each robot steers this cycle (waypoint or goal)
         self.stats = {}
 
     def candidates(self, state, rng, idx, static_others):
@@ -123,7 +175,7 @@ class FahpPlanner:
             where = np.full(s.n, -1)
             where[static_others] = np.arange(len(static_others))
             disks = (state.est[static_others], self.radii[static_others], where[idx])
-        return evaluate(s.world, est, state.headings[idx], self.goals[idx], self.radii[idx],
+        return evaluate(s.world, est, state.headings[idx], self.aims[idx], self.radii[idx],
                         self.reach[idx], angles, readings, self.ranges[idx], self.w_obj,
                         s.goal_tolerance, disks, margin=cfg.sweep_margin,
                         goalward=cfg.goalward, ray_test=cfg.feasibility == "ray")
@@ -142,6 +194,7 @@ class FahpPlanner:
         disp = np.zeros_like(state.est)
         headings = state.headings.copy()
         idx = np.flatnonzero(state.active)
+        self.aims = self._targets(state, self.goals)
         boundary = self.config.subgoal == "boundary"
         if boundary and len(idx):  # robots on their way keep going, one step at a time
             go = self._in_transit(state, idx)
@@ -161,7 +214,7 @@ class FahpPlanner:
         blocked = idx[choice < 0]  # no safe move (or the game said hold): look elsewhere
         if self.config.turn_on_hold:
             headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
-                                              self.goals[blocked], self.fov)
+                                              self.aims[blocked], self.fov)
         return (self._capped(disp) if boundary else disp), headings
 
     def _capped(self, disp):

@@ -49,6 +49,7 @@ from ..sim.obstacles import Circle
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, Config, ConfigError, param
 from .config import _is_auto as isauto
+from .fahp import ROUTE_DOC, ROUTE_MARGIN_DOC, RouteMixin
 
 __all__ = ["OrcaPlanner", "OrcaConfig", "obstacle_polygons", "circle_polygon"]
 
@@ -110,6 +111,8 @@ class OrcaConfig(Config):
                          "float", lo=0.0, unit="scenario units")
     circle_sides: int = param(16, "circles become circumscribed polygons of this many sides",
                               "int", lo=3)
+    route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
+    route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
 
     def validate(self, where: str) -> None:
         m = self.radius_margin
@@ -123,8 +126,10 @@ class OrcaConfig(Config):
         return self
 
 
-class OrcaPlanner:
-    """ORCA through pyrvo (``OrcaConfig``; units in its fields' docs)."""
+class OrcaPlanner(RouteMixin):
+    """ORCA through pyrvo (``OrcaConfig``; units in its fields' docs). With ``route:
+    geodesic`` the preferred velocity points at the route's waypoint, at the speed of the
+    whole remaining route (no slowing down at corners)."""
 
     name = "orca"
     Config: type[OrcaConfig] = OrcaConfig
@@ -146,6 +151,7 @@ class OrcaPlanner:
         pyrvo = _import_pyrvo()
         s = scenario
         self.config = cfg = self.base.resolve(s)
+        self._reset_routes(s, cfg)
         self.dt = float(s.dt)
         self.goals = s.goals()
         self.vmax = np.array([r.max_speed for r in s.robots], dtype=float)
@@ -171,7 +177,7 @@ class OrcaPlanner:
         sim, n, dt = self.sim, self.n, self.dt
         est = np.asarray(state.est, dtype=float)
         active = np.asarray(state.active, dtype=bool)
-        to_goal = self.goals - est
+        to_goal = self._virtual_goals(state, self.goals) - est
         dist = np.linalg.norm(to_goal, axis=1)
         speed = np.minimum(self.vmax, dist / dt)
         unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),

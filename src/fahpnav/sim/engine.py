@@ -112,11 +112,15 @@ class Simulation:
         self.traj = [self.pos.copy()]
         self.safety = SafetyMonitor(s)
         self.planner.reset(s)
+        at_goal = self.best <= s.goal_tolerance
+        along = getattr(self.planner, "distance_to_goal", None)
+        togo = along(self.pos) if callable(along) else None
+        if togo is not None:  # progress along the planner's route
+            self.best = np.asarray(togo, float).copy()
         self.max_steps = int(math.ceil(s.time_limit / s.dt))
         self.k = 0
         self._t0 = time.perf_counter()
         self.timing = Timing(robots=n)
-        at_goal = self.best <= s.goal_tolerance
         self.arrived[at_goal], self.active[at_goal], self.arrival[at_goal] = True, False, 0.0
         self._state = None
         return self.observe()
@@ -169,15 +173,21 @@ class Simulation:
         return self.observe() if not self.done else state
 
     def _bookkeep(self) -> None:
-        """Arrivals and the stuck rule after a move."""
+        """Arrivals and the stuck rule after a move. Progress is measured in the planner's
+        distance still to go (``distance_to_goal``: along its route, if it follows one) or
+        else in straight-line distance to the goal."""
         s, k = self.scenario, self.k
         dist = np.linalg.norm(self.goals - self.pos, axis=1)
+        along = getattr(self.planner, "distance_to_goal", None)
+        togo = along(self.pos) if callable(along) else None
+        if togo is None:
+            togo = dist
         done = self.active & (dist <= s.goal_tolerance)
         self.arrived[done] = True
         self.arrival[done] = k * s.dt
         self.active &= ~done
-        better = dist < self.best - 0.25 * self.radii
-        self.best[better] = dist[better]
+        better = togo < self.best - 0.25 * self.radii
+        self.best[better] = togo[better]
         self.best_k[better] = k
         newly_stuck = self.active & (k - self.best_k >= s.stuck_steps)
         self.stuck |= newly_stuck

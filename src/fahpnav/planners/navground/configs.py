@@ -10,6 +10,7 @@ from typing import Any
 from ...sim.scenario import D_MIN_R
 from ..config import AUTO, Config, ConfigError, param
 from ..config import _is_auto as isauto
+from ..fahp import ROUTE_DOC, ROUTE_MARGIN_DOC
 
 __all__ = ["NavgroundConfig", "NavgroundOrcaConfig", "HrvoConfig", "HlConfig",
            "SocialForceConfig"]
@@ -37,6 +38,8 @@ class NavgroundConfig(Config):
     perturb: float = param(0.01, "preferred-velocity perturbation, a fraction of the "
                            "preferred speed (orca's symmetry breaking; 0 = none)", "float",
                            lo=0.0)
+    route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
+    route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
 
     def validate(self, where: str) -> None:
         m = self.safety_margin

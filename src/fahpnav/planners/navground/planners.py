@@ -37,6 +37,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..fahp import RouteMixin
 from .configs import (
     HlConfig,
     HrvoConfig,
@@ -83,7 +84,7 @@ def _set(b, name: str, value) -> None:
 
 
 
-class _NavgroundPlanner:
+class _NavgroundPlanner(RouteMixin):
     name = ""
     behavior = ""
     Config: type[NavgroundConfig] = NavgroundConfig
@@ -122,6 +123,7 @@ class _NavgroundPlanner:
     def reset(self, scenario) -> None:
         core = _import_core(self.name)
         self.config = cfg = self.base.resolve(scenario)
+        self._reset_routes(scenario, cfg)
         s = scenario
         self.core, self.n, self.dt = core, s.n, float(s.dt)
         self.L = L = float(s.radii().max())
@@ -148,9 +150,10 @@ class _NavgroundPlanner:
                       "static_segments": len(self.geometry.segments), "navground_calls": 0,
                       "static_discs": len(self.geometry.disc_radii), "navground_s": 0.0}
 
-    def preferred(self, est, active, rng):
-        """Preferred velocities (N, 2), world units / s: OrcaPlanner's."""
-        to_goal = self.goals - est
+    def preferred(self, est, active, rng, goals=None):
+        """Preferred velocities (N, 2), world units / s: OrcaPlanner's (toward ``goals``:
+        the route's virtual goals, or the goals)."""
+        to_goal = (self.goals if goals is None else goals) - est
         dist = np.linalg.norm(to_goal, axis=1)
         speed = np.minimum(self.vmax, dist / self.dt)
         unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
@@ -166,7 +169,7 @@ class _NavgroundPlanner:
         core, L, dt = self.core, self.L, self.dt
         est = np.asarray(state.est, dtype=float)
         active = np.asarray(state.active, dtype=bool)
-        pref, unit = self.preferred(est, active, rng)
+        pref, unit = self.preferred(est, active, rng, self._virtual_goals(state, self.goals))
         idx = np.flatnonzero(active)
         disp = np.zeros((self.n, 2))
         if not len(idx):

@@ -1,0 +1,285 @@
+"""The route layer (fahpnav.planners.route): geodesic lengths against independent
+computations, reachable waypoints, routes round shelves and pockets."""
+
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString, Point
+from shapely.geometry import Polygon as SPoly
+
+import fahpnav.planners.route as route
+from fahpnav.sim import generate
+from fahpnav.sim.scenario import from_dict
+from fahpnav.sim.world import Circle, Rect, World
+
+R = 1.0
+
+
+def follow(routes, world, p, goal, step=0.5, cycles=2000, check=None):
+    """Drive a point robot straight at its waypoint each cycle; returns the path."""
+    p = np.array(p, float)[None]
+    path = [p[0].copy()]
+    for _ in range(cycles):
+        w, rem = routes.waypoints(p)
+        if check is not None:
+            check(p, w, rem)
+        d = w[0] - p[0]
+        n = math.hypot(*d)
+        if n < 1e-12:
+            break
+        p = p + d * min(1.0, step / n)
+        path.append(p[0].copy())
+        if math.hypot(*(p[0] - goal)) < 1e-9:
+            break
+    return np.array(path)
+
+
+def reachable(world, need):
+    def check(p, w, rem):
+        c = world.segment_clearance(p, w)
+        assert (c >= need * (1 - 1e-6)).all(), (p, w, c)
+    return check
+
+
+def length(path):
+    return float(np.hypot(*np.diff(path, axis=0).T).sum())
+
+
+# ------------------------------------------------------------------ open space
+
+def test_open_space_is_straight_line():
+    world = World((0, 0, 50, 50), (Circle((45, 45), 2.0),))
+    rng = np.random.default_rng(0)
+    starts, goals = rng.uniform(3, 35, (200, 2)), rng.uniform(3, 35, (200, 2))
+    rm = route.Roadmap.build(world, R, 0.5)
+    rt = route.Routes(rm, goals, starts)
+    w, rem = rt.waypoints(starts)
+    assert np.array_equal(w, goals) and np.array_equal(rem, np.zeros(200))
+    # robots pushed anywhere in the open part still steer straight at the goal
+    for _ in range(20):
+        p = starts + rng.normal(0, 3, starts.shape)
+        w, rem = rt.waypoints(np.clip(p, 2, 38))
+        assert np.array_equal(w, goals) and not rem.any()
+
+
+def test_no_obstacles_at_all():
+    world = World((0, 0, 20, 20))
+    rm = route.Roadmap.build(world, R, 0.5)
+    rt = route.Routes(rm, [[15, 15]], [[2, 2]])
+    w, rem = rt.waypoints(np.array([[2.0, 2.0]]))
+    assert np.array_equal(w, [[15, 15]]) and rem[0] == 0
+
+
+# ------------------------------------------------------------------ hand geometry
+
+def around_disk(D, a):
+    """Shortest path between two points at distance D from a disk's centre, on opposite
+    sides (collinear with it), around the disk of radius a: two tangents and an arc."""
+    return 2 * math.sqrt(D * D - a * a) + a * (math.pi - 2 * math.acos(a / D))
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.5])
+def test_disk_detour_matches_hand_geometry(margin):
+    r_obs, D = 4.0, 15.0
+    world = World((-30, -30, 30, 30), (Circle((0, 0), r_obs),))
+    rm = route.Roadmap.build(world, R, margin)
+    s, g = np.array([[-D, 0.0]]), np.array([[D, 0.0]])
+    rt = route.Routes(rm, g, s)
+    w, rem = rt.waypoints(s)
+    geo = math.hypot(*(w[0] - s[0])) + rem[0]
+    a = r_obs + R * (1 + margin)
+    # the route bends around the circumscribed polygon P (vertices at a / cos(pi / k)): P
+    # contains the disk of radius a and lies inside the disk of radius a / cos(pi / k), and
+    # around convex sets a larger set never gives a shorter way round: both bounds are exact
+    k = math.ceil(2 * math.pi / route.MAX_ARC - 1e-9)
+    assert around_disk(D, a) - 1e-9 <= geo <= around_disk(D, a / math.cos(math.pi / k)) + 1e-9
+    assert geo > 2 * D + 1.0  # it does go round
+
+
+# ------------------------------------------------------------------ brute force reference
+
+def reference_length(obstacles, rho, s, g, quad=64):
+    """Independent shortest path: shapely buffers of the obstacles by rho (arcs by chords
+    whose vertices lie on the arc, so each buffered obstacle lies *inside* the true
+    inflated one and the result is a lower bound), a brute-force visibility graph of all
+    their vertices (every pair tested against every buffered obstacle), networkx Dijkstra."""
+    polys = []
+    for o in obstacles:
+        if isinstance(o, Circle):
+            base = Point(o.center).buffer(o.radius, quad_segs=quad)
+        else:
+            (x0, y0), (x1, y1) = o.min, o.max
+            base = SPoly([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+        polys.append(base.buffer(rho, quad_segs=quad))
+    union = shapely.union_all(polys)
+    pts = [tuple(s), tuple(g)]
+    for p in getattr(union, "geoms", [union]):
+        pts += list(p.exterior.coords)[:-1]
+    G = nx.Graph()
+    shrunk = union.buffer(-1e-7)
+    for i in range(len(pts)):
+        for j in range(i + 1, len(pts)):
+            if not LineString([pts[i], pts[j]]).intersects(shrunk):
+                G.add_edge(i, j, weight=math.dist(pts[i], pts[j]))
+    return nx.dijkstra_path_length(G, 0, 1)
+
+
+def u_pocket():
+    """A U open to the west: the robot inside at the bottom, the goal behind its back."""
+    obs = (Rect((10, 0), (11, 12)),    # back wall (east)
+           Rect((0, 11), (11, 12)),    # north arm
+           Rect((0, 0), (11, 1)))      # south arm
+    return World((-20, -15, 30, 25), obs), np.array([[8.0, 6.0]]), np.array([[16.0, 6.0]])
+
+
+@pytest.mark.parametrize("margin", [0.1, 0.5])
+def test_u_pocket_goes_round_and_matches_brute_force(margin):
+    world, s, g = u_pocket()
+    rm = route.Roadmap.build(world, R, margin)
+    rt = route.Routes(rm, g, s)
+    w, rem = rt.waypoints(s)
+    geo = math.hypot(*(w[0] - s[0])) + rem[0]
+    rho = R * (1 + margin)
+    ref = reference_length(world.obstacles, rho, s[0], g[0])
+    seq = rt.P[rt.beg[0]:rt.end[0]]
+    # lower bound: ours bends round circumscribed polygons (outside the true inflated
+    # obstacles), the reference round inscribed ones (inside), so ours >= ref; upper: each
+    # 90-degree corner costs at most rho (4 tan(pi / 8) - pi / 2) = 0.086 rho more than its
+    # arc, and ref is below the true length by < 1e-3 rho (64 chords a quarter circle)
+    corners = len(seq) - 1
+    per = rho * (4 * math.tan(math.pi / 8) - math.pi / 2)
+    assert ref - 1e-6 <= geo <= ref + corners * per + 1e-2 * rho
+    assert geo > 2 * math.dist(s[0], g[0])  # out of the pocket and round the outside
+    assert w[0][0] < s[0][0]  # first it heads west, away from the goal
+
+
+# ------------------------------------------------------------------ reachability
+
+def test_waypoints_reachable_while_following_and_pushed():
+    world, s, g = u_pocket()
+    rm = route.Roadmap.build(world, R, 0.5)
+    rt = route.Routes(rm, g, s)
+    need = rt.need
+    check = reachable(world, need)
+    path = follow(rt, world, s[0], g[0], check=check)
+    assert math.dist(path[-1], g[0]) < 1e-9
+    seg = world.segment_clearance(path[:-1], path[1:])
+    assert seg.min() >= need * (1 - 1e-6)
+    # pushed: random kicks away from the route every cycle; waypoints stay reachable
+    rng = np.random.default_rng(3)
+    p = s.copy()
+    for _ in range(400):
+        w, rem = rt.waypoints(p)
+        check(p, w, rem)
+        d = w - p
+        n = np.hypot(*d.T)[:, None]
+        q = p + np.where(n > 0, d / np.maximum(n, 1e-12), 0) * np.minimum(n, 0.5)
+        q = q + rng.normal(0, 0.6, q.shape)
+        if world.segment_clearance(p, q)[0] >= need:  # only moves a robot could make
+            p = q
+    assert rt.stats["rechecks"] > 0
+
+
+def test_many_robots_reachable_random_swap():
+    s = from_dict(generate.random_swap(60, obstacles=30, seed=4))
+    rad = float(s.radii()[0])
+    rm = route.Roadmap.build(s.world, rad, 0.5)
+    rt = route.Routes(rm, s.goals(), s.starts())
+    rng = np.random.default_rng(0)
+    p = s.starts().copy()
+    eu = np.hypot(*(s.goals() - p).T)
+    w, rem = rt.waypoints(p)
+    assert (np.hypot(*(w - p).T) + rem >= eu - 1e-9).all()  # geodesic >= straight line
+    for _ in range(150):
+        w, rem = rt.waypoints(p)
+        c = s.world.segment_clearance(p, w)
+        assert (c >= rt.need * (1 - 1e-6)).all()
+        d = w - p
+        n = np.hypot(*d.T)[:, None]
+        q = p + d / np.maximum(n, 1e-12) * np.minimum(n, rad / 2) + rng.normal(0, rad / 4,
+                                                                              p.shape)
+        ok = s.world.segment_clearance(p, q) >= rt.need
+        p[ok] = q[ok]
+
+
+# ------------------------------------------------------------------ warehouse
+
+def test_robot_behind_a_shelf_goes_round():
+    s = from_dict(generate.warehouse(20, seed=0))
+    rad = float(s.radii()[0])
+    shelf = s.world.obstacles[5]
+    (x0, y0), (x1, y1) = shelf.min, shelf.max
+    start = np.array([[(x0 + x1) / 2, y0 - 1.5 * rad]])   # south pick slot
+    goal = np.array([[(x0 + x1) / 2, y1 + 1.5 * rad]])    # north slot, straight behind
+    rm = route.Roadmap.build(s.world, rad, 0.5)
+    rt = route.Routes(rm, goal, start)
+    w, rem = rt.waypoints(start)
+    assert not np.array_equal(w, goal)
+    assert w[0, 0] < x0 or w[0, 0] > x1  # beside the shelf, not through it
+    geo = math.hypot(*(w[0] - start[0])) + rem[0]
+    # by hand: down the shelf to a corner, across its depth, back: at least
+    # 2 x (half length) + depth + 2 x 1.5 R (the slots' offsets)
+    assert geo >= (x1 - x0) + (y1 - y0) + 3 * rad - 1e-9
+    path = follow(rt, s.world, start[0], goal[0], step=rad / 2,
+                  check=reachable(s.world, rt.need))
+    assert math.dist(path[-1], goal[0]) < 1e-9
+    # driven: never longer than the route (string pulling only cuts it), never shorter than
+    # the way round at all
+    assert (x1 - x0) + (y1 - y0) + 3 * rad - 1e-9 <= length(path) <= geo + 1e-9
+
+
+def test_warehouse_geodesic_bounds():
+    s = from_dict(generate.warehouse(80, seed=2))
+    rad = float(s.radii()[0])
+    rm = route.Roadmap.build(s.world, rad, 0.1)
+    rt = route.Routes(rm, s.goals(), s.starts())
+    st = s.starts()
+    w, rem = rt.waypoints(st)
+    geo = np.hypot(*(w - st).T) + rem
+    eu = np.hypot(*(s.goals() - st).T)
+    assert (geo >= eu - 1e-9).all()
+    # a shelf-to-shelf trip in an 8 R grid never needs more than the Manhattan distance
+    # plus going round one shelf's depth and length (loose, but fails for a broken graph)
+    man = np.abs(s.goals() - st).sum(1)
+    assert (geo <= man + 12 * rad * (1 + 0.1)).all()
+    assert rt.stats["unreachable"] == 0
+
+
+# ------------------------------------------------------------------ edge cases
+
+def test_unreachable_goal_falls_back_to_straight_line():
+    box = (Rect((10, 10), (20, 11)), Rect((10, 19), (20, 20)), Rect((10, 10), (11, 20)),
+           Rect((19, 10), (20, 20)))
+    world = World((0, 0, 30, 30), box)
+    rm = route.Roadmap.build(world, R, 0.1)
+    rt = route.Routes(rm, [[15, 15]], [[3, 3]])
+    w, rem = rt.waypoints(np.array([[3.0, 3.0]]))
+    assert np.array_equal(w, [[15, 15]]) and rem[0] == 0
+    assert rt.stats["unreachable"] == 1
+
+
+def test_teleported_robot_is_replanned():
+    world, s, g = u_pocket()
+    rm = route.Roadmap.build(world, R, 0.5)
+    rt = route.Routes(rm, g, s)
+    rt.waypoints(s)
+    far = np.array([[-15.0, 20.0]])
+    w, rem = rt.waypoints(far)
+    assert world.segment_clearance(far, w)[0] >= rt.need
+    assert rt.stats["replans"] + rt.stats["rechecks"] >= 1
+    assert math.hypot(*(w[0] - far[0])) + rem[0] >= math.dist(far[0], g[0])
+
+
+def test_unbounded_world():
+    world = World((-np.inf, -np.inf, np.inf, np.inf), (Rect((-1, -5), (1, 5)),))
+    rm = route.Roadmap.build(world, R, 0.5)
+    s, g = np.array([[-6.0, 0.0]]), np.array([[6.0, 0.0]])
+    rt = route.Routes(rm, g, s)
+    path = follow(rt, world, s[0], g[0], check=reachable(world, rt.need))
+    assert math.dist(path[-1], g[0]) < 1e-9 and length(path) > 12 + 1
+    far = np.array([[100.0, 100.0]])  # outside the raster: must still be answered right
+    w, rem = rt.waypoints(far)
+    assert np.array_equal(w, g) or world.segment_clearance(far, w)[0] >= rt.need
