@@ -1,5 +1,7 @@
 """FAHP-CGT: safety on seeded random scenes, the start-up safety check, the node budget."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -84,19 +86,34 @@ def test_anytime_games_never_overlap(seed):
         assert p.stats["anytime_games"] > 0 and p.stats["inexact_games"] > 0
 
 
+def _extents(world, o, ends, r, margin):
+    """Cycles each move (row of ``ends``) can be continued from ``o`` before the disk of
+    radius r (1 + margin) meets the static world: a ray per move, read to the world's end
+    (independent of the planner's ray reach); at least 1."""
+    step = ends - o
+    length = np.hypot(step[:, 0], step[:, 1])
+    free = world.raycast(o[None], np.arctan2(step[:, 1], step[:, 0])[None])[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cyc = np.where(length > 0, np.floor((free - r * (1 + margin)) / length), np.inf)
+    return np.maximum(1.0, cyc)
+
+
 def _group_game_reference(planner, c, idx, choice, seen):
-    """One game over each whole range group (the paper's reading), built pair by pair by
-    game.Game.from_motion (motion_conflicts, pass_side_ok): what the growing games must
-    reproduce. Candidates, the slower goal-ward steps, hold; the strictest level only."""
+    """One game over each whole range group (the paper's reading), built pair by pair with
+    game.clipped_conflicts and game.pass_side_ok: what the growing games must reproduce.
+    Candidates, the slower goal-ward steps, hold (capped at the best move: hold_below_best);
+    each move continued over the horizon as far as the static world lets it (horizon_clip);
+    the strictest level only; one horizon for all (run with max_game 0)."""
     cfg = planner.config
     h = float(cfg.horizon)
     ref = choice.copy()
     f = np.asarray(cfg.slow_fractions)
     prev = planner.prev[idx]
+    world = planner.s.world
     for group in game.components(c.origin, cfg.interaction_range):
         if len(group) < 2:
             continue
-        ends, pays, opts = [], [], []
+        ends, pays, opts, ext = [], [], [], []
         for a in group:
             m = np.flatnonzero(c.feasible[a])
             pts, u = [c.points[a, m]], [c.scores[a, m]]
@@ -104,23 +121,30 @@ def _group_game_reference(planner, c, idx, choice, seen):
                 pts.append(c.origin[a] + f[:, None] * (c.points[a, 0] - c.origin[a]))
                 u.append(f * c.scores[a, 0] + (1 - f) * c.hold_score[a])
             hold = c.hold_score[a] * (cfg.patience ** planner.held[idx[a]] if len(m) else 1)
+            moves = np.concatenate(u)
+            if len(moves):
+                hold = min(hold, moves.max())
             pts.append(c.origin[a][None])
-            u.append([hold])
             ends.append(np.vstack(pts))
-            pays.append(np.concatenate(u))
+            pays.append(np.append(moves, hold))
             opts.append(m)
+            ext.append(np.minimum(h, _extents(world, c.origin[a], ends[-1],
+                                              planner.radii[idx[a]], cfg.sweep_margin)))
         o = c.origin[group]
         now = np.linalg.norm(o[:, None] - o[None], axis=-1)
         r = planner.radii[idx[group]]
         d = np.minimum(cfg.d_min, np.maximum(now * (1 - 1e-9), r[:, None] + r[None]))
         sides = _pass_sides(o, prev[group], cfg.d_min)
-        ahead = [p + h * (e - p) for p, e in zip(o, ends, strict=True)]
-
-        def also(i, j, o=o, ahead=ahead, sides=sides):
-            return game.pass_side_ok(o[i], ahead[i], o[j], ahead[j], sides[i, j])
-
+        comp = {}
+        for i, j in itertools.combinations(range(len(group)), 2):
+            bad = game.clipped_conflicts(o[i] - o[j], (ends[i] - o[i])[None],
+                                         (ends[j] - o[j])[None], ext[i][None], ext[j][None],
+                                         d[i, j])[0]
+            if bad.any():
+                bad |= ~game.pass_side_ok(o[i], ends[i], o[j], ends[j], sides[i, j])
+                comp[(i, j)] = ~bad
         try:
-            sol = game.solve(game.Game.from_motion(o, ahead, pays, d, also), cfg.rule)
+            sol = game.solve(game.Game(tuple(pays), comp), cfg.rule)
         except game.InfeasibleGame:
             return None  # the fallbacks differ by design: not compared
         for a, m, p, e in zip(group, opts, sol.choice, ends, strict=True):
@@ -145,7 +169,8 @@ def test_growing_games_equal_one_game_per_range_group(monkeypatch, name, noise):
             mismatches.append(k)
 
     monkeypatch.setattr(cgt.FahpCgtPlanner, "_play", checked)
-    r = simulate(load_scenario(name), make_planner("fahp-cgt"), seed=1, noise=noise)
+    p = make_planner("fahp-cgt", {"max_game": 0})  # one horizon for every pair
+    r = simulate(load_scenario(name), p, seed=1, noise=noise)
     assert r.success and not mismatches and len(seen) > 20, (mismatches, len(seen))
 
 

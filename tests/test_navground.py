@@ -165,18 +165,20 @@ def test_hrvo_without_wall_discs_goes_through_the_wall(monkeypatch):
 _RECT = {"rect": {"min": [180, 60], "max": [220, 280]}}
 _CIRCLE = {"circle": {"center": [200, 170], "radius": 60}}
 _HL_RECT = pytest.mark.xfail(strict=True, reason="HL's segments: a robot entering the margin "
-                             "band freezes, grazing the rect (baselines.md)")
+                             "band freezes, grazing the rect (baselines.md); the route layer "
+                             "steers it clear")
 
 
 @needs_navground
-@pytest.mark.parametrize("name, obstacle", [
-    *[(n, o) for n in NAMES for o in (_RECT, _CIRCLE) if (n, o) != ("hl", _RECT)],
-    pytest.param("hl", _RECT, marks=_HL_RECT)])
-def test_obstacle_between_start_and_goal(name, obstacle):
+@pytest.mark.parametrize("name, obstacle, route", [
+    *[(n, o, "geodesic") for n in NAMES for o in (_RECT, _CIRCLE)],
+    *[(n, o, "straight") for n in NAMES for o in (_RECT, _CIRCLE) if (n, o) != ("hl", _RECT)],
+    pytest.param("hl", _RECT, "straight", marks=_HL_RECT)])
+def test_obstacle_between_start_and_goal(name, obstacle, route):
     s = from_dict({"world": {"bounds": [0, 0, 400, 400], "obstacles": [obstacle]},
                    "robot": {"radius": 10}, "robots": [{"start": [50, 100],
                                                         "goal": [350, 320]}]})
-    res = run_scenario(s, seed=0, noise=0.0, planner=make_planner(name))
+    res = run_scenario(s, seed=0, noise=0.0, planner=make_planner(name, {"route": route}))
     assert res.arrived[0] and not res.obstacle_collisions
     assert res.path_length[0] > res.straight_line[0] + 1  # it went round
 

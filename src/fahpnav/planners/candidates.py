@@ -83,6 +83,11 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
     ``(radii[i] + disk_radii[j]) * (1 + margin / 2)`` from every disk j (its centre
     ``centers[j]``) but ``exclude[i]`` (an index, -1 for none: the robot itself).
 
+    A robot already closer than that (localisation noise can put it there) is held to
+    "get no closer than now, and never closer than R_i + R_j", the rule of the static-world
+    test and of the game: otherwise it has no feasible move at all and freezes next to a
+    parked robot (docs/crowds.md: a noisy 100-robot swap, 98 -> 100 arrived).
+
     Only disks within reach of a move are tested (``fahpnav.core.spatial.near_pairs``)."""
     n, k = points.shape[:2]
     ok = np.ones((n, k), dtype=bool)
@@ -99,7 +104,10 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
     if not len(i):
         return ok
     d = point_segment_distance(centers[j][:, None, :], origin[i][:, None, :], points[i])
-    blocked = d < (scale * (radii[i] + disk_radii[j]))[:, None]  # (P, K)
+    touch = radii[i] + disk_radii[j]
+    now = np.hypot(*(centers[j] - origin[i]).T)
+    need = np.minimum(scale * touch, np.maximum(now * (1 - 1e-9), touch))
+    blocked = d < need[:, None]  # (P, K)
     hit = np.zeros((n, k), dtype=np.intp)
     np.add.at(hit, i, blocked)
     return hit == 0

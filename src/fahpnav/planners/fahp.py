@@ -109,6 +109,10 @@ class FahpConfig(Config):
         True, "a robot with no movable candidate turns by fov/2 toward its goal's side (the "
         "rays cover only the front half-plane: without it a robot facing a pocket never "
         "backs out)", "bool")
+    safety: str = param(
+        "all", "what the safety objective keeps clear of: 'all' the LiDAR sees (obstacles "
+        "and every robot, the paper) or 'static' (obstacles, walls and parked robots: moving "
+        "robots are the game's business)", "choice", choices=("all", "static"))
     route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
     route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
 
@@ -167,9 +171,15 @@ class FahpPlanner(RouteMixin):
         est = state.est[idx]
         angles = ray_angles(state.headings[idx], self.rays, self.fov)
         noise = None if state.range_noise is None else state.range_noise[idx]
-        readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
-                        radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng,
-                        noise=noise)
+        if cfg.safety == "all":  # every robot is seen
+            readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
+                            radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng,
+                            noise=noise)
+        else:  # the parked robots only: the others are the game's (ray feasibility too)
+            parked = ~np.asarray(state.active)
+            readings = scan(s.world, est, angles, self.ranges[idx], others=state.est[parked],
+                            radii=self.radii[parked], sigma=state.sigma, rng=rng,
+                            noise=noise)
         disks = None
         if len(static_others):  # exclude: where robot i itself is among the disks, or -1
             where = np.full(s.n, -1)
@@ -183,6 +193,12 @@ class FahpPlanner(RouteMixin):
     def _decide(self, state, c, idx, choice, disp) -> None:
         """A hook after the FAHP choice (``choice`` per robot of ``idx``, -1: none feasible;
         ``disp`` their moves), for planners that revise it; FAHP alone keeps it."""
+
+    def _turners(self, c, idx, choice) -> np.ndarray:
+        """Of robots ``idx``, those that turn in place this cycle: no movable candidate at
+        all, so it looks elsewhere (a robot the game holds while it had a move waits facing
+        its way: turning it every held cycle lost its forward rays, docs/crowds.md)."""
+        return ~c.feasible.any(axis=1)
 
     def _in_transit(self, state, idx) -> np.ndarray:
         """Of robots ``idx``, those still driving to a sub-goal (``subgoal: boundary``): more
@@ -211,7 +227,7 @@ class FahpPlanner(RouteMixin):
         if boundary:
             moved = np.linalg.norm(disp[idx], axis=1) > 0
             self.target[idx] = np.where(moved[:, None], state.est[idx] + disp[idx], np.nan)
-        blocked = idx[choice < 0]  # no safe move (or the game said hold): look elsewhere
+        blocked = idx[self._turners(c, idx, choice)]
         if self.config.turn_on_hold:
             headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
                                               self.aims[blocked], self.fov)

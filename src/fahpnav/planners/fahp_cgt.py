@@ -43,7 +43,7 @@ from ..core import game
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
-from .fahp import PAPER_FAHP, FahpConfig, FahpPlanner
+from .fahp import PAPER_FAHP, ROUTE_DOC, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
 
 __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
@@ -52,7 +52,8 @@ __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 #: The paper's readings of the game (docs/paper-profile.md gives the sentence for each).
 PAPER_CGT = {**PAPER_FAHP, "rule": "nash-loss", "horizon": 1, "conflict": "end-points",
              "hold": False, "patience": 1.0, "slow_fractions": (), "pass_sides": False,
-             "interaction": "sensing"}
+             "interaction": "sensing", "hold_below_best": False, "wait_turn": 0,
+             "safety": "all", "horizon_clip": False, "max_game": 0}
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,15 @@ class FahpCgtConfig(FahpConfig):
 
     PROFILES = {"fahpnav": {}, "paper": PAPER_CGT}
 
+    safety: str = param(
+        "static", "what the safety objective keeps clear of: 'all' the LiDAR sees (the "
+        "paper) or 'static' (obstacles, walls, parked robots; moving robots are the game's "
+        "business): Sim II over 5 seeds 2.82 / 4.44 / 9.47% (4 / 8 / 12 robots) with 'all', "
+        "0.91 / 2.04 / 4.09% with 'static' (horizon 24; docs/crowds.md)", "choice",
+        choices=("all", "static"))
+    route: str = param("geodesic", ROUTE_DOC + "; geodesic by measurement: a 100-robot "
+                       "warehouse 96 -> 100 arrived, path +31 -> +23% (docs/crowds.md)",
+                       "choice", choices=("straight", "geodesic"))
     rule: str = param(
         "utilitarian", "arbitration rule: utilitarian (min sum of losses; default by "
         "measurement, README), nash-bargaining, nash-loss (eq. 21 as printed)", "choice",
@@ -77,10 +87,25 @@ class FahpCgtConfig(FahpConfig):
         "paper: one of the two is within the other's LiDAR fan, 'within the sensing "
         "boundary')", "choice", choices=("range", "sensing"))
     horizon: int = param(
-        24, "a joint move is checked as if continued this many cycles at constant "
-        "velocity, so robots start to give way in time (only with conflict: swept). "
-        "Measured (Sim II exact, 2/4/8/12 robots): 1 -> 2.5/10.1/15.6/25.9%, 24 -> "
-        "1.1/2.5/3.8/6.3%", "int", lo=1, unit="cycles")
+        12, "a joint move is checked as if continued this many cycles at constant "
+        "velocity, so robots start to give way in time (only with conflict: swept). With "
+        "max_game 12 (docs/crowds.md, 5 seeds): sim2-12 5.19% at 12 vs 4.09% at 24, but a "
+        "100-robot random swap 10x cheaper at 12 (314 vs 4,056 us per robot-step) for the "
+        "same arrivals", "int", lo=1, unit="cycles")
+    horizon_clip: bool = param(
+        True, "a move is continued over the horizon only as far as the static world lets "
+        "the robot go on (its ray reading), not through a wall: robots on both sides of "
+        "a door, or along a shelf, do not conflict through it", "bool")
+    max_game: int = param(
+        12, "adaptive horizon: the members of a game of more robots than this are checked "
+        "again with their horizon halved (down to horizon_min), until every game fits: a "
+        "long horizon for a few robots meeting, a short one in a crowd, where 24 cycles of "
+        "constant velocity chain 50-142 robots into one gridlocked game (docs/crowds.md); "
+        "0: off", "int", lo=0)
+    horizon_min: int = param(
+        6, "the adaptive horizon stops halving here: robots that all meet at one place (a "
+        "circle swap) form one game at any horizon, and below 6 cycles (3 R) the crowds "
+        "measured no better (docs/crowds.md)", "int", lo=1, unit="cycles")
     conflict: str = param(
         "swept", "which pairs of moves collide: 'swept' (the disks come closer than d_min "
         "at any instant of the simultaneous motion: ours, SPEC 3) or 'end-points' (eq. 23: "
@@ -89,6 +114,15 @@ class FahpCgtConfig(FahpConfig):
     hold: bool = param(
         True, "offer 'hold position' as a strategy, so that a safe joint choice always "
         "exists (SPEC 3); the paper's strategies are the candidates only", "bool")
+    wait_turn: int = param(
+        8, "a robot the game has held this many cycles in a row (and every as many more) "
+        "turns in place as one with no move does, so that its fan covers the way back: two "
+        "robots meeting head-on where neither can swerve (a corridor) otherwise wait for "
+        "ever; 0: never", "int", lo=0, unit="cycles")
+    hold_below_best: bool = param(
+        True, "holding is worth at most the robot's best move, so a robot in no conflict "
+        "moves as FAHP alone does (else its patience-scored hold could beat its sideways "
+        "moves in front of a shelf: a hold-move-hold limit cycle, docs/crowds.md)", "bool")
     patience: float = param(
         0.9, "holding is worth its honest score x patience ** (cycles held in a row): "
         "scored honestly, 'everybody holds' wins every symmetric jam for ever (the exact "
@@ -156,11 +190,16 @@ class FahpCgtPlanner(FahpPlanner):
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
-                      "anytime_games": 0, "game_robot_steps": 0}
+                      "anytime_games": 0, "game_robot_steps": 0, "horizon_cuts": 0}
 
     def plan(self, state, rng):
         self._headings = state.headings  # for the sensing fan (interaction: sensing)
         return super().plan(state, rng)
+
+    def _turners(self, c, idx, choice) -> np.ndarray:
+        w = self.config.wait_turn
+        waited = (self.held[idx] >= w) & (self.held[idx] % w == 0) if w else False
+        return super()._turners(c, idx, choice) | waited
 
     def _decide(self, state, c, idx, choice, disp) -> None:
         """The game on top of the FAHP choices (``FahpPlanner.plan``'s hook)."""
@@ -231,14 +270,57 @@ class FahpCgtPlanner(FahpPlanner):
         pay = np.concatenate([c.scores, f * c.scores[:, :1] + (1 - f) * c.hold_score[:, None],
                               np.zeros((n, 1))], axis=1)
         pay[:, hold] = _hold_payoffs(c.feasible, c.hold_score, self.held[idx], cfg.patience)
+        if cfg.hold_below_best:  # a robot that can move gains nothing by stopping
+            best = np.where(strat[:, :hold], pay[:, :hold], -np.inf).max(axis=1)
+            pay[:, hold] = np.where(np.isfinite(best), np.minimum(pay[:, hold], best),
+                                    pay[:, hold])
         sides = (pair_sides(c.origin, self.prev[idx], pairs, cfg.d_min) if cfg.pass_sides
                  else np.zeros(len(pairs)))
+        hr = np.full(n, float(cfg.horizon))  # each robot's horizon (adaptive: max_game)
+        extent = (self._extent(c, idx, step) if cfg.horizon_clip and cfg.conflict == "swept"
+                  else None)
         ctx = Round(c.origin, step, strat, self.radii[idx], pairs, sides, pay, cfg.d_min,
                     float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems,
-                    endpoints=cfg.conflict == "end-points")
+                    endpoints=cfg.conflict == "end-points", extent=extent)
+        solved: dict[tuple, tuple] = {}
+        while True:
+            cur, label, solved = self._grow(ctx, pairs, group, strat, pay, solved)
+            big = [m for m in groups(label)
+                   if len(m) > cfg.max_game and hr[m].max() > cfg.horizon_min]
+            if not cfg.max_game or not big:
+                break
+            cut = np.zeros(n, bool)
+            for m in big:  # too large a game: its members look less far ahead
+                hr[m] = np.maximum(float(cfg.horizon_min), np.floor(hr[m] / 2))
+                cut[m] = True
+            self.stats["horizon_cuts"] += len(big)
+            ctx.set_horizon(np.minimum(hr[pairs[:, 0]], hr[pairs[:, 1]]))
+            # a settled game none of whose members changed horizon stays settled
+            solved = {key: v for key, v in solved.items() if not cut[list(key)].any()}
+        self._apply(k, idx, choice, disp, pairs, step, cur, label, solved, kk, hold)
+
+    def _extent(self, c, idx, step) -> np.ndarray:
+        """(n, S) how many cycles each strategy's move can be continued before the robot's
+        disk (inflated by the sweep margin) meets the static world, at least 1 (the move
+        itself is feasible): the static map along each move's direction, read by one ray
+        per strategy."""
+        cfg = self.config
+        length = np.hypot(step[..., 0], step[..., 1])  # (n, S)
+        ang = np.arctan2(step[..., 1], step[..., 0])
+        reach = cfg.horizon * float(length.max(initial=0.0)) + float(self.radii.max()) * 2
+        free = self.s.world.raycast(c.origin, ang, reach)  # inf: nothing within reach
+        r = self.radii[idx][:, None] * (1.0 + cfg.sweep_margin)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cycles = np.where(length > 0, (free - r) / length, np.inf)
+        return np.maximum(1.0, np.where(np.isfinite(cycles), np.floor(cycles), np.inf))
+
+    def _grow(self, ctx: Round, pairs, group, strat, pay, solved: dict):
+        """Games grown from conflicts until no pair conflicts (``_play``'s method): each
+        robot's strategy column, the game each robot is in (-1: none), and the settled
+        games by members (``solved``: those already settled, reused)."""
+        cfg, n = self.config, len(strat)
         cur = zero_loss(np.where(strat, pay, -np.inf), group)
         label = np.full(n, -1)  # the game each robot is in
-        solved: dict[tuple, tuple] = {}
         a, b = pairs[:, 0], pairs[:, 1]
         while True:
             inside = (label[a] >= 0) & (label[a] == label[b])
@@ -263,6 +345,11 @@ class FahpCgtPlanner(FahpPlanner):
             for members in games:
                 key = tuple(members.tolist())
                 cur[members] = solved[key][0]
+        return cur, label, solved
+
+    def _apply(self, k, idx, choice, disp, pairs, step, cur, label, solved, kk, hold):
+        """Write the settled strategies into ``choice`` and ``disp``; count the games."""
+        n = len(cur)
         grouped = np.zeros(n, bool)
         grouped[pairs.ravel()] = True  # in a range group with others: the game's choice
         g = np.flatnonzero(grouped)

@@ -20,10 +20,13 @@ BATCH_ELEMS = 1 << 21
 PAIR_BLOCK = 4096
 
 
-def _conflicts(origin, disp, strat, radii, pairs, d_min, endpoints=False):
+def _conflicts(origin, disp, strat, radii, pairs, d_min, endpoints=False, scale=None,
+               extent=None):
     """(P, S, S) bool: strategies a, b of pair p = (i, j) conflict when the two move by
-    ``disp`` (S strategies each, ``strat`` marks the real ones) simultaneously (or, with
-    ``endpoints``, when their end points are too close: the paper's eq. 23).
+    ``disp`` (S strategies each, ``strat`` marks the real ones) simultaneously, each
+    displacement times the pair's ``scale`` (P,) if given (its horizon) -- but at most
+    ``extent`` (n, S) cycles for a strategy that far from the static world -- or, with
+    ``endpoints``, when their end points are too close: the paper's eq. 23.
 
     A pair whose estimated centres are already closer than ``d_min`` (localisation noise can
     do that) is held to "get no closer than now, and never closer than R_i + R_j":
@@ -34,7 +37,15 @@ def _conflicts(origin, disp, strat, radii, pairs, d_min, endpoints=False):
         i, j = pairs[lo:lo + PAIR_BLOCK, 0], pairs[lo:lo + PAIR_BLOCK, 1]
         r0, d = _pair_offsets(origin, radii, i, j, d_min)
         test = game.endpoint_conflicts if endpoints else game.pair_conflicts
-        conf = test(r0, disp[i], disp[j], d)
+        if scale is None:
+            conf = test(r0, disp[i], disp[j], d)
+        elif extent is None:
+            h = scale[lo:lo + PAIR_BLOCK, None, None]
+            conf = test(r0, h * disp[i], h * disp[j], d)
+        else:
+            h = scale[lo:lo + PAIR_BLOCK, None]
+            conf = game.clipped_conflicts(r0, disp[i], disp[j], np.minimum(h, extent[i]),
+                                          np.minimum(h, extent[j]), d)
         out.append(conf & strat[i][:, :, None] & strat[j][:, None, :])
     s = disp.shape[1]
     return np.concatenate(out) if out else np.zeros((0, s, s), dtype=bool)
@@ -128,17 +139,27 @@ class Round:
     R_i + R_j; its robots then all hold."""
 
     def __init__(self, origin, step, strat, radii, pairs, sides, pay, d_min, horizon, rule,
-                 limits=game.LIMITS, batch_elems=BATCH_ELEMS, endpoints=False):
+                 limits=game.LIMITS, batch_elems=BATCH_ELEMS, endpoints=False, extent=None):
         self.origin, self.step, self.strat, self.radii = origin, step, strat, radii
         self.pairs, self.sides, self.pay = pairs, sides, pay
         self.d_min, self.rule = d_min, rule
-        self.h = 1.0 if endpoints else horizon  # end points: the move itself only
+        # each pair's horizon (a number: every pair's); end points: the move itself only
+        self.h = np.broadcast_to(np.asarray(1.0 if endpoints else horizon, float),
+                                 (len(pairs),))
         self.limits, self.batch_elems, self.endpoints = limits, batch_elems, endpoints
+        self.extent = extent  # (n, S) cycles each strategy can go on before the world
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
         self.code = pairs[:, 0] * len(strat) + pairs[:, 1]  # a pair's key, and their order
         self.order = np.argsort(self.code)
+
+    def set_horizon(self, horizon) -> None:
+        """New horizons per pair (P,): the tables of the pairs whose horizon changed are
+        computed again when next needed."""
+        h = np.asarray(horizon, float)
+        self.known &= h == self.h
+        self.h = h
 
     def clash(self, ps, cur) -> np.ndarray:
         """Do pairs ``ps``' current strategies ``cur`` break the constraints?"""
@@ -146,7 +167,13 @@ class Round:
         r0, d = _pair_offsets(self.origin, self.radii, i, j, self.d_min)
         di, dj = self.step[i, cur[i]], self.step[j, cur[j]]
         test = game.endpoint_conflicts if self.endpoints else game.pair_conflicts
-        out = test(r0, (self.h * di)[:, None], (self.h * dj)[:, None], d)[:, 0, 0]
+        if self.extent is None:
+            h = self.h[ps][:, None]
+            out = test(r0, (h * di)[:, None], (h * dj)[:, None], d)[:, 0, 0]
+        else:  # end points are never clipped (extent is None with them)
+            hi = np.minimum(self.h[ps], self.extent[i, cur[i]])[:, None]
+            hj = np.minimum(self.h[ps], self.extent[j, cur[j]])[:, None]
+            out = game.clipped_conflicts(r0, di[:, None], dj[:, None], hi, hj, d)[:, 0, 0]
         wrong = ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None], self.sides[ps])[:, 0, 0]
         if wrong.any():  # the side rule binds only pairs that can meet at all
             k = np.flatnonzero(wrong)
@@ -156,8 +183,9 @@ class Round:
     def _tables(self, ps):
         """Horizon conflict tables of pairs ``ps``, computed once per pair and cycle."""
         new = ps[~self.known[ps]]
-        self.table[new] = _conflicts(self.origin, self.h * self.step, self.strat, self.radii,
-                                     self.pairs[new], self.d_min, self.endpoints)
+        self.table[new] = _conflicts(self.origin, self.step, self.strat, self.radii,
+                                     self.pairs[new], self.d_min, self.endpoints, self.h[new],
+                                     self.extent)
         self.known[new] = True
         return self.table[ps]
 

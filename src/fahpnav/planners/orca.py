@@ -111,7 +111,9 @@ class OrcaConfig(Config):
                          "float", lo=0.0, unit="scenario units")
     circle_sides: int = param(16, "circles become circumscribed polygons of this many sides",
                               "int", lo=3)
-    route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
+    route: str = param("geodesic", ROUTE_DOC + " (the same default as fahp-cgt: SPEC 6 gives "
+                       "the route equally to every baseline)", "choice",
+                       choices=("straight", "geodesic"))
     route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
 
     def validate(self, where: str) -> None:

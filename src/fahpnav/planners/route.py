@@ -480,7 +480,7 @@ class Routes:
 
     def _recheck(self, robots, p, optional):
         """Out of tube: keep the current vertex if reachable, else take the reachable vertex
-        of the route with the least |p - v| + remaining, else re-plan; ``optional`` (string
+        of the route ahead with the least |p - v| + remaining, else re-plan; ``optional`` (string
         pulling): take the next vertex if certified. Reachable: certified by raster and
         tube (``_slack``), else an exact test (one batched call a round). The vertex taken
         gets the robot as anchor and that slack as tube (the robot drives straight at it)."""
@@ -502,9 +502,13 @@ class Routes:
         if optional or ok.all():
             return
         rr = robots[~ok]
-        ln = self.end[rr] - self.beg[rr]
+        # only the entries ahead (the current one and after): a robot pushed past a vertex
+        # must not be sent back to it (it drove 1,000 px back in a 100-robot crowd); with
+        # none of them in reach it is re-planned from where it is
+        ahead = self.cur[rr]
+        ln = self.end[rr] - ahead
         row, first, _ = _ramp(ln)
-        e = np.repeat(self.beg[rr] - first, ln) + np.arange(ln.sum())
+        e = np.repeat(ahead - first, ln) + np.arange(ln.sum())
         free = _free(self.rm.raster, p[rr][row], self.P[e], self._need_at(p[rr])[row],
                      self.rm.world)
         cost = np.where(free, np.hypot(*(p[rr][row] - self.P[e]).T) + self.rem[e], np.inf)

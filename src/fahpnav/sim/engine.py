@@ -115,8 +115,9 @@ class Simulation:
         at_goal = self.best <= s.goal_tolerance
         along = getattr(self.planner, "distance_to_goal", None)
         togo = along(self.pos) if callable(along) else None
-        if togo is not None:  # progress along the planner's route
-            self.best = np.asarray(togo, float).copy()
+        # progress along the planner's route too, where it follows one
+        self.best_along: np.ndarray | None = (None if togo is None
+                                               else np.asarray(togo, float).copy())
         self.max_steps = int(math.ceil(s.time_limit / s.dt))
         self.k = 0
         self._t0 = time.perf_counter()
@@ -173,21 +174,25 @@ class Simulation:
         return self.observe() if not self.done else state
 
     def _bookkeep(self) -> None:
-        """Arrivals and the stuck rule after a move. Progress is measured in the planner's
-        distance still to go (``distance_to_goal``: along its route, if it follows one) or
-        else in straight-line distance to the goal."""
+        """Arrivals and the stuck rule after a move. Progress is R/4 of straight-line
+        distance to the goal or, for a planner that follows a route
+        (``distance_to_goal``), R/4 of distance along it: a robot going round a shelf
+        gains the second while the first grows, and a route planned anew (longer) must not
+        erase the progress the straight line shows."""
         s, k = self.scenario, self.k
         dist = np.linalg.norm(self.goals - self.pos, axis=1)
         along = getattr(self.planner, "distance_to_goal", None)
-        togo = along(self.pos) if callable(along) else None
-        if togo is None:
-            togo = dist
+        togo = along(self.pos) if callable(along) and self.best_along is not None else None
         done = self.active & (dist <= s.goal_tolerance)
         self.arrived[done] = True
         self.arrival[done] = k * s.dt
         self.active &= ~done
-        better = togo < self.best - 0.25 * self.radii
-        self.best[better] = togo[better]
+        better = dist < self.best - 0.25 * self.radii
+        self.best[better] = dist[better]
+        if togo is not None and self.best_along is not None:
+            ahead = togo < self.best_along - 0.25 * self.radii
+            self.best_along[ahead] = togo[ahead]
+            better |= ahead
         self.best_k[better] = k
         newly_stuck = self.active & (k - self.best_k >= s.stuck_steps)
         self.stuck |= newly_stuck

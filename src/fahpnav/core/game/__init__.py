@@ -57,6 +57,7 @@ feasible by construction, not optimal, reported ``exact=False``.
 """
 
 from .conflicts import (
+    clipped_conflicts,
     components,
     endpoint_conflicts,
     motion_conflicts,
@@ -69,7 +70,8 @@ from .solve import anytime, greedy, parallel_greedy, solve, solve_batch, solve_b
 
 __all__ = [
     "RULES", "TIE_TOL", "LIMITS", "Limits", "Game", "GameSolution", "InfeasibleGame",
-    "components", "endpoint_conflicts", "motion_conflicts", "pair_conflicts", "pass_side_ok",
+    "clipped_conflicts", "components", "endpoint_conflicts", "motion_conflicts",
+    "pair_conflicts", "pass_side_ok",
     "pair_sides_ok",
     "solve", "solve_brute_force", "solve_batch", "anytime", "greedy", "parallel_greedy",
 ]

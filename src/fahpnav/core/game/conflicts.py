@@ -32,6 +32,36 @@ def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
     return cx * cx + cy * cy < d2
 
 
+def _closest_below(rx, ry, vx, vy, d2) -> np.ndarray:
+    """Elementwise: does r + t v come within sqrt(d2) for some t in [0, 1]?"""
+    vv = vx * vx + vy * vy
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(vv > 0, -(vx * rx + vy * ry) / vv, 0.0)
+    np.clip(t, 0.0, 1.0, out=t)
+    cx, cy = rx + t * vx, ry + t * vy
+    return cx * cx + cy * cy < d2
+
+
+def clipped_conflicts(r0, di, dj, hi, hj, d_min) -> np.ndarray:
+    """``pair_conflicts`` for moves continued unequally: robot i goes on with ``di[a]`` for
+    ``hi[a]`` cycles, robot j with ``dj[b]`` for ``hj[b]``, then each stands. ``r0`` (P, 2),
+    ``di`` (P, A, 2), ``dj`` (P, B, 2), ``hi`` (P, A), ``hj`` (P, B), ``d_min`` a scalar or
+    (P,). True where the disks come closer than ``d_min`` at some instant: both moving for
+    min(hi, hj) cycles, then the one that goes on longer alone."""
+    r0 = np.asarray(r0, float).reshape(-1, 2)
+    di, dj = np.asarray(di, float), np.asarray(dj, float)
+    hi, hj = np.asarray(hi, float)[:, :, None], np.asarray(hj, float)[:, None, :]
+    m = np.minimum(hi, hj)
+    rx, ry = r0[:, 0, None, None], r0[:, 1, None, None]
+    dix, diy = di[:, :, None, 0], di[:, :, None, 1]
+    djx, djy = dj[:, None, :, 0], dj[:, None, :, 1]
+    d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
+    vx, vy = m * (dix - djx), m * (diy - djy)
+    out = _closest_below(rx, ry, vx, vy, d2)
+    wx, wy = (hi - m) * dix - (hj - m) * djx, (hi - m) * diy - (hj - m) * djy
+    return out | _closest_below(rx + vx, ry + vy, wx, wy, d2)
+
+
 def endpoint_conflicts(r0, di, dj, d_min) -> np.ndarray:
     """The paper's eq. 23, batched like ``pair_conflicts``: ``(P, A, B)`` True where the two
     end points (p_i + di[a], p_j + dj[b]) are closer than ``d_min``; the motion between is

@@ -38,7 +38,8 @@ class NavgroundConfig(Config):
     perturb: float = param(0.01, "preferred-velocity perturbation, a fraction of the "
                            "preferred speed (orca's symmetry breaking; 0 = none)", "float",
                            lo=0.0)
-    route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
+    route: str = param("geodesic", ROUTE_DOC + " (as fahp-cgt's default)", "choice",
+                       choices=("straight", "geodesic"))
     route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
 
     def validate(self, where: str) -> None:
