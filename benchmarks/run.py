@@ -22,10 +22,6 @@ import contextlib
 import cProfile
 import datetime
 import io
-import json
-import math
-import os
-import platform
 import pstats
 import subprocess
 import sys
@@ -37,22 +33,25 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-try:
-    import fahpnav  # noqa: F401
-except ImportError:  # running from a clone without an install
-    sys.path.insert(0, str(HERE.parent / "src"))
 
 import bench_game  # noqa: E402
+from common import (  # noqa: E402
+    fmt,
+    machine,
+    make_scene,
+    markdown_table,
+    mean,
+    median,
+    run_cell,
+    say,
+)
 
 from fahpnav.io.files import atomic_write  # noqa: E402
 from fahpnav.planners import make_planner, planner_for  # noqa: E402
-from fahpnav.sim import (  # noqa: E402
-    Simulation,
-    State,
-    generate,  # noqa: E402
-    simulate,
-)
+from fahpnav.sim import State, generate, simulate  # noqa: E402
 from fahpnav.sim.scenario import from_dict  # noqa: E402
+
+__all__ = ["markdown_table", "summary_text", "game_median", "WHOLE_COLUMNS"]
 
 DOC = HERE.parent / "docs" / "benchmarks.md"
 SIZES = (100, 200, 1000)
@@ -61,7 +60,6 @@ SEEDS = (0, 1, 2)
 SCALE_N = 5000
 SCENES = ("random-swap", "warehouse")
 PLANNERS = ("fahp-cgt", "orca")
-OBSTACLES_PER_ROBOT = 0.2  # random-swap scenes: M = N / 5 obstacles
 WHOLE_COLUMNS = ("scene", "N", "planner", "seeds", "arrived %", "stuck", "collisions",
                  "obstacle hits", "increase % (arrived)", "makespan s", "cycles",
                  "us/robot-step", "planner us/robot-step", "ours/ORCA", "peak RSS MB",
@@ -71,153 +69,7 @@ TARGET_STEP_US, TARGET_GAME_MS, TARGET_REPRODUCE_S = 10.0, 5.0, 10.0
 TARGET_RATIO, TARGET_DEMO_S = 6.0, 60.0
 
 
-def say(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
-def machine() -> dict:
-    import scipy
-
-    cpu = "unknown CPU"
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    try:
-        from importlib.metadata import version
-
-        rvo = version("pyrvo")
-    except Exception:  # noqa: BLE001 - any failure: not installed
-        rvo = "not installed"
-    return {"platform": platform.platform(), "cpu": cpu, "cores": os.cpu_count(),
-            "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "pyrvo": rvo}
-
-
-def cell(v) -> str:
-    """A table cell: floats to 3 significant digits or whole numbers, thousands with commas."""
-    if v is None:
-        return ""
-    if isinstance(v, float):
-        return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.3g}" if abs(v) < 1 else f"{v:.1f}"
-    return f"{v:,}" if isinstance(v, int) else str(v)
-
-
-def markdown_table(columns, rows) -> str:
-    """A Markdown table: numbers right-aligned, one row per dict (missing cells empty)."""
-    numeric = [any(isinstance(r.get(c), int | float) for r in rows)
-               and all(isinstance(r.get(c), int | float) or r.get(c) is None for r in rows)
-               for c in columns]
-    out = ["| " + " | ".join(columns) + " |",
-           "|" + "|".join("---:" if n else "---" for n in numeric) + "|"]
-    out += ["| " + " | ".join(cell(r.get(c)) for c in columns) + " |" for r in rows]
-    return "\n".join(out)
-
-
 # --------------------------------------------------------------------------- scenes
-
-
-def make_scene(kind: str, n: int, seed: int = 0) -> dict:
-    if kind == "random-swap":
-        return generate.random_swap(n, obstacles=round(OBSTACLES_PER_ROBOT * n), seed=seed)
-    return generate.warehouse(n, seed=seed)
-
-
-class Timed:
-    """A planner wrapper that times each ``plan`` call and counts the active robots."""
-
-    def __init__(self, planner, on_plan=None):
-        self.inner, self.on_plan = planner, on_plan
-        self.name = planner.name
-
-    def reset(self, scenario):
-        self.inner.reset(scenario)
-
-    def plan(self, state, rng):
-        t = time.perf_counter()
-        out = self.inner.plan(state, rng)
-        if self.on_plan is not None:
-            self.on_plan(state, time.perf_counter() - t)
-        return out
-
-    def __getattr__(self, name):  # stats, game_log, ...
-        return getattr(self.inner, name)
-
-
-def _rss_mb() -> float:
-    import resource
-
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def child(spec: dict) -> None:
-    """One cell, in its own process: a JSON line per decision cycle, then a summary line."""
-    t0 = time.perf_counter()
-    d = make_scene(spec["scene"], spec["n"], spec.get("seed", 0))
-    t1 = time.perf_counter()
-    s = from_dict(d)
-    t2 = time.perf_counter()
-    if spec.get("cycles"):
-        s = s.with_(time_limit=spec["cycles"] * s.dt)  # exactly that many decision cycles
-    emit = lambda obj: print(json.dumps(obj), flush=True)  # noqa: E731
-    emit({"generate_s": t1 - t0, "load_s": t2 - t1, "rss_mb": _rss_mb(),
-          "obstacles": len(s.world.obstacles), "limit": int(math.ceil(s.time_limit / s.dt))})
-    last = {"t": None, "plan": 0.0, "active": 0}
-
-    def on_plan(state, plan_s):
-        last["plan"], last["active"] = plan_s, int(state.active.sum())
-        if last["t"] is None:
-            last["t"] = time.perf_counter() - plan_s
-
-    def progress(k, _total):
-        now = time.perf_counter()
-        emit({"k": k, "step_s": now - last["t"], "plan_s": last["plan"],
-              "active": last["active"], "rss_mb": _rss_mb()})
-        last["t"] = now
-
-    sim = Simulation(s, Timed(planner_for(s, spec["planner"]), on_plan))
-    res = sim.run(spec.get("seed", 0), progress)
-    sm = res.summary()
-    emit({"done": True, "steps": res.steps, "wall_s": sim.timing.wall_s, "rss_mb": _rss_mb(),
-          "arrived": sm["arrived"], "stuck": len(sm["stuck"]),
-          "timed_out": len(sm["timed_out"]), "collisions": sm["collisions"],
-          "obstacle_collisions": sm["obstacle_collisions"],
-          "increase": sm["mean_increase_pct"], "makespan": sm["makespan"],
-          "last_arrival": (float(np.nanmax(res.arrival_time)) if res.arrived.any() else None),
-          "largest_game": res.extras.get("largest_game"),
-          "inexact_games": res.extras.get("inexact_games"),
-          "anytime_games": res.extras.get("anytime_games"),
-          "games": res.extras.get("games")})
-
-
-def run_cell(spec: dict, budget: float) -> dict:
-    """Run ``child(spec)`` in a subprocess, stopped after ``budget`` s; what it reported.
-    Costs: the whole run's step time (planner and simulator) and planner time, each over the
-    robot-steps of the robots still driving (``active``), in microseconds."""
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--child", json.dumps(spec)]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    stopped = False
-    try:
-        out, err = p.communicate(timeout=budget)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        out, err = p.communicate()
-        stopped = True
-    lines = [json.loads(x) for x in out.splitlines() if x.startswith("{")]
-    if not lines:
-        raise RuntimeError(f"benchmark cell {spec} failed: {err.strip()[-500:]}")
-    head, steps = lines[0], [x for x in lines if "k" in x]
-    done = next((x for x in lines if x.get("done")), None)
-    if done is None and not stopped:
-        raise RuntimeError(f"benchmark cell {spec} failed: {err.strip()[-500:]}")
-    robot_steps = sum(max(1, x["active"]) for x in steps)
-    rss = max([head["rss_mb"]] + [x["rss_mb"] for x in steps] + ([done["rss_mb"]] if done
-                                                                  else []))
-    return {**spec, "head": head, "done": done, "stopped": stopped, "cycles_done": len(steps),
-            "us": 1e6 * sum(x["step_s"] for x in steps) / robot_steps if steps else None,
-            "plan_us": 1e6 * sum(x["plan_s"] for x in steps) / robot_steps if steps else None,
-            "wall": sum(x["step_s"] for x in steps), "rss_mb": rss}
 
 
 # --------------------------------------------------------------------------- sections
@@ -250,16 +102,6 @@ def bench_fahp(calls: int, repeats: int) -> list[dict]:
     return rows
 
 
-def _median(xs):
-    xs = [x for x in xs if x is not None]
-    return float(np.median(xs)) if xs else None
-
-
-def _mean(xs):
-    xs = [x for x in xs if x is not None]
-    return float(np.mean(xs)) if xs else None
-
-
 def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
     """Whole runs of fahp-cgt and ORCA on each (scene, N, seed); one row per (scene, N,
     planner): quality as means over the seeds, costs as medians, ours / ORCA the ratio of
@@ -277,9 +119,9 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
                     cells[planner].append(c)
                     d = c["done"] or {}
                     say(f"  {c['cycles_done']} cycles in {c['wall']:.1f} s, "
-                        f"{_fmt(c['us'])} us/robot-step, arrived {d.get('arrived', '?')}/{n}"
+                        f"{fmt(c['us'])} us/robot-step, arrived {d.get('arrived', '?')}/{n}"
                         + (" (stopped at the budget: partial)" if c["stopped"] else ""))
-            cost = {p: _median([c["us"] for c in cs]) for p, cs in cells.items()}
+            cost = {p: median([c["us"] for c in cs]) for p, cs in cells.items()}
             for planner, cs in cells.items():
                 done = [c["done"] or {} for c in cs]
                 arrived = [d.get("arrived", 0) for d in done]
@@ -298,11 +140,11 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
                     "stuck": sum(d.get("stuck", 0) for d in done),
                     "collisions": sum(d.get("collisions", 0) for d in done),
                     "obstacle hits": sum(d.get("obstacle_collisions", 0) for d in done),
-                    "increase % (arrived)": _mean([d.get("increase") for d in done]),
-                    "makespan s": _mean([d.get("makespan") for d in done]),
-                    "cycles": _median([c["cycles_done"] for c in cs]),
+                    "increase % (arrived)": mean([d.get("increase") for d in done]),
+                    "makespan s": mean([d.get("makespan") for d in done]),
+                    "cycles": median([c["cycles_done"] for c in cs]),
                     "us/robot-step": cost[planner],
-                    "planner us/robot-step": _median([c["plan_us"] for c in cs]),
+                    "planner us/robot-step": median([c["plan_us"] for c in cs]),
                     "ours/ORCA": (cost["fahp-cgt"] / cost["orca"]) if planner == "fahp-cgt"
                     and cost["fahp-cgt"] and cost["orca"] else None,
                     "peak RSS MB": max(c["rss_mb"] for c in cs),
@@ -312,35 +154,14 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
     return rows
 
 
-def _fmt(x) -> str:
-    return "-" if x is None else f"{x:,.1f}"
-
-
-def bench_demo(budget: float) -> dict:
-    """``fahpnav demo --seeds 3`` (what ``make demo`` runs), one run, wall time."""
+def bench_command(label: str, args: list[str], budget: float) -> dict:
+    """``fahpnav ARGS --out TMP`` once, wall time (``make demo`` runs ``demo --seeds 3``)."""
     with tempfile.TemporaryDirectory() as tmp:
-        say("demo: fahpnav demo --seeds 3 ...")
+        say(f"{label}: fahpnav {' '.join(args)} ...")
         t = time.perf_counter()
         try:
-            p = subprocess.run([sys.executable, "-m", "fahpnav.cli", "demo", "--seeds", "3",
-                                "--out", tmp + "/d"], capture_output=True, text=True,
-                               timeout=budget)
-            ok = p.returncode == 0
-        except subprocess.TimeoutExpired:
-            ok = False
-        wall = time.perf_counter() - t
-    say(f"  {wall:.1f} s" + ("" if ok else " (failed or stopped)"))
-    return {"wall_s": wall, "ok": ok}
-
-
-def bench_reproduce(budget: float) -> dict:
-    with tempfile.TemporaryDirectory() as tmp:
-        say("reproduce: fahpnav reproduce --seeds 1 ...")
-        t = time.perf_counter()
-        try:
-            p = subprocess.run([sys.executable, "-m", "fahpnav.cli", "reproduce", "--seeds",
-                                "1", "--out", tmp], capture_output=True, text=True,
-                               timeout=budget)
+            p = subprocess.run([sys.executable, "-m", "fahpnav.cli", *args, "--out",
+                                tmp + "/out"], capture_output=True, text=True, timeout=budget)
             ok = p.returncode == 0
         except subprocess.TimeoutExpired:
             ok = False
@@ -516,11 +337,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help=f"Markdown file to write (default {DOC.relative_to(HERE.parent)}"
                     f"; with --quick nothing is written unless --out is given)")
     ap.add_argument("--no-write", action="store_true", help="print only")
-    ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    if args.child:
-        child(json.loads(args.child))
-        return 0
     skip = {x.strip() for x in args.skip.split(",") if x.strip()}
     if skip - set(SECTIONS):
         raise SystemExit(f"run.py: error: --skip: unknown section(s) "
@@ -546,8 +363,9 @@ def main(argv=None) -> int:
         sec["fahp"] = markdown_table(("scene", "planner", "obstacles", "us/robot-step",
                                       "min us"), bench_fahp(opts["calls"], opts["repeats"]))
     if "reproduce" not in skip:
-        repro = bench_reproduce(1200.0)
-        demo = None if args.quick else bench_demo(1200.0)
+        repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0)
+        demo = None if args.quick else bench_command("demo", ["demo", "--seeds", "3"],
+                                                          1200.0)
         sec["reproduce"] = (f"`fahpnav reproduce --seeds 1` (every paper scenario, every "
                             f"column; the exact run and one noise seed each), one run, wall "
                             f"time: **{repro['wall_s']:.1f} s**"
