@@ -12,6 +12,7 @@ numpy/scipy), ``sim`` (world, sensing, scenarios, the simulator), ``planners``, 
 (a PettingZoo environment), ``cli``. ``import fahpnav`` does not import matplotlib.
 """
 
+from ._version import __version__
 from .core.ahp import PRESETS, WeightResult
 from .core.ahp import weights as _weights
 from .experiments.run import run
@@ -22,8 +23,6 @@ from .sim.obstacles import Circle, Polygon, Rect
 from .sim.result import SimResult
 from .sim.scenario import Lidar, RobotSpec, Scenario, ScenarioError
 from .sim.world import World
-
-__version__ = "0.2.0"
 
 __all__ = [
     "__version__", "run", "Simulation", "State", "SimResult", "load_scenario", "Scenario",

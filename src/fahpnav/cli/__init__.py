@@ -1,28 +1,79 @@
 """Command-line interface: ``fahpnav <command>``.
 
-Every user error ends in one line on stderr naming the problem and exit code 2, never a
-traceback and never a half-written output.
+Exit codes (``fahpnav.cli.errors``): 2 when the user's input was wrong, and only then: an
+``InputError`` (a scenario, a matrix, an option) or an ``OSError`` on a path the user gave,
+each one line on stderr naming the problem, never a traceback and never a half-written
+output. 1 for anything else: an outside failure (``ExternalError``, one line) or a bug (one
+line saying so; ``--debug`` shows the traceback). 130 when interrupted.
 """
 
 from __future__ import annotations
 
 import sys
+import traceback
 
-from .errors import EXIT_USAGE, UsageError
+from .errors import (
+    EXIT_FAILURE,
+    EXIT_INTERRUPTED,
+    EXIT_USAGE,
+    ExternalError,
+    InputError,
+    UsageError,
+)
 from .parser import build_parser
 
-__all__ = ["main", "build_parser", "UsageError", "EXIT_USAGE"]
+__all__ = ["main", "build_parser", "UsageError", "EXIT_USAGE", "EXIT_FAILURE"]
+
+
+def _say(text: str) -> None:
+    print(f"fahpnav: {text}", file=sys.stderr)
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    debug = "--debug" in argv  # known before parsing, so that a parse error can show it too
     try:
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        if not argv:
+            # Bare ``fahpnav``: the help, on stderr, and exit 2 -- nothing that was asked got
+            # done (as ``git`` does, and argparse's own "a command is required").
+            parser.print_help(sys.stderr)
+            return EXIT_USAGE
+        args = parser.parse_args(argv)
         return args.func(args)
-    except (UsageError, ValueError, OSError) as exc:
-        print(f"fahpnav: error: {exc}", file=sys.stderr)
+    except SystemExit as exc:  # --help, --version: argparse is done and has printed
+        return exc.code if isinstance(exc.code, int) else 0
+    except InputError as exc:
+        _trace(debug)
+        _say(f"error: {_one_line(exc)}")
         return EXIT_USAGE
+    except OSError as exc:
+        _trace(debug)
+        if exc.filename is not None:  # a path the user gave (an --out, a scenario file)
+            _say(f"error: {exc.filename}: {exc.strerror or exc}")
+            return EXIT_USAGE
+        _say(f"error: {exc.strerror or exc}")
+        return EXIT_FAILURE
+    except ExternalError as exc:
+        _trace(debug)
+        _say(f"error: {_one_line(exc)}")
+        return EXIT_FAILURE
     except KeyboardInterrupt:
-        print("fahpnav: interrupted", file=sys.stderr)
-        return 130
+        _trace(debug)
+        _say("interrupted")
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
+        _trace(debug)
+        _say(f"internal error (a bug in fahpnav, please report it): {type(exc).__name__}: "
+             f"{_one_line(exc)}" + ("" if debug else "; rerun with --debug for the traceback"))
+        return EXIT_FAILURE
 
 
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def _trace(debug: bool) -> None:
+    if debug:
+        traceback.print_exc()

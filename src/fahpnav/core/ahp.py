@@ -20,6 +20,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from .errors import InputError
+
 __all__ = [
     "METHODS",
     "PRESETS",
@@ -73,7 +75,7 @@ RECIPROCAL_RTOL = 1e-3
 TIE_TOL = 1e-12
 
 
-class FAHPError(ValueError):
+class FAHPError(InputError):
     """A preference matrix or parameter that cannot be used; the message names the problem."""
 
 

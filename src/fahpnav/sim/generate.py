@@ -42,6 +42,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..core.errors import InputError
 from .scenario import D_MIN_R
 
 __all__ = ["circle", "random_swap", "warehouse", "GenerateError", "KINDS"]
@@ -84,7 +85,7 @@ SLOT_USE = 0.5              # at most this fraction of the slots hold a start or
 MAX_ROUNDS = 500
 
 
-class GenerateError(ValueError):
+class GenerateError(InputError):
     """Arguments that cannot give a scene (one line, naming the argument)."""
 
 

@@ -1,0 +1,146 @@
+"""Exit codes and what the CLI says: 2 for the user's input and only that, 1 for an outside
+failure or a bug (one line; ``--debug`` for the traceback); ``--version``; bare
+``fahpnav``; every subcommand's help."""
+
+import errno
+
+import pytest
+
+import fahpnav
+from fahpnav import cli
+from fahpnav.cli import errors, parser
+from fahpnav.core.ahp import FAHPError
+from fahpnav.core.errors import ExternalError, InputError
+from fahpnav.io.sweep_store import SweepError, SweepStopped
+from fahpnav.planners.config import ConfigError
+from fahpnav.sim.generate import GenerateError
+from fahpnav.sim.scenario import ScenarioError
+
+
+@pytest.mark.parametrize("cls", [ScenarioError, FAHPError, ConfigError, SweepError,
+                                 GenerateError, errors.UsageError])
+def test_every_user_facing_error_is_an_input_error(cls):
+    assert issubclass(cls, InputError) and issubclass(cls, ValueError)
+
+
+def test_a_stopped_sweep_is_an_outside_failure_not_input():
+    assert issubclass(SweepStopped, ExternalError) and not issubclass(SweepStopped, InputError)
+
+
+def _raising(exc):
+    def fn(args):
+        raise exc
+    return fn
+
+
+def _patch(monkeypatch, exc):
+    """Make `fahpnav scenarios` raise ``exc``."""
+    monkeypatch.setattr(parser.c, "cmd_scenarios", _raising(exc))
+
+
+def test_a_bug_is_exit_1_with_one_line_that_says_so(monkeypatch, capsys):
+    _patch(monkeypatch, RuntimeError("boom"))
+    assert cli.main(["scenarios"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "a bug" in err and "RuntimeError: boom" in err and "--debug" in err
+
+
+def test_a_plain_value_error_is_a_bug_too(monkeypatch, capsys):
+    # before: every ValueError read as the user's fault (exit 2)
+    _patch(monkeypatch, ValueError("internal"))
+    assert cli.main(["scenarios"]) == 1
+    assert "a bug" in capsys.readouterr().err
+
+
+def test_debug_shows_the_traceback(monkeypatch, capsys):
+    _patch(monkeypatch, RuntimeError("boom"))
+    assert cli.main(["--debug", "scenarios"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and err.rstrip().endswith("boom")
+    assert cli.main(["scenarios", "--debug"]) == 1  # also after the subcommand
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_input_error_is_exit_2_one_line(monkeypatch, capsys):
+    _patch(monkeypatch, ScenarioError("f.yaml: robots: expected a list"))
+    assert cli.main(["scenarios"]) == 2
+    assert capsys.readouterr().err == "fahpnav: error: f.yaml: robots: expected a list\n"
+
+
+def test_os_error_on_a_path_is_exit_2_naming_it(monkeypatch, capsys):
+    _patch(monkeypatch, PermissionError(errno.EACCES, "Permission denied", "/x/out.png"))
+    assert cli.main(["scenarios"]) == 2
+    assert capsys.readouterr().err == "fahpnav: error: /x/out.png: Permission denied\n"
+
+
+def test_os_error_without_a_path_and_outside_failures_are_exit_1(monkeypatch, capsys):
+    _patch(monkeypatch, OSError(errno.ENOSPC, "No space left on device"))
+    assert cli.main(["scenarios"]) == 1
+    err = capsys.readouterr().err
+    assert "No space left" in err and "bug" not in err
+    _patch(monkeypatch, SweepStopped("a worker process died; continue with --resume"))
+    assert cli.main(["scenarios"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--resume" in err and "bug" not in err
+
+
+def test_interrupt_is_130(monkeypatch, capsys):
+    _patch(monkeypatch, KeyboardInterrupt())
+    assert cli.main(["scenarios"]) == 130
+    assert capsys.readouterr().err == "fahpnav: interrupted\n"
+
+
+def test_version(cli, capsys):
+    code, out, _ = cli("--version")
+    assert code == 0 and out.strip() == f"fahpnav {fahpnav.__version__}"
+
+
+def test_bare_fahpnav_prints_the_help_and_exits_2(cli):
+    code, out, err = cli()
+    assert code == 2 and out == ""
+    assert "usage: fahpnav" in err and "sweep" in err and "Exit codes" in err
+
+
+def test_unknown_command_is_one_line(cli):
+    code, out, err = cli("rnu")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "invalid choice: 'rnu'" in err
+
+
+COMMANDS = ["weights", "scenarios", "validate", "run", "compare", "reproduce", "sweep",
+            "ablate", "plot-sweep", "demo", "generate circle", "generate random-swap",
+            "generate warehouse"]
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_every_subcommand_has_a_description_and_its_defaults(command, capsys):
+    assert cli.main([*command.split(), "--help"]) == 0
+    text = capsys.readouterr().out
+    head = text.split("\n\n")[1]  # the description, after the usage
+    assert not head.startswith(("positional", "options")) and len(head) > 40, text
+    assert "--debug" in text and "--quiet" in text
+    options = text.split("\noptions:")[1]
+    if "--seeds" in options:
+        assert "(default: " in options.split("--seeds")[1].split("\n  --")[0], options
+    if command not in ("weights", "scenarios", "validate"):  # every command that writes
+        assert "--force" in text
+
+
+def test_help_states_units(capsys):
+    cli.main(["run", "--help"])
+    run = capsys.readouterr().out
+    assert "times in s" in run and "[0, 0.5]" in run
+    cli.main(["generate", "circle", "--help"])
+    assert "20 px" in capsys.readouterr().out
+    cli.main(["generate", "warehouse", "--help"])
+    assert "1.1 m" in capsys.readouterr().out
+
+
+def test_scenarios_table_states_units(cli):
+    code, out, _ = cli("scenarios")
+    assert code == 0
+    rows = {line.split()[0]: line for line in out.splitlines() if line.startswith("sim")}
+    assert " px " in rows["sim2-8"] and "760 x 720 px" in rows["sim2-8"]
+    assert " m " in rows["sim3-1"] and "R 1.1 m" in rows["sim3-1"]
+    assert "times in s" in out
