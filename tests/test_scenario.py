@@ -78,6 +78,17 @@ def test_round_trip_is_identical():
     (lambda d: d.update(planner={"d_min": 30}), "below two robot radii"),
     (lambda d: d.update(planner={"name": "orca", "horizon": 6}), "unknown key 'horizon'"),
     (lambda d: d.update(noise={"sigma": -0.1}), "noise.sigma: must be >= 0"),
+    (lambda d: d.update(fahp={"preference": "1,2;1/2,1"}),
+     "fahp.preference: expected a 3x3 matrix (distance, safety, rotation), got 2x2"),
+    (lambda d: d.update(fahp={"preference": [[1, 2, 2, 2], [0.5, 1, 1, 1], [0.5, 1, 1, 1],
+                                             [0.5, 1, 1, 1]]}), "got 4x4"),
+    # two goals closer than the two radii: the first home blocks the other
+    (lambda d: d["robots"][1].update(goal=[690, 160]),
+     "robots[0] and robots[1] have goals [690.0, 140.0] and [690.0, 160.0] closer than"),
+    # a robot parked on its own goal, which is another robot's goal too
+    (lambda d: d["robots"].append({"start": [400, 560], "goal": [400, 560]})
+     or d["robots"][0].update(goal=[420, 560]),
+     "robots[2] starts on its own goal [400.0, 560.0] and on robots[0]'s goal"),
 ])
 def test_validation_errors_name_the_problem(mutate, needle):
     d = _d()
@@ -110,3 +121,88 @@ def test_missing_file():
 def test_bundled_scenarios_load_with_paper_noise(name):
     s = load_scenario(name)
     assert s.noise == 0.03  # the paper's 3% (section 5)
+
+
+def test_a_swap_is_not_a_blocked_goal():
+    # the paper's Sim II: robot i's goal is robot j's start, and j drives away
+    d = _d()
+    assert d["robots"][0]["goal"] == d["robots"][1]["start"]
+    parse_scenario(d, "f.yaml")
+    # a parked robot away from every other goal is fine too
+    d["robots"].append({"start": [400, 560], "goal": [400, 560]})
+    assert parse_scenario(d, "f.yaml").n == 3
+
+
+@pytest.mark.parametrize("name", ["sim1-dist", "sim1-safety", "sim2-2", "sim2-4", "sim2-8",
+                                  "sim2-12", "sim3-1", "sim3-2", "sim3-3"])
+def test_bundled_scenarios_pass_the_blocked_goal_rules(name):
+    load_scenario(name)
+
+
+# --------------------------------------------------------------------------- YAML
+
+
+def _write(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("text, needle", [
+    (MINIMAL + "robot: {radius: 10}\n", "line 13, column 1: duplicate key 'robot' (first at "
+     "line 9)"),
+    (MINIMAL.replace("{start: [70, 140], goal: [690, 140]}",
+                     "{start: [70, 140], goal: [690, 140], goal: [600, 140]}"),
+     "duplicate key 'goal'"),
+    ("base: &b {radius: 20}\nrobot: *b\n", "anchors and aliases are not allowed"),
+    ("base: &b {radius: 20}\nrobot: {<<: *b}\n", "anchors and aliases are not allowed"),
+])
+def test_yaml_duplicate_keys_and_aliases_are_refused(tmp_path, text, needle):
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(_write(tmp_path, text))
+    assert needle in str(exc.value) and str(exc.value).count("\n") == 0
+
+
+def test_billion_laughs_fails_fast_in_one_line(tmp_path, cli):
+    import time
+
+    rows = ["a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+    for k in "bcdefghi":
+        prev = chr(ord(k) - 1)
+        rows.append(f"{k}: &{k} [" + ", ".join([f"*{prev}"] * 9) + "]")
+    text = "\n".join(rows) + "\n"
+    assert len(text) < 1024  # 9^9 = 387 million 'lol's once expanded
+    p = _write(tmp_path, text)
+    t0 = time.perf_counter()
+    with pytest.raises(ScenarioError, match="anchors and aliases are not allowed"):
+        load_scenario(p)
+    assert time.perf_counter() - t0 < 0.5
+    code, out, err = cli("validate", str(p))
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+
+
+def test_a_file_over_the_size_cap_is_refused_before_reading(tmp_path, monkeypatch):
+    from fahpnav.io import scenarios
+
+    p = _write(tmp_path, MINIMAL)
+    monkeypatch.setattr(scenarios, "MAX_YAML_BYTES", 100)
+    with pytest.raises(ScenarioError, match="over the 0 MB limit"):
+        load_scenario(p)
+    with pytest.raises(ScenarioError, match="limit for a scenario file"):
+        scenarios.read_yaml(MINIMAL, "text")
+
+
+def test_a_binary_file_is_one_line(tmp_path):
+    p = tmp_path / "b.yaml"
+    p.write_bytes(b"\xff\xfe\x00robots")
+    with pytest.raises(ScenarioError, match="not a text file"):
+        load_scenario(p)
+
+
+def test_strict_loader_reads_what_safe_load_reads():
+    from fahpnav.io.scenarios import read_yaml, scenario_yaml
+    from fahpnav.sim import generate
+
+    for d in (generate.warehouse(300, seed=2), generate.random_swap(50, 10, seed=1)):
+        text = scenario_yaml(d, header="a comment")
+        assert read_yaml(text, "gen") == yaml.safe_load(text)

@@ -30,15 +30,71 @@ def bundled() -> dict[str, str]:
     return out
 
 
+#: Scenario files larger than this are refused before parsing (the 5,000-robot warehouse
+#: that ``fahpnav generate`` writes is 0.5 MB).
+MAX_YAML_BYTES = 50 * 1024 * 1024
+
+
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """``safe_load``, stricter: a duplicate key in a mapping is an error (YAML says keys
+    are unique; PyYAML would keep the last one), and so is any alias (``*name``): a
+    scenario has no use for them, and refusing them makes a 'billion laughs' file fail at
+    its first alias, in microseconds (an anchor that nothing refers to is harmless, and
+    passes: libyaml's nodes do not keep anchor names). libyaml's parser when built in (only the
+    construction of values, where both checks sit, is Python): the generated 5,000-robot
+    warehouse (0.5 MB) parses in 0.9-1.0 s, against 0.8 s with the plain C loader and
+    3.7 s with the pure-Python one (measured on the project's 2-core machine)."""
+
+    def construct_object(self, node, deep=False):
+        if node in self.constructed_objects:  # a node met twice: only an alias does that
+            m = node.start_mark
+            raise _Refused(f"an alias (*name) of the node anchored at line {m.line + 1}, "
+                           f"column {m.column + 1}: anchors and aliases are not allowed in "
+                           "a scenario file", None)
+        return super().construct_object(node, deep)
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    raise _Refused("a merge key (<<): anchors and aliases are not allowed "
+                                   "in a scenario file", key_node.start_mark)
+                key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+                if key is not None and key in seen:
+                    raise _Refused(f"duplicate key {key!r} (first at line "
+                                   f"{seen[key].line + 1})", key_node.start_mark)
+                if key is not None:
+                    seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep)
+
+
+class _Refused(yaml.YAMLError):
+    def __init__(self, problem: str, mark):
+        super().__init__(problem)
+        self.problem, self.problem_mark = problem, mark
+
+
 def read_yaml(text: str, source: str):
-    try:  # libyaml's loader when built in: a 5,000-robot file in a fraction of a second
-        return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    """The YAML document in ``text`` (``_Loader``: safe, no duplicate keys, no aliases);
+    every problem is one ``ScenarioError`` naming ``source``, the line and column."""
+    if len(text) > MAX_YAML_BYTES:
+        raise ScenarioError(f"{source}: {len(text) / 2**20:.0f} MB is over the "
+                            f"{MAX_YAML_BYTES // 2**20} MB limit for a scenario file")
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except _Refused as exc:
+        mark = exc.problem_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        raise ScenarioError(f"{source}: {where}{exc.problem}") from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise ScenarioError(f"{source}: YAML syntax error{where}: {exc.problem}") from None
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: YAML error: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: nested too deeply") from None
 
 
 def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
@@ -48,9 +104,15 @@ def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
     path = Path(ref)
     if path.is_file():
         try:
+            size = path.stat().st_size
+            if size > MAX_YAML_BYTES:  # refused before reading, let alone parsing
+                raise ScenarioError(f"{ref}: {size / 2**20:.0f} MB is over the "
+                                    f"{MAX_YAML_BYTES // 2**20} MB limit for a scenario file")
             text = path.read_text()
         except OSError as exc:
             raise ScenarioError(f"{ref}: cannot read: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise ScenarioError(f"{ref}: not a text file (UTF-8)") from None
     else:
         f = resources.files(_PKG) / f"{ref}.yaml"
         if not f.is_file():

@@ -64,9 +64,12 @@ class FahpConfig(Config):
 
     def validate(self, where: str) -> None:
         try:
-            self.weights()
+            w = self.weights()
         except (ahp.FAHPError, TypeError, ValueError) as exc:
             raise ConfigError(f"{where}.preference: {exc}") from None
+        if len(w) != 3:  # the objectives are exactly distance, safety and rotation
+            raise ConfigError(f"{where}.preference: expected a 3x3 matrix (distance, safety, "
+                              f"rotation), got {len(w)}x{len(w)}")
 
     def weights(self) -> np.ndarray:
         """W_obj of the preference (``fahpnav.core.ahp.weights``)."""

@@ -32,6 +32,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..core.errors import InputError
 from .obstacles import Circle, Polygon, Rect
 from .world import World
 
@@ -52,7 +53,7 @@ TIME_LIMIT_FACTOR = 4.0   # time limit: this x the longest straight run at the s
 TIME_LIMIT_EXTRA = 200    # ... plus this many cycles
 
 
-class ScenarioError(ValueError):
+class ScenarioError(InputError):
     """A scenario that cannot be used; the message names the key and the problem."""
 
 
@@ -277,6 +278,55 @@ def _check_placement(world: World, robots: list[RobotSpec], source: str) -> None
             raise ScenarioError(f"{source}: robots[{i}] and robots[{j}] overlap at the start")
 
 
+def _close_pairs(a: np.ndarray, b: np.ndarray | None, radii: np.ndarray) -> list:
+    """Pairs (i, j) with |a_i - b_j| < r_i + r_j (``b`` None: pairs within ``a``, i < j),
+    in robot order; through a cKDTree, so thousands of robots cost milliseconds."""
+    reach = 2 * float(radii.max())
+    if b is None:
+        pairs = cKDTree(a).query_pairs(reach, output_type="ndarray")
+        pairs = np.sort(pairs, axis=1) if len(pairs) else np.empty((0, 2), dtype=int)
+    else:
+        hits = cKDTree(b).query_ball_point(a, reach)
+        pairs = np.array([(i, j) for i, js in enumerate(hits) for j in js if i != j],
+                         dtype=int).reshape(-1, 2)
+    if not len(pairs):
+        return []
+    i, j = pairs[:, 0], pairs[:, 1]
+    other = a if b is None else b
+    bad = np.linalg.norm(a[i] - other[j], axis=1) < radii[i] + radii[j]
+    return sorted(zip(i[bad].tolist(), j[bad].tolist(), strict=True))
+
+
+def _check_goals(robots: list[RobotSpec], goal_tolerance: float, source: str) -> None:
+    """Refuse goals no robot could ever reach because of another robot: the decision (the
+    issue leaves it open) is an error, not a warning, since such a run can only end in a
+    robot stuck or timed out.
+
+    (a) Two goals closer than the two radii: the first robot home sits on the other's goal
+    for good. (b) A robot that starts on its goal (within ``goal_tolerance``) and whose
+    start is within the two radii of another robot's goal: it never moves, and the other
+    circles forever. A swap (robot i's goal is robot j's start, and j drives away) is
+    fine and is how the paper's Sim II is built. ``fahpnav generate`` never makes either
+    (its goals keep ``d_min`` plus a margin apart, and every trip is long)."""
+    if len(robots) < 2:
+        return
+    starts = np.array([r.start for r in robots])
+    goals = np.array([r.goal for r in robots])
+    radii = np.array([r.radius for r in robots])
+    parked = np.linalg.norm(goals - starts, axis=1) <= goal_tolerance
+    if parked.any():  # (b) first: its message says more than (a)'s, which mostly covers it
+        for j, i in _close_pairs(starts, goals, radii):
+            if parked[j]:
+                raise ScenarioError(f"{source}: robots[{j}] starts on its own goal "
+                                    f"{goals[j].tolist()} and on robots[{i}]'s goal "
+                                    f"{goals[i].tolist()}: it never moves away, so "
+                                    f"robots[{i}] could never arrive")
+    for i, j in _close_pairs(goals, None, radii)[:1]:
+        raise ScenarioError(f"{source}: robots[{i}] and robots[{j}] have goals "
+                            f"{goals[i].tolist()} and {goals[j].tolist()} closer than their "
+                            "two radii: whichever arrives first blocks the other for good")
+
+
 def _parse_world(d: dict, source: str) -> World:
     w = _keys(d["world"], _WORLD, f"{source}: world")
     b = w.get("bounds")
@@ -372,10 +422,12 @@ def from_dict(d: dict, source: str = "scenario") -> Scenario:
     world = _parse_world(d, source)
     robots = _parse_robots(d, source)
     _check_placement(world, robots, source)
+    sim = _parse_sim(d, source, robots)
+    _check_goals(robots, sim["goal_tolerance"], source)
     noise = _keys(d.get("noise") or {}, _NOISE, f"{source}: noise")
     sigma = _num(noise.get("sigma", 0.0), f"{source}: noise.sigma", nonneg=True)
     return Scenario(name=str(d.get("name", "scenario")), world=world, robots=tuple(robots),
-                    description=str(d.get("description", "")), **_parse_sim(d, source, robots),
+                    description=str(d.get("description", "")), **sim,
                     **_parse_planner(d, source), noise=sigma)
 
 
