@@ -23,7 +23,7 @@ from fahpnav.experiments.sweep import (
     run_sweep,
 )
 from fahpnav.io.scenarios import scenario_mapping
-from fahpnav.io.sweep_store import read_rows
+from fahpnav.io.sweep_store import SweepStopped, read_rows
 from fahpnav.sim.scenario import ScenarioError
 
 RULES = ("planner.rule", ["utilitarian", "nash-loss"])
@@ -155,7 +155,7 @@ def _die(_):
 
 
 def test_killed_worker_stops_the_pool_with_resume_hint():
-    with pytest.raises(SweepError, match="worker process died.*--resume"):  # noqa: SIM117
+    with pytest.raises(SweepStopped, match="worker process died.*--resume"):  # noqa: SIM117
         with LocalPool(2) as pool:
             list(pool.map_unordered(_die, range(4)))
 
@@ -252,8 +252,10 @@ def test_failing_run_is_recorded_and_the_rest_complete(tmp_path, capsys):
     (["--set", "fahp.spread"], "expected key=value"),
     (["--set", "fahp.spread=1", "--set", "fahp.spread=2"], "given twice"),
     (["--planners", "fahp,rrt"], "unknown planner 'rrt'"),
-    (["--seeds", "0"], "--seeds must be >= 1"),
-    (["--workers", "0"], "--workers must be >= 1"),
+    (["--seeds", "0"], "--seeds: expected an integer >= 1, got '0'"),
+    (["--workers", "0"], "--workers: expected an integer >= 1, got '0'"),
+    (["--resume", "--force"], "--resume and --force: choose one"),
+    (["--executor", "ray", "--address", "nonsense"], "expected HOST:PORT"),
     (["--address", "auto"], "--address goes with --executor ray"),
 ])
 def test_sweep_usage_errors_are_one_line(args, needle, tmp_path, capsys):
@@ -269,7 +271,7 @@ def test_out_dir_must_be_empty_unless_resuming(reference, tmp_path, capsys):
     (tmp_path / "junk").write_text("x")
     assert cli.main(["sweep", "sim2-2", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "is not empty: add --resume" in err
+    assert err.count("\n") == 1 and "is not empty; add --resume" in err
     assert cli.main(["sweep", "sim2-2", "--resume", "--out", str(tmp_path)]) == 2
     assert "holds no sweep" in capsys.readouterr().err
     # resuming with another grid is refused; with the same grid it runs nothing
@@ -306,3 +308,72 @@ def test_series_means_match_rows(reference):
     assert h is None and xs == ["utilitarian", "nash-loss"] and ns == [3, 3]
     util = [r["mean_path_length"] for r in rows if r["planner.rule"] == "utilitarian"]
     assert means[0] == pytest.approx(np.mean(util)) and stds[0] == pytest.approx(np.std(util))
+
+
+# --------------------------------------------------------------------------- manifest, Ray
+
+
+def test_manifest_records_the_version_durably_and_resume_refuses_another(tmp_path,
+                                                                         monkeypatch):
+    import json
+
+    import fahpnav
+    from fahpnav.io import sweep_store
+
+    calls = []
+    real = sweep_store.atomic_write
+
+    def spy(path, mode="w", durable=False):
+        calls.append((path.name, durable))
+        return real(path, mode, durable)
+
+    monkeypatch.setattr(sweep_store, "atomic_write", spy)
+    out = tmp_path / "s"
+    specs = _specs(seeds=1, sets=())
+    run_sweep(specs, out, workers=1, progress=False)
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert manifest["fahpnav"] == fahpnav.__version__
+    assert ("sweep.json", True) in calls  # fsynced file and directory
+    manifest["fahpnav"] = "0.0.1"
+    (out / "sweep.json").write_text(json.dumps(manifest))
+    with pytest.raises(SweepError, match=r"sweep of fahpnav 0\.0\.1, this is "):
+        run_sweep(specs, out, workers=1, progress=False, resume=True)
+    # --force starts anew in it: the old sweep's files go, the new manifest is this version
+    (out / "aggregate.md").write_text("stale")
+    run_sweep(specs, out, workers=1, progress=False, force=True)
+    assert json.loads((out / "sweep.json").read_text())["fahpnav"] == fahpnav.__version__
+    assert "stale" not in (out / "aggregate.md").read_text()
+
+
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_unreachable_ray_address_fails_fast_and_leaves_nothing(cli, tmp_path):
+    pytest.importorskip("ray")
+    out = tmp_path / "r"
+    t0 = time.monotonic()
+    code, stdout, err = cli("sweep", "sim2-2", "--executor", "ray", "--address",
+                            f"127.0.0.1:{_free_port()}", "--out", str(out))
+    assert time.monotonic() - t0 < 30
+    assert code == 2 and stdout == "" and len(err.strip().splitlines()) == 1, err
+    assert "cannot reach the Ray cluster" in err
+    assert not out.exists()  # no sweep.json, no empty parts/
+
+
+def test_plot_sweep_out_policy(reference, tmp_path, capsys):
+    ref_out, _ = reference
+    png = tmp_path / "p.png"
+    png.write_bytes(b"old")
+    args = ["plot-sweep", str(ref_out), "--x", "planner.rule", "--y", "mean_increase_pct"]
+    assert cli.main([*args, "--out", str(png)]) == 2
+    assert "file exists; add --force" in capsys.readouterr().err and png.read_bytes() == b"old"
+    assert cli.main([*args, "--out", str(png), "--force"]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert cli.main(args) == 0  # the default path: DIR/Y-vs-X.png
+    assert cli.main(args) == 2  # ... is not overwritten either
+    assert "the default --out" in capsys.readouterr().err

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import InputError
 from ..io.scenarios import apply_override, parse_scenario, scenario_mapping
 from ..planners.fahp_cgt import PAPER_CGT, FahpCgtConfig
 from ..sim.scenario import to_dict
@@ -61,7 +62,7 @@ def variants(profiles=("fahpnav", "paper")) -> list[tuple[str, str, dict]]:
 def plan(scenarios, seeds: int, profiles=("fahpnav", "paper")) -> list[RunSpec]:
     """The runs: scenario > variant > seed, each validated (``parse_scenario``)."""
     if int(seeds) < 1:
-        raise ValueError(f"--seeds must be >= 1, got {seeds}")
+        raise InputError(f"--seeds: expected an integer >= 1, got {seeds}")
     specs = []
     for ref in scenarios:
         base, _ = scenario_mapping(ref)
@@ -80,12 +81,14 @@ def plan(scenarios, seeds: int, profiles=("fahpnav", "paper")) -> list[RunSpec]:
 
 def run_ablation(scenarios, out, *, seeds: int = 10, profiles=("fahpnav", "paper"),
                  workers: int | None = None, resume: bool = False,
-                 progress: bool = True) -> list[dict]:
-    """Run (or, ``resume``, finish) the ablation's sweep in ``out``/runs; its rows."""
+                 progress: bool = True, force: bool = False) -> list[dict]:
+    """Run (or, ``resume``, finish; ``force``, start anew) the ablation's sweep in
+    ``out``/runs; its rows."""
     specs = plan(scenarios, seeds, profiles)
     res = run_sweep(specs, Path(out) / "runs", workers=workers, resume=resume,
-                    progress=progress, describe={"ablate": list(scenarios), "seeds": seeds,
-                                                 "profiles": list(profiles)})
+                    progress=progress, force=force,
+                    describe={"ablate": list(scenarios), "seeds": seeds,
+                              "profiles": list(profiles)})
     from ..io.sweep_store import read_rows
 
     rows, _ = read_rows(res["out"])

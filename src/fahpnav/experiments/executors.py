@@ -17,11 +17,12 @@ import itertools
 import logging
 import os
 import signal
+import socket
 from concurrent.futures.process import BrokenProcessPool
 
-from ..io.sweep_store import SweepError
+from ..io.sweep_store import SweepError, SweepStopped
 
-__all__ = ["make_executor", "Serial", "LocalPool", "RayPool"]
+__all__ = ["make_executor", "Serial", "LocalPool", "RayPool", "check_reachable"]
 
 _RESUME = "the finished runs are kept: continue with --resume"
 
@@ -96,7 +97,7 @@ class LocalPool(_Windowed):
         try:
             return h.result()
         except BrokenProcessPool:
-            raise SweepError(f"a worker process died (killed, or out of memory); {_RESUME}") \
+            raise SweepStopped(f"a worker process died (killed, or out of memory); {_RESUME}") \
                 from None
 
     def __exit__(self, exc_type, *exc):
@@ -112,6 +113,27 @@ class LocalPool(_Windowed):
         return False
 
 
+#: How long to wait for a cluster's address to answer before refusing it, seconds. Ray's own
+#: connection retries take minutes on an address where nothing listens.
+CONNECT_TIMEOUT = 10.0
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Refuse (``SweepError``, one line) a Ray address ``[ray://]HOST:PORT`` where nothing
+    accepts a TCP connection within ``timeout`` seconds: before ``ray.init`` hangs on it."""
+    hostport = address.split("://", 1)[-1].rstrip("/")
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        raise SweepError(f"--address {address!r}: expected HOST:PORT (e.g. 10.0.0.5:6379) "
+                         "or auto")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as exc:
+        reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise SweepError(f"--address {address}: cannot reach the Ray cluster there "
+                         f"({reason}); is `ray start --head` running on it?") from None
+
+
 class RayPool(_Windowed):
     """Ray tasks of one CPU each: on the cluster at ``address`` (``auto``: the one this
     machine belongs to), or on a local instance started here with ``workers`` CPUs. A Ray
@@ -124,6 +146,8 @@ class RayPool(_Windowed):
             raise SweepError("--executor ray needs Ray: pip install 'fahpnav[ray]'") from None
         self.ray = ray
         self.owned = not ray.is_initialized()
+        if self.owned and address and address != "auto":
+            check_reachable(address)
         if self.owned:
             kw = {"address": address} if address else {"num_cpus": workers}
             try:
@@ -147,7 +171,7 @@ class RayPool(_Windowed):
         try:
             return self.ray.get(h)
         except self.ray.exceptions.RayError as exc:
-            raise SweepError(f"a Ray task failed ({type(exc).__name__}); {_RESUME}") from None
+            raise SweepStopped(f"a Ray task failed ({type(exc).__name__}); {_RESUME}") from None
 
     def __exit__(self, exc_type, *exc):
         try:

@@ -23,6 +23,7 @@ import re
 import time
 from dataclasses import dataclass
 
+from ..core.errors import InputError
 from ..io.files import atomic_write
 from ..io.scenarios import apply_override, parse_scenario
 from ..io.sweep_store import SweepError, SweepStore
@@ -75,7 +76,7 @@ def _split_top(text: str) -> list[str]:
             continue
         cur.append(ch)
     if quote or depth:
-        raise ValueError(f"unbalanced {'quote' if quote else 'brackets'} in {text!r}")
+        raise InputError(f"unbalanced {'quote' if quote else 'brackets'} in {text!r}")
     return out + ["".join(cur).strip()]
 
 
@@ -91,7 +92,7 @@ def _value(token: str):
         value = yaml.safe_load(token)
         json.dumps(value)
     except yaml.YAMLError:
-        raise ValueError(f"cannot read the value {token!r}") from None
+        raise InputError(f"cannot read the value {token!r}") from None
     except TypeError:  # YAML's dates and the like: the text as written
         return token
     return value
@@ -104,28 +105,28 @@ def parse_set(text: str) -> tuple[str, list]:
     key, sep, rest = str(text).partition("=")
     key = key.strip()
     if not sep or not key:
-        raise ValueError(f"--set {text!r}: expected key=value[,value...]")
+        raise InputError(f"--set {text!r}: expected key=value[,value...]")
     if not _KEY.fullmatch(key):
-        raise ValueError(f"--set {key!r}: expected a dotted name such as planner.rule")
+        raise InputError(f"--set {key!r}: expected a dotted name such as planner.rule")
     if key in FIXED or key in METRICS or key in TIMING or key == "planner.name":
-        raise ValueError(f"--set {key}: not a scenario parameter here"
+        raise InputError(f"--set {key}: not a scenario parameter here"
                          + ("; give planners with --planners" if key.startswith("planner")
                             else ""))
     try:
         tokens = _split_top(rest)
     except ValueError as exc:
-        raise ValueError(f"--set {key}: {exc}") from None
+        raise InputError(f"--set {key}: {exc}") from None
     if any(t == "" for t in tokens):
-        raise ValueError(f"--set {key}: empty value in {rest!r}")
+        raise InputError(f"--set {key}: empty value in {rest!r}")
     try:
         values = [_value(t) for t in tokens]
     except ValueError as exc:
-        raise ValueError(f"--set {key}: {exc}") from None
+        raise InputError(f"--set {key}: {exc}") from None
     seen = [json.dumps(float(v) if isinstance(v, int | float) and not isinstance(v, bool)
                        else v, sort_keys=True) for v in values]  # 1 and 1.0 are one value
     dup = next((t for t, s in zip(tokens, seen, strict=True) if seen.count(s) > 1), None)
     if dup is not None:
-        raise ValueError(f"--set {key}: the value {dup} is listed twice")
+        raise InputError(f"--set {key}: the value {dup} is listed twice")
     return key, values
 
 
@@ -146,11 +147,11 @@ def expand(bases, sets, seeds: int, planners=None) -> list[RunSpec]:
     point is validated here, so a bad name or value stops the sweep before any run.
     """
     if int(seeds) < 1:
-        raise ValueError(f"--seeds must be >= 1, got {seeds}")
+        raise InputError(f"--seeds: expected an integer >= 1, got {seeds}")
     keys = [k for k, _ in sets]
     dup = next((k for k in keys if keys.count(k) > 1), None)
     if dup:
-        raise ValueError(f"--set {dup} is given twice; list all its values in one --set")
+        raise InputError(f"--set {dup} is given twice; list all its values in one --set")
     runs = []
     for ref, mapping in bases:
         for planner in planners or [None]:
@@ -169,7 +170,7 @@ def expand(bases, sets, seeds: int, planners=None) -> list[RunSpec]:
                                  params, k, content) for k in range(int(seeds))]
     ids = [r.run_id for r in runs]
     if len(set(ids)) < len(ids):
-        raise ValueError("the same run appears twice in the grid (a scenario or planner "
+        raise InputError("the same run appears twice in the grid (a scenario or planner "
                          "listed twice?)")
     return runs
 
@@ -198,23 +199,30 @@ def execute(spec: RunSpec) -> dict:
 
 def run_sweep(specs, out, *, executor: str = "local", workers: int | None = None,
               address: str | None = None, resume: bool = False, progress: bool = True,
-              describe: dict | None = None) -> dict:
+              describe: dict | None = None, force: bool = False) -> dict:
     """Run every spec not yet recorded in ``out``; return counts and where the files are.
 
     Each finished row is stored durably before the next one is awaited (``SweepStore``),
     so a sweep stopped any way resumes with ``resume=True`` and runs nothing twice. At the
-    end the rows are compacted, in grid order, and aggregated.
+    end the rows are compacted, in grid order, and aggregated. ``out`` is checked first and
+    laid out only once the executor is up: an executor that cannot start (no Ray, an
+    unreachable cluster) leaves nothing behind. ``force``: start anew in a non-empty
+    ``out`` (the previous sweep's files are removed).
     """
-    store = SweepStore.open(out, specs, METRICS | TIMING, resume=resume, describe=describe)
+    store = SweepStore.plan(out, specs, METRICS | TIMING, resume=resume, describe=describe,
+                            force=force)
     done = store.done_ids()
     todo = [s for s in specs if s.run_id not in done]
     t0 = time.monotonic()
     if todo:
-        with make_executor(executor, workers, address) as pool:
-            bar = Bar(len(specs), "sweep", progress, done=len(specs) - len(todo))
+        with make_executor(executor, workers, address) as pool, \
+                Bar(len(specs), "sweep", progress, done=len(specs) - len(todo)) as bar:
+            store.lay_out()
             for r in pool.map_unordered(execute, todo):
                 store.append(r)
                 bar.step(f"{r['scenario']} {r['planner']} seed {r['seed']}")
+    else:
+        store.lay_out()
     rows = store.finish()
     write_aggregates(store, rows)
     return {"runs": len(specs), "ran": len(todo), "skipped": len(specs) - len(todo),

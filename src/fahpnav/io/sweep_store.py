@@ -3,7 +3,9 @@
 Layout of the output directory::
 
     sweep.json           what was asked: the grid's run ids in order, the parameter columns
-                         and the metric columns with their kinds
+                         and the metric columns with their kinds, the fahpnav version
+                         (``--resume`` refuses a sweep of another version); written
+                         durably, once the executor is up
     parts/<run_id>.parquet   one row, written the moment its run finishes
     runs.parquet         every row, in grid order, once the sweep is complete
 
@@ -18,22 +20,35 @@ Only the sweep's own process writes (workers return rows to it), so one writer, 
 
 from __future__ import annotations
 
+import contextlib
 import json
+import shutil
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .files import atomic_write, write_json
+from .._version import __version__
+from ..core.errors import ExternalError, InputError
+from .files import atomic_write
 
-__all__ = ["SweepStore", "SweepError", "param_kinds", "read_rows"]
+__all__ = ["SweepStore", "SweepError", "SweepStopped", "param_kinds", "read_rows"]
 
 
-class SweepError(RuntimeError):
-    """A sweep that cannot go on (bad out dir, a dead worker, no Ray): one line for the CLI."""
+class SweepError(InputError):
+    """A sweep that cannot start or go on because of what was asked (an output directory
+    holding something else, another sweep or version to resume, no Ray, an unreachable
+    cluster): one line for the CLI, exit code 2."""
+
+
+class SweepStopped(ExternalError):
+    """A sweep stopped by an outside failure (a worker process killed, a Ray task lost):
+    the finished runs are kept; one line for the CLI, exit code 1."""
 
 #: The layout of sweep.json and the rows (2: the metric columns are in the manifest).
 FORMAT = 2
+#: What a sweep writes besides sweep.json and parts/ (removed when ``--force`` starts anew).
+OWN_FILES = ("runs.parquet", "aggregate.csv", "aggregate.md")
 
 _ARROW = {"int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(), "str": pa.string(),
           "json": pa.string()}
@@ -80,19 +95,27 @@ class SweepStore:
         self.columns = dict(manifest["columns"])
         self.schema = _schema(self.params, self.columns)
         self.parts = out / "parts"
+        self.fresh = False  # a new sweep (``plan``): nothing of it on disk yet
 
     @classmethod
-    def open(cls, out, specs, columns: dict, *, resume: bool,
-             describe: dict | None = None) -> SweepStore:
-        """A new sweep in an empty ``out``, or (``resume``) the same sweep already there.
+    def plan(cls, out, specs, columns: dict, *, resume: bool, describe: dict | None = None,
+             force: bool = False) -> SweepStore:
+        """The store of a new sweep in an empty (or, ``force``, any) ``out``, or
+        (``resume``) of the same sweep already there, by the same fahpnav version; checked,
+        nothing written yet (``lay_out`` does that, once the executor is up).
         ``columns``: the metric columns of a row and their kinds (int, float, bool, str)."""
         out = Path(out)
-        manifest = {"format": FORMAT, **(describe or {}), "params": param_kinds(specs),
-                    "columns": dict(columns), "runs": [s.run_id for s in specs]}
-        if out.is_dir() and any(out.iterdir()):
+        manifest = {"format": FORMAT, "fahpnav": __version__, **(describe or {}),
+                    "params": param_kinds(specs), "columns": dict(columns),
+                    "runs": [s.run_id for s in specs]}
+        resumed = False
+        if out.exists() and not out.is_dir():
+            raise SweepError(f"--out {out}: is a file, not a directory")
+        if out.is_dir() and any(out.iterdir()) and not force:
             if not resume:
-                raise SweepError(f"output directory {out} is not empty: add --resume to "
-                                 "continue the sweep in it, or choose an empty one")
+                raise SweepError(f"--out {out}: output directory is not empty: add --resume "
+                                 "to continue the sweep in it, --force to start a new one, "
+                                 "or choose an empty one")
             try:
                 old = json.loads((out / "sweep.json").read_text())
             except (OSError, ValueError):
@@ -101,21 +124,49 @@ class SweepStore:
             if old.get("format") != FORMAT:
                 raise SweepError(f"--resume: {out} holds a sweep of another format "
                                  f"({old.get('format')!r}); choose an empty directory")
+            if old.get("fahpnav") != __version__:
+                raise SweepError(f"--resume: {out} holds a sweep of fahpnav "
+                                 f"{old.get('fahpnav') or '(version not recorded)'}, this is "
+                                 f"{__version__}: its rows could differ; start anew with "
+                                 "--force or in another directory")
             if old.get("runs") != manifest["runs"] or old.get("params") != manifest["params"] \
                     or old.get("columns") != manifest["columns"]:
                 raise SweepError(f"--resume: {out} holds another sweep (other scenarios, "
                                  "planners, --set values or seeds)")
-            manifest = old
-        else:
-            out.mkdir(parents=True, exist_ok=True)
-            write_json(out / "sweep.json", manifest)
+            manifest, resumed = old, True
         store = cls(out, manifest)
-        store.parts.mkdir(exist_ok=True)
-        for tmp in store.parts.glob(".*.tmp"):  # a write cut short: its run is not finished
-            tmp.unlink()
+        store.fresh = not resumed
         return store
 
+    def lay_out(self) -> SweepStore:
+        """Create the directory: a new sweep's sweep.json (durably) and parts/, the
+        previous sweep's files removed first (``force``); a resumed sweep's half-written
+        parts removed."""
+        if self.fresh:
+            for name in (*OWN_FILES, "sweep.json"):
+                with contextlib.suppress(FileNotFoundError):
+                    (self.out / name).unlink()
+            shutil.rmtree(self.parts, ignore_errors=True)
+            self.out.mkdir(parents=True, exist_ok=True)
+            with atomic_write(self.out / "sweep.json", durable=True) as fh:
+                json.dump(self.manifest, fh, indent=2, allow_nan=False)
+                fh.write("\n")
+        self.parts.mkdir(exist_ok=True)
+        for tmp in self.parts.glob(".*.tmp"):  # a write cut short: its run is not finished
+            tmp.unlink()
+        self.fresh = False
+        return self
+
+    @classmethod
+    def open(cls, out, specs, columns: dict, *, resume: bool, describe: dict | None = None,
+             force: bool = False) -> SweepStore:
+        """``plan`` then ``lay_out``."""
+        return cls.plan(out, specs, columns, resume=resume, describe=describe,
+                        force=force).lay_out()
+
     def done_ids(self) -> set[str]:
+        if self.fresh:
+            return set()
         ids = {p.stem for p in self.parts.glob("*.parquet")}
         if (self.out / "runs.parquet").is_file():
             ids |= set(pq.read_table(self.out / "runs.parquet", columns=["run_id"])
