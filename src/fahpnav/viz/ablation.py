@@ -14,7 +14,7 @@ def plot_effects(rows, metric_label: str = "effect on path increase (percentage 
     interval that crosses 0 is drawn hollow (not significant)."""
     scenes = list(dict.fromkeys(r[0] for r in rows)) or ["(no run)"]
     height = max(2.5, 0.28 * max((sum(r[0] == s for r in rows) for s in scenes), default=1))
-    fig = Figure(figsize=(5.2 * len(scenes), height + 1.2))
+    fig = Figure(figsize=(5.2 * len(scenes), height + 1.2), layout="constrained")
     axes = fig.subplots(1, len(scenes), squeeze=False)[0]
     for ax, scen in zip(axes, scenes, strict=True):
         mine = [r for r in rows if r[0] == scen]
@@ -31,5 +31,4 @@ def plot_effects(rows, metric_label: str = "effect on path increase (percentage 
         ax.grid(axis="x", alpha=0.3)
     fig.suptitle("Each switch alone: blue = ours minus one (vs fahpnav), orange = the paper "
                  "plus one (vs paper); hollow = 95% CI crosses 0", fontsize=9)
-    fig.tight_layout()
     return fig

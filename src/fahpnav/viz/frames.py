@@ -7,14 +7,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
 
-from .trajectories import draw_world, robot_colors
+from .style import MARK
+from .trajectories import draw_markers, draw_world, robot_colors
 
 __all__ = ["render_frame"]
 
 
 def render_frame(result, size: float = 5.0, dpi: int = 80) -> np.ndarray:
     """(H, W, 3) uint8: the world, every robot at its last position (to scale, with its
-    trail) and its goal, from a ``SimResult`` (or a run so far)."""
+    trail), its start and goal (``style`` markers) and any overlap so far, from a
+    ``SimResult`` (or a run so far). No axes: the picture an agent's camera would see."""
     s = result.scenario
     x0, y0, x1, y1 = s.world.bounds
     fig = Figure(figsize=(size, size * (y1 - y0) / (x1 - x0)), dpi=dpi)
@@ -23,9 +25,14 @@ def render_frame(result, size: float = 5.0, dpi: int = 80) -> np.ndarray:
     draw_world(ax, s.world)
     ax.axis("off")
     traj = result.trajectories
-    for i, (r, c) in enumerate(zip(s.robots, robot_colors(s.n), strict=True)):
+    colors = robot_colors(s.n)
+    for i, (r, c) in enumerate(zip(s.robots, colors, strict=True)):
         ax.plot(traj[:, i, 0], traj[:, i, 1], "-", color=c, lw=1)
-        ax.plot(*r.goal, "^", mfc="none", mec=c, ms=7)
         ax.add_patch(CirclePatch(traj[-1, i], r.radius, color=c, alpha=0.85))
+    draw_markers(ax, s, colors)
+    for ev in result.collisions + result.obstacle_collisions:
+        k = min(int(round(ev["t"] / s.dt)), len(traj) - 1)
+        for i in ev.get("robots", [ev.get("robot")]):
+            ax.plot(*traj[k, i], zorder=6, **MARK["collision"])
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()

@@ -1,16 +1,52 @@
-"""A sweep's metric against a parameter (``fahpnav plot-sweep``)."""
+"""A sweep's metric against a parameter (``fahpnav plot-sweep``), axes labelled with units."""
 
 from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-__all__ = ["plot_sweep"]
+__all__ = ["plot_sweep", "axis_label", "METRIC_UNITS", "PARAM_UNITS"]
+
+#: "L": the scenario's length unit (px or m, ``style.units``), filled in when known.
+_L = "L"
+#: The unit of each metric (``fahpnav.experiments.metrics.METRICS``; ``SimResult.summary``).
+METRIC_UNITS = {
+    "robots": "robots", "arrived": "robots", "success": "0 or 1", "success_rate": "fraction",
+    "collision_rate": "fraction of robots", "timeout_rate": "fraction of robots",
+    "stuck_rate": "fraction of robots", "stuck": "robots", "timed_out": "robots",
+    "collisions": "robot pairs", "collision_events": "events",
+    "obstacle_collisions": "robots", "deepest_overlap": _L, "min_separation": _L,
+    "min_clearance": _L, "min_time_to_collision": "s", "mean_increase_pct": "%",
+    "mean_path_length": _L, "mean_safety_score": "0-100", "spl": "0-1",
+    "extra_time_mean": "s", "extra_time_p90": "s", "jerk": f"({_L}/s^3)^2",
+    "total_rotation": "rad", "makespan": "s", "makespan_ratio": "x straight-line time",
+    "steps": "cycles", "games": "games", "largest_game": "robots",
+    "infeasible_games": "games", "inexact_games": "games", "wall_s": "s",
+    "us_per_robot_step": "us",
+}
+#: The unit of the parameters a sweep commonly varies (others are shown without one).
+PARAM_UNITS = {
+    "noise.sigma": "fraction", "sim.dt": "s", "sim.time_limit": "s",
+    "sim.goal_tolerance": _L, "robot.radius": _L, "robot.max_speed": f"{_L}/s",
+    "robot.lidar.range": _L, "robot.lidar.fov": "rad", "planner.d_min": _L,
+    "planner.interaction_range": _L, "planner.horizon": "cycles", "seed": "",
+    "robots": "robots",
+}
 
 
-def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=()):
+def axis_label(name: str, length: str | None, units: dict) -> str:
+    """``name (unit)``, the length unit ``L`` replaced by ``length`` (px or m) when known
+    and by 'scenario units' when not."""
+    u = units.get(name, "")
+    u = u.replace(_L, length or "scenario units")
+    return f"{name} ({u})" if u else name
+
+
+def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=(),
+               length: str | None = None):
     """A sweep's ``y`` against ``x``: the mean with std error bars, one line per ``hue``
-    value (``sweep_store.series`` gives the points). Non-numeric x values are categories."""
-    fig = Figure(figsize=(7, 4.5))
+    value (``metrics.series`` gives the points). Non-numeric x values are categories.
+    ``length``: the scenarios' length unit (px or m), for the labels of lengths."""
+    fig = Figure(figsize=(7, 4.5), layout="constrained")
     ax = fig.subplots()
     values = list(dict.fromkeys(v for _, xs, *_ in series for v in xs))
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
@@ -22,12 +58,11 @@ def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=()):
         ax.set_xticks(range(len(values)), [str(v) for v in values])
     elif len(values) <= 12:
         ax.set_xticks(values, [f"{v:g}" for v in values])
-    ax.set_xlabel(x)
-    ax.set_ylabel(f"{y} (mean +- std)")
+    ax.set_xlabel(axis_label(x, length, PARAM_UNITS))
+    ax.set_ylabel(axis_label(y, length, METRIC_UNITS) + ", mean +- std")
     ax.set_title(f"{y} vs {x}" + (f" (pooled over {', '.join(pooled)})" if pooled else ""),
                  fontsize=10)
     if hue is not None:
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, title=hue, title_fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
     return fig

@@ -1,12 +1,16 @@
 """Trajectory figures in the paper's style (matplotlib's object-oriented ``Figure``: no
 pyplot state, no backend chosen on import, so a notebook keeps its own).
 
+Every figure: axes in the scenario's unit (``style.units``: px or m) at the world's aspect
+ratio, the figure sized from the world's bounds (no white bands), a legend of the markers
+present (``style``: start, goal, poses, overlap, did not arrive), titles laid out by
+constrained layout so that they never crowd the panel above.
+
 Kept at the edge: ``import fahpnav`` never imports matplotlib; this module does.
 """
 
 from __future__ import annotations
 
-import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
@@ -15,15 +19,21 @@ from matplotlib.patches import Polygon as PolygonPatch
 
 from ..io.files import atomic_write
 from ..sim.obstacles import Circle, Rect
+from .style import LABEL_MAX, MARK, figure_size, legend_handles, robot_colors, units
 
 __all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "blank_figure",
-           "sim1_figure", "robot_colors"]
+           "sim1_figure", "robot_colors", "units", "label_axes", "draw_markers"]
+
+#: Beyond this many robots lines get thinner and the poses are left out (they would
+#: cover the map); see ``style.robot_colors`` for the colours.
+CROWD = 40
 
 
-def robot_colors(n: int) -> list:
-    """One colour per robot (tab10 up to 10 robots, then tab20), cycling."""
-    cmap = matplotlib.colormaps["tab10" if n <= 10 else "tab20"]
-    return [cmap(i % cmap.N) for i in range(n)]
+def label_axes(ax, scenario) -> None:
+    u = units(scenario)
+    ax.set_xlabel(f"x ({u})", fontsize=9)
+    ax.set_ylabel(f"y ({u})", fontsize=9)
+    ax.tick_params(labelsize=8)
 
 
 def draw_world(ax, world) -> None:
@@ -45,52 +55,99 @@ def draw_world(ax, world) -> None:
     ax.set_aspect("equal")
 
 
+def draw_markers(ax, scenario, colors) -> None:
+    """Every robot's start (small filled dot) and goal (larger hollow triangle) in its
+    colour, numbered for up to ``LABEL_MAX`` robots; many robots: smaller markers."""
+    n = scenario.n
+    starts, goals = scenario.starts(), scenario.goals()
+    few = n <= LABEL_MAX
+    scale = 1.0 if n < CROWD else 0.5
+    ax.scatter(starts[:, 0], starts[:, 1], s=(MARK["start"]["ms"] * scale) ** 2, c=colors,
+               marker="o", zorder=4, linewidths=0)
+    ax.scatter(goals[:, 0], goals[:, 1], s=(MARK["goal"]["ms"] * scale) ** 2,
+               facecolors="none", edgecolors=colors, marker="^", zorder=4,
+               linewidths=MARK["goal"]["mew"] * scale)
+    if few:
+        for i in range(n):
+            for (x, y), dy in ((starts[i], -1.0), (goals[i], 1.0)):
+                ax.annotate(str(i + 1), (x, y), xytext=(5, 5 * dy), textcoords="offset points",
+                            fontsize=7, color=colors[i], ha="left", va="center", zorder=5,
+                            fontweight="bold")
+
+
+def _not_arrived(result) -> np.ndarray:
+    return np.flatnonzero(~np.asarray(result.arrived, dtype=bool))
+
+
 def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
-                colors=None, title: str | None = None) -> None:
-    """Trajectories, starts (filled) and goals (open triangles), robots to scale at a few
-    instants, and any collision marked with a red cross."""
+                colors=None, title: str | None = None) -> set[str]:
+    """One run on ``ax``: paths, starts and goals, robots to scale at ``snapshots``
+    instants, an overlap as a red X, a robot that did not arrive as a black x at its final
+    position. Returns the marker kinds drawn (for ``style.legend_handles``)."""
     s = result.scenario
     draw_world(ax, s.world)
+    label_axes(ax, s)
     traj = result.trajectories
     colors = colors or robot_colors(s.n)
-    times = np.linspace(0, len(traj) - 1, snapshots + 2).astype(int)[1:-1]
+    crowd = s.n >= CROWD
+    kinds = {"path", "start", "goal"}
+    times: list[int] = [] if crowd else \
+        np.linspace(0, len(traj) - 1, snapshots + 2).astype(int)[1:-1].tolist()
     for i, r in enumerate(s.robots):
         c = colors[i]
-        ax.plot(traj[:, i, 0], traj[:, i, 1], "-", color=c, lw=1.4,
+        ax.plot(traj[:, i, 0], traj[:, i, 1], "-", color=c, lw=0.6 if crowd else 1.4,
                 label=label if (label and i == 0) else None)
-        ax.plot(*r.start, "o", color=c, ms=6)
-        ax.plot(*r.goal, "^", mfc="none", mec=c, ms=9, mew=1.5)
         for k in times:
             ax.add_patch(CirclePatch(traj[k, i], r.radius, fill=False, ec=c, lw=0.8,
                                      alpha=0.6))
+            kinds.add("pose")
+    draw_markers(ax, s, colors)
     for ev in result.collisions + result.obstacle_collisions:
         k = min(int(round(ev["t"] / s.dt)), len(traj) - 1)
-        ids = ev.get("robots", [ev.get("robot")])
-        for i in ids:
-            ax.plot(*traj[k, i], "x", color="red", ms=10, mew=2)
-    ax.set_title(title or f"{s.name} - {result.planner}", fontsize=10)
+        for i in ev.get("robots", [ev.get("robot")]):
+            ax.plot(*traj[k, i], zorder=6, **MARK["collision"])
+            kinds.add("collision")
+    late = _not_arrived(result)
+    if len(late):
+        ax.plot(traj[-1, late, 0], traj[-1, late, 1], zorder=6, **MARK["not_arrived"])
+        kinds.add("not_arrived")
+    ax.set_title(title or f"{s.name} - {result.planner}", fontsize=9)
+    return kinds
 
 
-def plot_results(results, titles=None, ncols=None, size=4.5):
-    """Side-by-side panels, one per result; returns the figure."""
+def _legend(fig, kinds, ncol: int = 6) -> None:
+    handles = legend_handles(kinds)
+    fig.legend(*zip(*handles, strict=True), loc="outside lower center", ncol=min(ncol,
+               len(handles)), fontsize=8, frameon=False)
+
+
+def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | None = None):
+    """Side-by-side panels, one per result (the same world: the first one's bounds size
+    the figure), one legend for all; returns the figure."""
     n = len(results)
     ncols = ncols or min(n, 3)
     nrows = int(np.ceil(n / ncols))
-    fig = Figure(figsize=(size * ncols, size * nrows))
+    bounds = results[0].scenario.world.bounds
+    fig = Figure(figsize=figure_size(bounds, size, ncols, nrows,
+                                     1.0 + (0.3 if suptitle else 0.0)), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False)
+    kinds: set[str] = set()
     for k, ax in enumerate(axes.flat):
         if k < n:
-            plot_result(ax, results[k], title=titles[k] if titles else None)
+            kinds |= plot_result(ax, results[k], title=titles[k] if titles else None)
         else:
             ax.axis("off")
-    fig.tight_layout()
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
+    _legend(fig, kinds, ncol=3 if ncols == 1 else 6)
     return fig
 
 
 def save_figure(fig, path) -> None:
-    """Save as PNG atomically (temporary file, then rename)."""
+    """Save as PNG atomically (temporary file, then rename), cropped to what is drawn (no
+    white bands whatever the figure size)."""
     with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110)
+        fig.savefig(fh, format="png", dpi=110, bbox_inches="tight", pad_inches=0.08)
 
 
 def blank_figure(text: str) -> Figure:
@@ -105,18 +162,30 @@ def blank_figure(text: str) -> Figure:
 def sim1_figure(results) -> Figure:
     """The paper's Figure 5: both preferences' exact paths on one map; ``results``:
     (label, SimResult) pairs."""
-    fig = Figure(figsize=(7, 5))
+    s = results[0][1].scenario
+    fig = Figure(figsize=figure_size(s.world.bounds, 7.0, extra_height=1.1),
+                 layout="constrained")
     ax = fig.subplots()
-    draw_world(ax, results[0][1].scenario.world)
-    for (label, res), color in zip(results, ("tab:blue", "tab:red"), strict=False):
+    draw_world(ax, s.world)
+    label_axes(ax, s)
+    u = units(s)
+    handles = []
+    for (label, res), color in zip(results, ("#0072B2", "#D55E00"), strict=False):
         tr = res.trajectories[:, 0]
-        ax.plot(tr[:, 0], tr[:, 1], "-", color=color, lw=2,
-                label=f"{label}: {res.path_length[0]:.2f} m, safety {res.safety[0]:.1f}")
-    r = results[0][1].scenario.robots[0]
-    ax.plot(*r.start, "ko", ms=7)
-    ax.plot(*r.goal, "k^", mfc="none", ms=10, mew=2)
-    ax.legend(loc="lower right", fontsize=8)
-    ax.set_title("Simulation I: FAHP paths under the two preferences (exact run)")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+        line, = ax.plot(tr[:, 0], tr[:, 1], "-", color=color, lw=2,
+                        label=f"{label}: {res.path_length[0]:.2f} {u}, safety "
+                        f"{res.safety[0]:.1f}")
+        handles.append(line)
+        if not res.arrived[0]:
+            ax.plot(*tr[-1], zorder=6, **MARK["not_arrived"])
+    r = s.robots[0]
+    ax.plot(*r.start, color="black", zorder=5, **MARK["start"])
+    ax.plot(*r.goal, mec="black", zorder=5, **MARK["goal"])
+    kinds = {"start", "goal"} | ({"not_arrived"} if not all(res.arrived[0]
+                                                             for _, res in results) else set())
+    extra = legend_handles(kinds)
+    labels = [str(h.get_label()) for h in handles] + [text for _, text in extra]
+    ax.legend(handles + [h for h, _ in extra], labels, loc="lower right", fontsize=8)
+    ax.set_title("Simulation I: FAHP paths under the two preferences (exact run)",
+                 fontsize=10)
     return fig

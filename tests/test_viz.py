@@ -1,0 +1,193 @@
+"""What a figure shows: units, a legend of its markers, robots told apart (palette, start and
+goal markers, numbers), robots that did not arrive marked, the world's aspect ratio; the
+animation's frames."""
+
+import itertools
+
+import numpy as np
+import pytest
+from matplotlib.colors import to_rgb
+
+import fahpnav
+from fahpnav.viz import style
+from fahpnav.viz.animation import _Frames, save_animation
+from fahpnav.viz.sweep import axis_label, plot_sweep
+from fahpnav.viz.trajectories import plot_results, sim1_figure
+
+#: No two robot colours closer than this in CIELAB (CIE76 Delta E): ~2.3 is the least
+#: difference one sees side by side, 10+ is told apart at a glance on thin lines.
+MIN_DELTA_E = 15.0
+
+
+def _lab(color):
+    c = np.array(to_rgb(color))
+    c = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)  # sRGB -> linear
+    m = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722],
+                  [0.0193, 0.1192, 0.9505]])
+    xyz = m @ c / np.array([0.95047, 1.0, 1.08883])  # D65 white
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def test_lab_reference_values():
+    assert np.allclose(_lab("#FFFFFF"), [100, 0, 0], atol=0.05)
+    assert np.allclose(_lab("#FF0000"), [53.24, 80.09, 67.20], atol=0.1)
+
+
+@pytest.mark.parametrize("n", range(2, 13))
+def test_no_two_robot_colours_are_near_identical(n):
+    colors = style.robot_colors(n)
+    assert len(colors) == n
+    worst = min(np.linalg.norm(_lab(a) - _lab(b)) for a, b in itertools.combinations(colors, 2))
+    assert worst >= MIN_DELTA_E, (n, worst)
+
+
+def test_palettes_are_okabe_ito_then_tol_then_a_colormap():
+    assert style.robot_colors(8) == list(style.OKABE_ITO)
+    assert style.robot_colors(12)[0] == "#D1BBD7" and len(set(style.robot_colors(23))) == 23
+    many = style.robot_colors(60)
+    assert len(many) == 60 and len({tuple(c) for c in many}) == 60
+
+
+def test_units_rule():
+    assert style.units(fahpnav.load_scenario("sim2-8")) == "px"   # 20 px robots
+    assert style.units(fahpnav.load_scenario("sim3-1")) == "m"    # 1.1 m robots
+    assert style.units(fahpnav.load_scenario("sim1-dist")) == "m"
+    s = fahpnav.load_scenario("sim2-2")
+    robots = tuple(r.__class__(r.start, r.goal, style.PX_RADIUS_MIN) for r in s.robots)
+    assert style.units(s.with_(robots=robots)) == "px"
+
+
+def _texts(fig):
+    return [t.get_text() for t in fig.findobj(lambda a: hasattr(a, "get_text"))]
+
+
+def _legend_labels(fig):
+    return [t.get_text() for lg in fig.legends + [ax.get_legend() for ax in fig.axes
+                                                  if ax.get_legend()] for t in lg.get_texts()]
+
+
+@pytest.fixture(scope="module")
+def swap():
+    return fahpnav.run("sim2-4", noise=0.0)
+
+
+@pytest.fixture(scope="module")
+def jam():
+    """FAHP alone on the 4-robot crossing: robots that never arrive."""
+    return fahpnav.run("sim2-4", planner="fahp", noise=0.0, time_limit=8.0)
+
+
+def test_figure_has_units_legend_and_marks_who_did_not_arrive(swap, jam):
+    assert not jam.arrived.all()
+    fig = plot_results([swap, jam], titles=["ours", "fahp"], ncols=2)
+    for ax in fig.axes:
+        assert ax.get_xlabel() == "x (px)" and ax.get_ylabel() == "y (px)"
+    labels = _legend_labels(fig)
+    assert {"path", "start", "goal", "did not arrive (stuck or timed out)"} <= set(labels)
+    assert any("to scale" in t for t in labels)
+    # the black x sits at the final position of each robot that did not arrive
+    ax = fig.axes[1]
+    xs = [ln for ln in ax.get_lines() if ln.get_marker() == "x"]
+    assert len(xs) == 1
+    pts = np.column_stack(xs[0].get_data())
+    late = np.flatnonzero(~jam.arrived)
+    assert np.allclose(pts, jam.trajectories[-1, late])
+    assert not [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "x"]
+
+
+def test_starts_and_goals_in_the_robots_colours_and_numbered(swap):
+    fig = plot_results([swap], ncols=1)
+    ax = fig.axes[0]
+    colors = style.robot_colors(swap.scenario.n)
+    starts, goals = ax.collections[:2]
+    assert starts.get_offsets().tolist() == swap.scenario.starts().tolist()
+    assert goals.get_offsets().tolist() == swap.scenario.goals().tolist()
+    assert np.allclose(starts.get_facecolors()[:, :3], [to_rgb(c) for c in colors])
+    assert np.allclose(goals.get_edgecolors()[:, :3], [to_rgb(c) for c in colors])
+    assert len(goals.get_facecolors()) == 0  # hollow goals, filled starts
+    assert starts.get_sizes()[0] < goals.get_sizes()[0]  # starts smaller than goals
+    numbers = [t for t in _texts(fig) if t.isdigit()]
+    assert sorted(numbers) == sorted([str(i + 1) for i in range(swap.scenario.n)] * 2)
+
+
+def test_collisions_are_in_the_legend_when_there_are_some(swap):
+    fake = swap.__class__(**{**swap.__dict__,
+                             "collisions": [{"t": 1.0, "robots": [0, 1], "depth": 0.1}]})
+    labels = _legend_labels(plot_results([fake], ncols=1))
+    assert "overlap (collision)" in labels
+    assert "overlap (collision)" not in _legend_labels(plot_results([swap], ncols=1))
+
+
+@pytest.mark.parametrize("name", ["sim2-2", "sim2-4", "sim3-1", "sim1-dist"])
+def test_figure_keeps_the_worlds_aspect_ratio(tmp_path, name):
+    from PIL import Image
+
+    from fahpnav.viz.trajectories import save_figure
+
+    res = fahpnav.run(name, noise=0.0)
+    fig = plot_results([res], ncols=1, size=6)
+    save_figure(fig, tmp_path / "f.png")
+    ax = fig.axes[0]
+    x0, y0, x1, y1 = res.scenario.world.bounds
+    bbox = ax.get_window_extent()
+    assert bbox.height / bbox.width == pytest.approx((y1 - y0) / (x1 - x0), rel=0.02)
+    # the saved picture is cropped to what is drawn: no band of blank rows or columns
+    img = np.asarray(Image.open(tmp_path / "f.png").convert("L"))
+    for blank in ((img > 250).all(axis=1), (img > 250).all(axis=0)):
+        runs = np.diff(np.flatnonzero(np.diff(np.r_[0, blank.astype(int), 0])))[::2]
+        assert runs.max(initial=0) < 0.06 * len(blank), (name, runs)
+
+
+def test_titles_never_overlap_the_panel_above():
+    res = [fahpnav.run("sim2-2", noise=0.0)] * 4
+    fig = plot_results(res, titles=[f"panel {k}" for k in range(4)], ncols=2,
+                       suptitle="a long figure title")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    top, bottom = fig.axes[0], fig.axes[2]
+    title = bottom.title.get_window_extent(renderer)
+    assert title.y1 < top.get_tightbbox(renderer).y0  # the lower title below the upper panel
+    assert fig._suptitle.get_window_extent(renderer).y0 > \
+        top.title.get_window_extent(renderer).y1
+
+
+def test_sim1_figure_units_and_legend():
+    a = fahpnav.run("sim1-dist", noise=0.0)
+    fig = sim1_figure([("RM_dist", a), ("RM_safety", fahpnav.run("sim1-safety", noise=0.0))])
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "x (m)"
+    labels = _legend_labels(fig)
+    assert any(t.startswith("RM_dist: ") and " m, safety" in t for t in labels)
+    assert {"start", "goal"} <= set(labels)
+
+
+def test_sweep_plot_labels_units():
+    series = [(None, [0.0, 0.03], [1.0, 2.0], [0.1, 0.2], [3, 3])]
+    fig = plot_sweep(series, "noise.sigma", "mean_path_length", length="px")
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "noise.sigma (fraction)"
+    assert ax.get_ylabel().startswith("mean_path_length (px)")
+    assert axis_label("makespan", None, {"makespan": "s"}) == "makespan (s)"
+    assert axis_label("min_separation", None, {"min_separation": "L"}) == \
+        "min_separation (scenario units)"
+
+
+def test_animation_frames_and_formats(jam, tmp_path):
+    frames = _Frames(jam, max_frames=200, dpi=60)
+    w, h = frames.size
+    assert w % 2 == 0 and h % 2 == 0  # H.264 wants even sizes
+    first, last = frames.render(0), None
+    for f in range(1, len(frames.idx)):
+        last = frames.render(f)
+    assert first.shape == (h, w, 3) and not np.array_equal(first, last)
+    assert frames.ax.get_xlabel() == "x (px)"
+    calls = []
+    path = save_animation(jam, tmp_path / "a.gif", progress=lambda d, t: calls.append((d, t)),
+                          dpi=60)
+    assert path.stat().st_size > 0 and calls[-1] == (len(frames.idx), len(frames.idx))
+    mp4 = save_animation(jam, tmp_path / "a.mp4", dpi=60)
+    assert mp4.read_bytes()[4:8] == b"ftyp"
