@@ -8,11 +8,11 @@ STAMP := $(VENV)/.installed
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev,orca,ray,rl,navground]'
+	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[dev,orca,ray,rl,navground,video]'
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/fahpnav demo --out out/demo --seeds 3
+	$(BIN)/fahpnav demo --out out/demo --seeds 3 --force
 
 test: $(STAMP)
 	$(BIN)/ruff check .

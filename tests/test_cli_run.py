@@ -63,11 +63,44 @@ def test_validate_ok(cli):
     (["run", "sim1-dist", "--preference", "1,9,1/9;1/9,1,9;9,1/9,1"], "CR = "),
     (["run", "nosuch"], "unknown scenario 'nosuch'"),
     (["validate", "BAD"], "unknown key 'robts'; did you mean 'robots'?"),
+    (["run", "sim2-2", "--seed", "-1"], "--seed: expected a non-negative integer, got '-1'"),
+    (["run", "sim2-2", "--seed", "x"], "--seed: expected a non-negative integer, got 'x'"),
+    (["run", "sim2-2", "--noise", "0.7"], "--noise: expected a number in [0, 0.5]"),
+    (["run", "sim2-2", "--noise", "-0.1"], "--noise: expected a number in [0, 0.5]"),
+    (["run", "sim2-2", "--noise", "nan"], "--noise: expected a number in [0, 0.5]"),
+    (["run", "sim2-2", "--planner", "orca", "--rule", "nash-loss", "--preference", "safety"],
+     "--rule: planner orca has no parameter 'rule'"),
+    (["run", "sim2-2", "--planner", "orca", "--preference", "safety"],
+     "--preference: planner orca has no parameter 'preference'"),
+    (["run", "sim2-2", "--planner", "orca", "--set", "planner.horizon=3"],
+     "--set planner.horizon: planner orca has no parameter 'horizon'"),
+    (["run", "sim2-2", "--preference", "1,2;1/2,1"],
+     "preference: expected a 3x3 matrix (distance, safety, rotation), got 2x2"),
+    (["validate", "PREF2"], "fahp.preference: expected a 3x3 matrix"),
+    (["run", "PREF2"], "fahp.preference: expected a 3x3 matrix"),
+    (["validate", "RAYS"], "cannot start on this scenario: all robots must share the LiDAR"),
+    (["run", "RAYS"], "cannot start on this scenario: all robots must share the LiDAR"),
+    (["validate", "DUP"], "line 3, column 1: duplicate key 'robot' (first at line 2)"),
+    (["run", "sim2-2", "--video", "avi"], "--video: invalid choice: 'avi'"),
+    (["run", "sim2-2", "--gif", "--video", "mp4"], "--gif and --video mp4: choose one"),
 ])
 def test_bad_input_exit_2_one_line_no_files(cli, tmp_path, args, needle):
     bad = tmp_path / "bad.yaml"
     bad.write_text("world: {bounds: [0, 0, 10, 10]}\nrobts: []\n")
-    args = [str(bad) if a == "BAD" else a for a in args]
+    scene = {"world": {"bounds": [0, 0, 400, 200]}, "robot": {"radius": 20},
+             "robots": [{"start": [50, 100], "goal": [350, 100]},
+                        {"start": [350, 40], "goal": [50, 40]}]}
+    files = {"BAD": bad}
+    for key, change in (("PREF2", {"fahp": {"preference": "1,2;1/2,1"}}),
+                        ("RAYS", {"robots": [dict(scene["robots"][0], lidar={"rays": 7}),
+                                             scene["robots"][1]]})):
+        files[key] = tmp_path / f"{key}.yaml"
+        files[key].write_text(yaml.safe_dump({**scene, **change}))
+    files["DUP"] = tmp_path / "dup.yaml"
+    files["DUP"].write_text("world: {bounds: [0, 0, 400, 200]}\nrobot: {radius: 20}\n"
+                            "robot: {radius: 10}\n"
+                            "robots: [{start: [50, 100], goal: [350, 100]}]\n")
+    args = [str(files[a]) if a in files else a for a in args]
     out = tmp_path / "out"
     code, stdout, err = cli(*args, "--out", str(out)) if args[0] == "run" else cli(*args)
     assert code == 2

@@ -40,7 +40,7 @@ def test_table_shows_zero_weight_warning(cli):
         (["--matrix", "1,-2;-1/2,1"], "cell (1,2) must be positive"),
         (["--matrix", "1,x;1,1"], "cell (1,2) is not a number"),
         (["--matrix", "1,9,1/9;1/9,1,9;9,1/9,1"], "not below the limit 0.1"),
-        (["--preset", "dist", "--spread", "-1"], "spread must be a number >= 0"),
+        (["--preset", "dist", "--spread", "-1"], "--spread: expected a finite number >= 0"),
         (["--preset", "dist", "--method", "topsis"], "unknown weighting method 'topsis'"),
         (["--preset", "speed"], "unknown preset 'speed'"),
     ],

@@ -42,9 +42,11 @@ def test_cli_compare_writes_three_files(cli, tmp_path):
 @pytest.mark.parametrize("args, needle", [
     (["--planners", "fahp,magic"], "unknown planner 'magic'; choose from fahp, fahp-cgt, orca"),
     (["--planners", "fahp,fahp"], "listed twice"),
-    (["--seeds", "0"], "--seeds must be >= 1"),
-    (["--seeds", "-3"], "--seeds must be >= 1"),
-    (["--seeds", "two"], "invalid int value"),
+    (["--seeds", "0"], "--seeds: expected an integer >= 1, got '0'"),
+    (["--seeds", "-3"], "--seeds: expected an integer >= 1, got '-3'"),
+    (["--seeds", "two"], "--seeds: expected an integer >= 1, got 'two'"),
+    (["--video", "webm"], "--video: invalid choice: 'webm'"),
+    (["--video"], "--video needs --out"),
 ])
 def test_cli_compare_usage_errors(cli, args, needle):
     code, out, err = cli("compare", "sim2-2", *args)

@@ -154,19 +154,37 @@ def test_cli_round_trip_byte_identical(cli, tmp_path):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["circle", "--robots", "0"], "--robots must be an integer >= 1, got 0"),
-    (["warehouse", "--robots", "many"], "invalid int value: 'many'"),
-    (["circle", "--robots", "4", "--radius", "-2"], "--radius must be a finite number > 0"),
-    (["circle", "--robots", "4", "--radius", "inf"], "--radius must be a finite number > 0"),
-    (["random-swap", "--robots", "4", "--obstacles", "-1"], "--obstacles must be an integer"),
+    (["circle", "--robots", "0"], "--robots: expected an integer >= 1, got '0'"),
+    (["warehouse", "--robots", "many"], "--robots: expected an integer >= 1, got 'many'"),
+    (["circle", "--robots", "4", "--radius", "-2"], "--radius: expected a finite number > 0"),
+    (["circle", "--robots", "4", "--radius", "inf"], "--radius: expected a finite number > 0"),
+    (["random-swap", "--robots", "4", "--obstacles", "-1"],
+     "--obstacles: expected a non-negative integer, got '-1'"),
+    (["warehouse", "--robots", "4", "--seed", "-1"],
+     "--seed: expected a non-negative integer, got '-1'"),
     (["maze", "--robots", "4"], "invalid choice: 'maze'"),
     (["circle"], "required: --robots"),
-    (["circle", "--robots", "3", "--out", "/no/such/dir/x.yaml"], "cannot write"),
+    (["circle", "--robots", "3", "--out", "/no/such/dir/x.yaml"],
+     "--out /no/such/dir/x.yaml: no such directory /no/such/dir"),
+    (["circle", "--robots", "3", "--out", "EXISTS"], "file exists; add --force to replace it"),
+    (["circle", "--robots", "3", "--out", "DIR"], "is a directory, not a file"),
 ])
-def test_cli_bad_input_one_line_exit_2(cli, args, needle):
+def test_cli_bad_input_one_line_exit_2(cli, tmp_path, args, needle):
+    (tmp_path / "exists.yaml").write_text("keep me\n")
+    args = [str(tmp_path / "exists.yaml") if a == "EXISTS" else str(tmp_path) if a == "DIR"
+            else a for a in args]
     code, out, err = cli("generate", *args)
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and needle in err, err
+    assert (tmp_path / "exists.yaml").read_text() == "keep me\n"  # nothing overwritten
+
+
+def test_cli_generate_force_replaces_an_existing_file(cli, tmp_path):
+    f = tmp_path / "c.yaml"
+    f.write_text("old\n")
+    code, _, err = cli("generate", "circle", "--robots", "3", "--out", str(f), "--force")
+    assert code == 0, err
+    assert load_scenario(f).n == 3
 
 
 @pytest.mark.parametrize("d", [g.random_swap(6, obstacles=3, seed=0), g.warehouse(6, seed=0)],

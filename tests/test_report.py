@@ -29,7 +29,8 @@ def test_reproduce_subset_writes_report(tmp_path):
 
 def test_reproduce_rejects_bad_seeds(cli, tmp_path):
     code, out, err = cli("reproduce", "--seeds", "0", "--out", str(tmp_path / "r"))
-    assert code == 2 and "--seeds must be >= 1" in err and out == ""
+    assert code == 2 and "--seeds: expected an integer >= 1, got '0'" in err and out == ""
+    assert not (tmp_path / "r").exists()
 
 
 def _timeless(x):
@@ -55,7 +56,8 @@ def test_reproduce_numbers_do_not_depend_on_the_worker_count(tmp_path):
 
 def test_reproduce_rejects_bad_workers(cli, tmp_path):
     code, out, err = cli("reproduce", "--workers", "0", "--out", str(tmp_path / "r"))
-    assert code == 2 and "--workers must be >= 1" in err and out == ""
+    assert code == 2 and "--workers: expected an integer >= 1, got '0'" in err and out == ""
+    assert not (tmp_path / "r").exists()
 
 
 def test_the_paper_unit_divides_every_path_by_620_px():

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.errors import InputError
 from ..io.files import atomic_write, jsonable, write_json
 from ..planners.registry import PLANNERS, planner_for
 from .metrics import ci95, row
@@ -37,16 +38,17 @@ class Comparison:
 
 
 def parse_planners(text: str) -> list[str]:
-    """``"fahp-cgt,orca"`` -> names; unknown or repeated names raise ValueError (one line)."""
+    """``"fahp-cgt,orca"`` -> names; unknown or repeated names raise InputError (one line)."""
     names = [p.strip() for p in str(text).split(",") if p.strip()]
     if not names:
-        raise ValueError(f"--planners: no planner given; choose from {', '.join(PLANNERS)}")
+        raise InputError(f"--planners: no planner given; choose from {', '.join(PLANNERS)}")
     bad = [p for p in names if p not in PLANNERS]
     if bad:
-        raise ValueError(f"unknown planner {bad[0]!r}; choose from {', '.join(PLANNERS)}")
+        raise InputError(f"--planners: unknown planner {bad[0]!r}; choose from "
+                         f"{', '.join(PLANNERS)}")
     dup = sorted({p for p in names if names.count(p) > 1})
     if dup:
-        raise ValueError(f"planner {dup[0]!r} is listed twice")
+        raise InputError(f"--planners: planner {dup[0]!r} is listed twice")
     return names
 
 
@@ -102,7 +104,7 @@ def compare(scenario, planners, seeds: int = 5, progress=None) -> Comparison:
     """Run every planner (names of ``fahpnav.planners.registry.PLANNERS``) on
     ``scenario``."""
     if int(seeds) < 1:
-        raise ValueError(f"--seeds must be >= 1, got {seeds}")
+        raise InputError(f"--seeds: expected an integer >= 1, got {seeds}")
     names = parse_planners(planners if isinstance(planners, str) else ",".join(planners))
     rows: list[dict] = []
     exact_runs: dict = {}

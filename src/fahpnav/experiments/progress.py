@@ -1,45 +1,80 @@
-"""Progress of long work on stderr: a bar with an ETA on a terminal, one line per 10% in a
-log (so a CI log gets lines, not carriage returns)."""
+"""Progress of long work on stderr, aware of where stderr goes.
+
+On a terminal: a tqdm bar (count, rate, ETA) redrawn in place. Anywhere else (a CI log, a
+file, a pipe): no carriage returns, one plain line per 10% (tqdm's own text), so a log
+reads as lines. ``enabled=False`` (the CLI's ``--quiet``) shows nothing. ``delay``: show
+nothing until the work has taken that long (a run that ends in a second stays quiet).
+"""
 
 from __future__ import annotations
 
 import sys
 import time
 
+from tqdm import tqdm
+
 __all__ = ["Bar", "clock"]
 
 
 class Bar:
-    """A minimal progress bar on stderr with an ETA; on a non-terminal (CI logs) one line per
-    10%. ``done``: items already finished before this bar started (a resumed sweep); the ETA
-    is the time per item measured since then times the items left."""
+    """``Bar(total, label)``, then ``step(what)`` per item done (or ``update(n)`` to set
+    the count); ``close()`` at the end (or use it as a context manager). ``done``: items
+    finished before this bar started (a resumed sweep): the ETA counts only the others.
+    ``unit``: what an item is (``runs``, ``cycles``, ``frames``)."""
 
-    def __init__(self, total: int, label: str, enabled: bool = True, done: int = 0):
-        self.total, self.n, self.label, self.enabled = total, done, label, enabled
-        self.start, self.t0 = done, time.monotonic()
-        self.tty = sys.stderr.isatty()
+    def __init__(self, total: int, label: str, enabled: bool = True, done: int = 0,
+                 unit: str = "runs", delay: float = 0.0, stream=None):
+        self.total, self.n, self.label, self.unit = int(total), int(done), label, unit
+        self.start, self.t0, self.delay = int(done), time.monotonic(), float(delay)
+        self.stream = sys.stderr if stream is None else stream
+        self.enabled = bool(enabled) and self.total > 0
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.last_decile = (10 * self.n) // max(1, self.total)
+        self.bar = None
+        if self.enabled and self.tty:
+            self.bar = tqdm(total=self.total, initial=self.n, desc=label, unit=f" {unit}",
+                            file=self.stream, delay=self.delay, dynamic_ncols=True,
+                            leave=True, mininterval=0.2)
 
-    def eta(self) -> str:
-        elapsed = time.monotonic() - self.t0
-        if self.n >= self.total:
-            return f"in {clock(elapsed)}"
-        if self.n == self.start:
-            return "ETA -"
-        return f"ETA {clock(elapsed / (self.n - self.start) * (self.total - self.n))}"
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
 
     def step(self, what: str = "") -> None:
-        self.n += 1
-        if not self.enabled:
+        self.update(self.n + 1, what)
+
+    def update(self, n: int, what: str = "") -> None:
+        """The count is now ``n``."""
+        n = min(int(n), self.total)
+        grew, self.n = n - self.n, n
+        if not self.enabled or grew <= 0:
             return
-        w = 28
-        fill = int(w * self.n / self.total)
-        line = (f"{self.label} [{'#' * fill}{'.' * (w - fill)}] {self.n}/{self.total} "
-                f"{self.eta():<10} {what:<28}")
-        if self.tty:
-            sys.stderr.write("\r" + line + ("\n" if self.n == self.total else ""))
-        elif (10 * self.n) // self.total > (10 * (self.n - 1)) // self.total:
-            sys.stderr.write(line.rstrip() + "\n")
-        sys.stderr.flush()
+        if self.bar is not None:
+            if what:
+                self.bar.set_postfix_str(what, refresh=False)
+            self.bar.update(grew)
+            return
+        decile = (10 * n) // self.total
+        if decile > self.last_decile:
+            self.last_decile = decile
+            if time.monotonic() - self.t0 >= self.delay:
+                self._line(what)
+
+    def _line(self, what: str) -> None:
+        elapsed = time.monotonic() - self.t0
+        rate = (self.n - self.start) / elapsed if elapsed > 0 else None
+        text = tqdm.format_meter(self.n, self.total, elapsed, ncols=0, prefix=self.label,
+                                 unit=f" {self.unit}", rate=rate, initial=self.start)
+        self.stream.write(text.replace("\r", "") + (f" {what}" if what else "") + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def clock(seconds: float) -> str:

@@ -103,11 +103,9 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
     from .report import write_report
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     names = list(scenarios or PAPER)
     jobs = [(n, label, k, profile) for n in names for label in _variants(n)
             for k in range(1 + seeds)]
-    bar = Bar(len(jobs), "reproduce", progress)
     alone = {}
     for name in names:  # Table 8: each robot driving alone, per noise seed and profile
         if name.startswith("sim3"):
@@ -116,7 +114,7 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
                 alone[name, prof] = [alone_paths(s.with_(noise=0.0), 0)] + [
                     alone_paths(s, k) for k in range(seeds)]
     done = {}
-    with make_executor("local", workers) as pool:
+    with make_executor("local", workers) as pool, Bar(len(jobs), "reproduce", progress) as bar:
         for job, res, err in pool.map_unordered(_one_run, jobs):
             done[job] = (res, err)
             bar.step(f"{job[0]} {job[1].split(' ')[0]}")
@@ -127,4 +125,5 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
             cells[name, label] = _cell(name, [done[(name, label, k, profile)]
                                               for k in range(1 + seeds)],
                                        alone.get((name, prof)))
+    out.mkdir(parents=True, exist_ok=True)  # only now: a failed or stopped run leaves none
     return write_report(out, names, cells, alone, seeds, profile)

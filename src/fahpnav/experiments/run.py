@@ -9,14 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import InputError
 from ..io.files import atomic_write, write_json
 from ..planners.registry import planner_for
 from ..sim.engine import Simulation, Timing
 from ..sim.result import SimResult
 from ..sim.scenario import Scenario
 
-__all__ = ["run", "run_scenario", "timed_run", "write_run", "alone_paths", "result_dict",
-           "trajectories_csv"]
+__all__ = ["run", "run_scenario", "timed_run", "write_run", "write_animation", "alone_paths",
+           "result_dict", "trajectories_csv"]
 
 
 def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
@@ -29,7 +30,8 @@ def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
     ``seed``: the noise seed (default 0: the same run every time; ``None`` draws fresh
     entropy). ``overrides``: scenario fields (``noise=0.0`` for the exact run,
     ``time_limit``, ...) or the planner's parameters (``horizon=6``, ``profile="paper"``,
-    ``rule="nash-loss"``); an unknown name raises ``ValueError`` naming the closest one.
+    ``rule="nash-loss"``); an unknown name raises ``InputError`` (a ``ValueError``) naming
+    the closest one.
     """
     import dataclasses
     import difflib
@@ -46,7 +48,7 @@ def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
         for k in overrides:
             if k not in fields | keys:
                 close = difflib.get_close_matches(k, sorted(fields | keys), n=1)
-                raise ValueError(f"run: unknown override {k!r}"
+                raise InputError(f"run: unknown override {k!r}"
                                  + (f"; did you mean {close[0]!r}?" if close else ""))
         s = s.with_(**{k: v for k, v in overrides.items() if k in fields})
         planner = planner_for(s, name, **{k: v for k, v in overrides.items() if k in keys})
@@ -72,13 +74,26 @@ def alone_paths(scenario: Scenario, seed: int | None = 0) -> np.ndarray:
     return out
 
 
+#: A run shows its progress (cycles of the time limit, ETA) once it has taken this long,
+#: seconds: a small scene finishes quietly, a big one says where it is.
+RUN_PROGRESS_DELAY = 2.0
+
+
 def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None = None,
-              alone: bool = False, planner=None) -> tuple[SimResult, Timing]:
+              alone: bool = False, planner=None,
+              progress: bool = False) -> tuple[SimResult, Timing]:
     """One run and its timing. ``planner``: a planner object (default: a fresh one of the
     scenario's planner); ``noise`` overrides the scenario's sigma; ``alone`` also runs each
-    robot alone (``alone_paths``) and puts its paths in the result's extras."""
+    robot alone (``alone_paths``) and puts its paths in the result's extras. ``progress``:
+    cycles done of the time limit's, with an ETA, on stderr (``progress.Bar``) once the
+    run has taken ``RUN_PROGRESS_DELAY`` s; the run usually ends before the limit."""
+    from .progress import Bar
+
     sim = Simulation(scenario, planner or planner_for(scenario), noise=noise)
-    res = sim.run(seed)
+    limit = int(np.ceil(scenario.time_limit / scenario.dt))
+    with Bar(limit, f"run {scenario.name}", progress, unit="cycles",
+             delay=RUN_PROGRESS_DELAY) as bar:
+        res = sim.run(seed, progress=lambda k, total: bar.update(k))
     if alone:
         res.extras["alone_path_length"] = alone_paths(scenario.with_(noise=res.noise), seed)
     return res, sim.timing
@@ -119,9 +134,11 @@ def trajectories_csv(res: SimResult) -> str:
     return buf.getvalue()
 
 
-def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = None) -> None:
-    """result.json, trajectories.csv, trajectory.png (and run.gif), each written atomically."""
-    from ..viz.animation import save_gif
+def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = None, *,
+              video: str | None = None, progress: bool = False) -> list[str]:
+    """result.json, trajectories.csv, trajectory.png (and run.mp4 or run.gif: ``video``
+    ``"mp4"`` or ``"gif"``; ``gif=True`` is ``video="gif"``), each written atomically;
+    returns the names written. ``progress``: the animation's frames on stderr."""
     from ..viz.trajectories import plot_results, save_figure
 
     out = Path(out)
@@ -129,5 +146,20 @@ def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = No
     with atomic_write(out / "trajectories.csv") as fh:
         fh.write(trajectories_csv(res))
     save_figure(plot_results([res], ncols=1, size=6), out / "trajectory.png")
-    if gif:
-        save_gif(res, out / "run.gif")
+    names = ["result.json", "trajectories.csv", "trajectory.png"]
+    video = video or ("gif" if gif else None)
+    if video:
+        names.append(write_animation(res, out / f"run.{video}", progress=progress).name)
+    return names
+
+
+def write_animation(res: SimResult, path, *, progress: bool = False) -> Path:
+    """An animation of ``res`` (``viz.animation.save_animation``, format by the suffix),
+    its frames counted on stderr when ``progress``."""
+    from ..viz.animation import save_animation
+    from .progress import Bar
+
+    path = Path(path)
+    frames = min(200, len(res.trajectories))
+    with Bar(frames, f"writing {path.name}", progress, unit="frames", delay=0.5) as bar:
+        return save_animation(res, path, progress=lambda done, total: bar.update(done))

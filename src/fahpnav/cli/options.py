@@ -1,0 +1,138 @@
+"""Options shared by the commands: argument types that name their option when they refuse a
+value, the scenario a command runs (its file with the options applied), and the start-up
+check that ``validate`` and ``run`` share."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .errors import UsageError
+
+__all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
+           "non_negative_float", "scenario_from_args", "check_startup", "PLANNER_OPTIONS",
+           "MAX_NOISE"]
+
+#: The largest noise sigma an option takes: 0.5 is already a range error of 50% per ray and
+#: a position error of half a step per axis; beyond it the "noise" is the whole signal.
+MAX_NOISE = 0.5
+
+
+def _number(text: str, conv):
+    try:
+        v = conv(text)
+    except ValueError:
+        return None
+    return v if conv is int or math.isfinite(v) else None
+
+
+def non_negative_int(text: str) -> int:
+    v = _number(text, int)
+    if v is None or v < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    v = _number(text, int)
+    if v is None or v < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return v
+
+
+def positive_float(text: str) -> float:
+    v = _number(text, float)
+    if v is None or v <= 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return v
+
+
+def non_negative_float(text: str) -> float:
+    v = _number(text, float)
+    if v is None or v < 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return v
+
+
+def noise_sigma(text: str) -> float:
+    v = _number(text, float)
+    if v is None or not 0 <= v <= MAX_NOISE:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, {MAX_NOISE:g}] (0: the "
+                                         f"exact run; 0.03: the paper's 3%), got {text!r}")
+    return v
+
+
+#: Options that set a planner parameter: option -> key under planner:.
+PLANNER_OPTIONS = {"rule": "rule", "preference": "preference", "method": "method",
+                   "profile": "profile"}
+
+
+def scenario_from_args(args):
+    """The scenario of ``args.scenario`` with the command's options applied: ``--planner``
+    (the file's planner parameters that the new planner takes carry over), ``--rule``,
+    ``--preference``, ``--method``, ``--profile``, ``--noise`` and each ``--set KEY=VALUE``
+    (any scenario key by its dotted name). An option that sets a parameter the planner does
+    not take is refused naming the option: ``--rule: planner orca has no parameter 'rule'``.
+    """
+    from ..experiments.sweep import parse_set
+    from ..io.scenarios import apply_override, load_scenario, parse_scenario
+    from ..planners.registry import PLANNERS, planner_keys
+
+    s = load_scenario(args.scenario)
+    d = s.to_dict()
+    name = getattr(args, "planner", None) or s.planner
+    if name != s.planner:
+        if name not in PLANNERS:
+            raise UsageError(f"--planner: unknown planner {name!r}; choose one of "
+                             f"{', '.join(PLANNERS)}")
+        keys = planner_keys(name)
+        d["planner"] = {"name": name, **{k: v for k, v in d["planner"].items() if k in keys}}
+        if "fahp" in d:  # so too the file's fahp: section (orca takes no preference)
+            d["fahp"] = {k: v for k, v in d["fahp"].items() if k in keys}
+    keys = planner_keys(name)
+    given = []
+
+    def takes(option: str, key: str) -> None:
+        if key not in keys:
+            raise UsageError(f"{option}: planner {name} has no parameter {key!r}"
+                             + (f" (it takes {', '.join(keys)})" if keys else ""))
+
+    for opt, key in PLANNER_OPTIONS.items():
+        value = getattr(args, opt, None)
+        if value is not None:
+            takes(f"--{opt}", key)
+            d.get("fahp", {}).pop(key, None)  # the option replaces the file's fahp: key
+            d = apply_override(d, f"planner.{key}", value)
+            given.append(f"--{opt}")
+    if getattr(args, "noise", None) is not None:
+        d["noise"]["sigma"] = args.noise
+    for text in getattr(args, "set", None) or []:
+        try:
+            key, values = parse_set(text)
+        except ValueError as exc:
+            raise UsageError(str(exc).replace("give planners with --planners",
+                                              "give the planner with --planner")) from None
+        if len(values) != 1:
+            raise UsageError(f"--set {key}: one value here (sweep takes several)")
+        if key.startswith("planner."):
+            takes(f"--set {key}", key.split(".")[1])
+            d.get("fahp", {}).pop(key.split(".", 1)[1], None)
+        d = apply_override(d, key, values[0])
+        given.append(f"--set {key}")
+    return parse_scenario(d, s.name + (f" with {', '.join(given)}" if given else ""))
+
+
+def check_startup(scenario, source: str) -> None:
+    """Build the scenario's planner and start it on the scenario, as a run does first:
+    anything the planner refuses at start-up (LiDARs of different ray counts, a missing
+    optional dependency, ...) is refused here, as one line naming ``source``."""
+    from ..planners.registry import planner_for
+
+    try:
+        planner_for(scenario).reset(scenario)
+    except UsageError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - whatever the planner refuses, said as input
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise UsageError(f"{source}: planner {scenario.planner} cannot start on this "
+                         f"scenario: {text}") from None
