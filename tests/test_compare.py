@@ -37,6 +37,7 @@ def test_cli_compare_writes_three_files(cli, tmp_path):
     md = (out / "compare.md").read_text()
     for name in rows:
         assert f"| {name} |" in md and f"| {name} |" in stdout
+    assert "lengths in px, times in s" in md.splitlines()[2]  # the table states its units
 
 
 @pytest.mark.parametrize("args, needle", [

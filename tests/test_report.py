@@ -20,6 +20,10 @@ def test_reproduce_subset_writes_report(tmp_path):
         assert (tmp_path / f).stat().st_size > 0
     html = (tmp_path / "report.html").read_text()
     assert "data:image/png;base64," in html  # self-contained
+    # every figure has its caption (naming the markers), and the best cell is marked
+    assert html.count("<figure>") == html.count("<figcaption>") == 3  # sim1, 2 scenarios
+    assert "a black x a robot that did not arrive" in html
+    assert html.count("class='best'") == 1  # sim2-2's row (Sim I has two preferences)
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["sim2-2"]["paper"] == PAPER["sim2-2"]
     cgt = data["sim2-2"]["planners"]["fahp-cgt (ours)"]

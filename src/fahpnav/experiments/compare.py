@@ -157,8 +157,14 @@ def markdown_table(c: Comparison) -> str:
     """The comparison as a Markdown table (also what the CLI prints): seeds as mean +- the
     95% confidence half-width (Student t), the exact run in brackets."""
     cols = HEADER.count("|") - 1
+    unit = ""
+    if c.exact:
+        from ..viz.style import units
+
+        unit = f"; lengths in {units(next(iter(c.exact.values())).scenario)}, times in s"
     lines = [f"{c.scenario}: exact run + {c.seeds} noise seed(s) (sigma {c.noise:g}) per "
-             "planner, common random numbers; path figures over the robots that arrived",
+             "planner, common random numbers; path figures over the robots that arrived"
+             + unit,
              "", HEADER, "|" + "---|" * cols]
     for r in c.rows:
         if r["status"] != "ok":

@@ -101,8 +101,9 @@ def _caption(name: str) -> str:
     if name == "sim1":
         return ("Simulation I (Figure 5): the exact runs of RM_dist and RM_safety on our "
                 "obstacle field; RM_dist is shorter, RM_safety keeps farther from obstacles.")
-    return (f"{name}: each column's exact run (noise 0), true trajectories; robots to scale at "
-            "a few instants; a red cross marks any overlap.")
+    return (f"{name}: each column's exact run (noise 0), true trajectories; starts are filled "
+            "dots and goals hollow triangles in each robot's colour; robots to scale at a few "
+            "instants; a red X marks any overlap, a black x a robot that did not arrive.")
 
 
 def write_report(out: Path, names, cells: dict, alone: dict, seeds: int,
