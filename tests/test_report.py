@@ -20,6 +20,10 @@ def test_reproduce_subset_writes_report(tmp_path):
         assert (tmp_path / f).stat().st_size > 0
     html = (tmp_path / "report.html").read_text()
     assert "data:image/png;base64," in html  # self-contained
+    # every figure has its caption (naming the markers), and the best cell is marked
+    assert html.count("<figure>") == html.count("<figcaption>") == 3  # sim1, 2 scenarios
+    assert "a black x a robot that did not arrive" in html
+    assert html.count("class='best'") == 1  # sim2-2's row (Sim I has two preferences)
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["sim2-2"]["paper"] == PAPER["sim2-2"]
     cgt = data["sim2-2"]["planners"]["fahp-cgt (ours)"]
@@ -29,7 +33,8 @@ def test_reproduce_subset_writes_report(tmp_path):
 
 def test_reproduce_rejects_bad_seeds(cli, tmp_path):
     code, out, err = cli("reproduce", "--seeds", "0", "--out", str(tmp_path / "r"))
-    assert code == 2 and "--seeds must be >= 1" in err and out == ""
+    assert code == 2 and "--seeds: expected an integer >= 1, got '0'" in err and out == ""
+    assert not (tmp_path / "r").exists()
 
 
 def _timeless(x):
@@ -55,7 +60,8 @@ def test_reproduce_numbers_do_not_depend_on_the_worker_count(tmp_path):
 
 def test_reproduce_rejects_bad_workers(cli, tmp_path):
     code, out, err = cli("reproduce", "--workers", "0", "--out", str(tmp_path / "r"))
-    assert code == 2 and "--workers must be >= 1" in err and out == ""
+    assert code == 2 and "--workers: expected an integer >= 1, got '0'" in err and out == ""
+    assert not (tmp_path / "r").exists()
 
 
 def test_the_paper_unit_divides_every_path_by_620_px():
