@@ -150,6 +150,9 @@ def test_cli_round_trip_byte_identical(cli, tmp_path):
                                      "--obstacles 6")
     code, out, _ = cli("generate", "warehouse", "--robots", "5")
     assert code == 0 and len(yaml.safe_load(out)["robots"]) == 5  # standard output
+    for kind, n in (("doorway", 6), ("corridor", 4), ("pocket", 1)):  # the narrow places
+        code, out, err = cli("generate", kind, *(["--robots", str(n)] if n > 1 else []))
+        assert code == 0 and len(yaml.safe_load(out)["robots"]) == n, err
     assert load_scenario(f1).n == 30
 
 
@@ -163,6 +166,8 @@ def test_cli_round_trip_byte_identical(cli, tmp_path):
     (["warehouse", "--robots", "4", "--seed", "-1"],
      "--seed: expected a non-negative integer, got '-1'"),
     (["maze", "--robots", "4"], "invalid choice: 'maze'"),
+    (["corridor", "--robots", "20"], "--robots must be at most 14"),
+    (["pocket", "--robots", "2"], "unrecognized arguments: --robots 2"),
     (["circle"], "required: --robots"),
     (["circle", "--robots", "3", "--out", "/no/such/dir/x.yaml"],
      "--out /no/such/dir/x.yaml: no such directory /no/such/dir"),

@@ -232,17 +232,17 @@ def cmd_compare(args) -> int:
 def cmd_generate(args) -> int:
     from ..io.files import atomic_write
     from ..io.scenarios import scenario_yaml
-    from ..sim import generate
+    from ..sim import generate, passages
 
     target = OutFile(args.out, force=args.force) if args.out is not None else None
-    kw = {"robots": args.robots}
+    kw = {"robots": args.robots} if args.kind != "pocket" else {}
     if args.radius is not None:
         kw["radius"] = args.radius
-    if args.kind != "circle":
+    if args.kind in ("random-swap", "warehouse"):
         kw["seed"] = args.seed
     if args.kind == "random-swap":
         kw["obstacles"] = args.obstacles
-    d = generate.KINDS[args.kind](**kw)
+    d = {**generate.KINDS, **passages.KINDS}[args.kind](**kw)
     command = " ".join(["fahpnav generate", args.kind]
                        + [f"--{k} {v:g}" if isinstance(v, float) else f"--{k} {v}"
                           for k, v in kw.items()])

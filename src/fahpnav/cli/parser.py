@@ -202,6 +202,28 @@ def _add_generate(sub) -> None:
                            help="number of random obstacles M >= 0")
         _out(k, "write the scenario to this file (default: standard output)", file=True)
         k.set_defaults(func=c.cmd_generate)
+    for kind, text, rule in (
+            ("doorway", "a swap between two rooms through a door one robot wide",
+             "Two rooms 18 R x 24 R joined by a door 4 R wide in a wall 2 R thick (two "
+             "robots abreast\nneed 4.2 R); half the robots start in each room and drive to "
+             "the mirror place in the\nother."),
+            ("corridor", "robots from both ends of a corridor one robot wide",
+             "Two rooms 18 R x 24 R joined by a corridor 3 R wide and 12 R long (two robots "
+             "cannot pass\nin it); half the robots start in each room: one side must wait "
+             "its turn."),
+            ("pocket", "one robot, its goal behind a U-shaped pocket",
+             "One robot whose straight line to its goal ends in a U-shaped pocket open "
+             "toward it (inside\n6 R x 6 R): the local minimum of a straight-line distance "
+             "objective.")):
+        k = kinds.add_parser(kind, help=text, description=rule + " Lengths in robot radii "
+                             "R.", formatter_class=_Help, parents=[_common()])
+        if kind != "pocket":
+            k.add_argument("--robots", type=positive_int, default=4,
+                           help="number of robots, 1-14")
+        k.add_argument("--radius", type=positive_float, help="robot radius R in scenario "
+                       "units (default 20 px, as sim2-*)")
+        _out(k, "write the scenario to this file (default: standard output)", file=True)
+        k.set_defaults(func=c.cmd_generate)
 
 
 def _add_sweep(sub) -> None:

@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .generate import RADIUS_PX, _check, _rounder, _scenario
+from .generate import RADIUS_PX, GenerateError, _check, _rounder, _scenario
 
-__all__ = ["doorway", "corridor", "pocket", "DOOR", "CORRIDOR_WIDTH", "CORRIDOR_LENGTH"]
+__all__ = ["doorway", "corridor", "pocket", "DOOR", "CORRIDOR_WIDTH", "CORRIDOR_LENGTH",
+           "KINDS", "MAX_ROBOTS"]
 
 ROOM = (18.0, 24.0)        # each room: width (along the passage) and height
 WALL = 2.0                 # the wall between the doorway's rooms
@@ -29,6 +30,7 @@ DOOR = 4.0                 # the door: one robot with 1 R to spare, not two abre
 CORRIDOR_WIDTH = 3.0       # one robot (2 R) and 0.5 R each side: two cannot pass
 CORRIDOR_LENGTH = 12.0
 PLACES = 3.0               # robots start and end this far apart (> d_min + margin)
+MAX_ROBOTS = 2 * int(ROOM[1] / PLACES - 1)  # the two rooms' columns of places
 
 
 def _rect(r, x0, y0, x1, y1):
@@ -52,8 +54,9 @@ def _two_rooms(name, robots, radius, gap, opening, what):
     """Two rooms ``gap`` R apart joined by a passage ``opening`` R wide (the walls above and
     below it are the obstacles); a swap of ``robots`` between them (``_rooms``)."""
     _check(robots, radius)
-    if robots > 2 * int(ROOM[1] / PLACES - 1):
-        raise ValueError(f"--robots: at most {2 * int(ROOM[1] / PLACES - 1)} fit the rooms")
+    if robots > MAX_ROBOTS:
+        raise GenerateError(f"--robots must be at most {MAX_ROBOTS} (what fits the two "
+                            f"rooms), got {robots}")
     R, (w, h) = float(radius), ROOM
     r = _rounder(R)
     x0, x1 = w * R, (w + gap) * R
@@ -93,3 +96,7 @@ def pocket(radius: float = RADIUS_PX) -> dict:
     desc = ("Generated: one robot whose goal lies behind a U-shaped pocket that opens toward "
             "it (fahpnav.sim.passages.pocket).")
     return _scenario("pocket", desc, [0, 0, 36 * R, 24 * R], obs, start, goal, R)
+
+
+#: ``fahpnav generate`` kinds of this module (``pocket`` takes no ``robots``).
+KINDS = {"doorway": doorway, "corridor": corridor, "pocket": pocket}
