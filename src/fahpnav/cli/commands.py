@@ -14,6 +14,69 @@ from .errors import UsageError
 from .options import check_startup, scenario_from_args
 from .outputs import OutDir, OutFile
 
+# --------------------------------------------------------------------------- planners
+
+#: The extra a planner needs (``pip install 'fahpnav[EXTRA]'``) and the module it brings.
+_NEEDS = {"orca": ("orca", "pyrvo"), **{n: ("navground", "navground.core")
+                                        for n in ("hrvo", "hl", "social-force",
+                                                  "navground-orca")}}
+
+
+def _installed(module: str) -> bool:
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:  # a missing parent package
+        return False
+
+
+def cmd_planners(args) -> int:
+    """The planners, or one planner's parameters with their defaults and the paper's."""
+    import textwrap
+
+    from ..planners import PLANNERS
+    from ..planners.registry import SUMMARY
+
+    if args.name is None:
+        rows = []
+        for name, cls in PLANNERS.items():
+            extra, module = _NEEDS.get(name, (None, None))
+            ok = module is None or _installed(module)
+            cfg = getattr(cls, "Config", None)
+            doc = SUMMARY.get(name, "")
+            rows.append({"name": name, "parameters": len(cfg.keys()) if cfg else 0,
+                         "installed": ok, "extra": extra, "description": doc})
+        if args.json:
+            print(json.dumps(rows, indent=2))
+            return 0
+        width = max(len(r["name"]) for r in rows)
+        for r in rows:
+            note = "" if r["installed"] else f"  (needs: pip install 'fahpnav[{r['extra']}]')"
+            print(f"{r['name']:<{width}}  {r['parameters']:>2} parameters  "
+                  f"{r['description']}{note}")
+        print("\nfahpnav planners NAME: its parameters (scenario `planner:` keys, or --set "
+              "planner.KEY=VALUE)")
+        return 0
+    if args.name not in PLANNERS:
+        raise UsageError(f"planners: unknown planner {args.name!r}; choose one of "
+                         f"{', '.join(PLANNERS)}")
+    cfg = getattr(PLANNERS[args.name], "Config", None)
+    rows = [{"key": k, "default": d, "paper": p, "doc": doc}
+            for k, d, p, doc in (cfg.describe() if cfg else [])]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    print(f"{args.name}: {len(rows)} parameters (default; profile paper's value; what it "
+          f"does)\n")
+    for r in rows:
+        paper = "" if r["paper"] == "same" else f"; paper: {r['paper']}"
+        print(f"{r['key']} = {r['default']}{paper}")
+        print(textwrap.fill(r["doc"], width=92, initial_indent="    ",
+                            subsequent_indent="    "))
+    return 0
+
+
 # --------------------------------------------------------------------------- weights
 
 

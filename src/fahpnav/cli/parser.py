@@ -99,6 +99,17 @@ def _add_scenarios(sub) -> None:
     sc.set_defaults(func=c.cmd_scenarios)
 
 
+def _add_planners(sub) -> None:
+    pl = _sub(sub, "planners", "list the planners, or one planner's parameters",
+              "Without NAME: every planner, how many parameters it has and whether it is "
+              "installed.\nWith NAME: each parameter (a scenario's `planner:` key, or --set "
+              "planner.KEY=VALUE),\nits default, its value under `profile: paper`, and what "
+              "it does, with the measurement\nbehind a tuned default.")
+    pl.add_argument("name", nargs="?", metavar="NAME", help="a planner, e.g. fahp-cgt")
+    pl.add_argument("--json", action="store_true", help="print JSON")
+    pl.set_defaults(func=c.cmd_planners)
+
+
 def _add_validate(sub) -> None:
     v = _sub(sub, "validate", "check a scenario file",
              "Every check that `run` makes before it starts: the YAML (no duplicate keys, "
@@ -309,7 +320,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
                            metavar="COMMAND")
-    for add in (_add_weights, _add_scenarios, _add_validate, _add_run, _add_compare,
+    for add in (_add_weights, _add_scenarios, _add_planners, _add_validate, _add_run, _add_compare,
                 _add_reproduce, _add_generate, _add_sweep, _add_ablate, _add_plot_sweep,
                 _add_demo):
         add(sub)

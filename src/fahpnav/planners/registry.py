@@ -26,8 +26,8 @@ from .fahp_cgt import FahpCgtPlanner
 from .navground import NAVGROUND_PLANNERS
 from .orca import OrcaPlanner
 
-__all__ = ["PLANNERS", "make_planner", "planner_names", "planner_for", "check_scenario",
-           "planner_keys"]
+__all__ = ["PLANNERS", "SUMMARY", "make_planner", "planner_names", "planner_for",
+           "check_scenario", "planner_keys"]
 
 #: Name -> a planner class (or factory); ``.Config`` is its config class.
 PLANNERS: dict[str, Callable[..., Planner]] = {
@@ -35,6 +35,17 @@ PLANNERS: dict[str, Callable[..., Planner]] = {
     "fahp-cgt": FahpCgtPlanner,
     "orca": OrcaPlanner,
     **NAVGROUND_PLANNERS,  # hrvo, hl, social-force, navground-orca (extra [navground])
+}
+
+#: One line per planner (``fahpnav planners``).
+SUMMARY = {
+    "fahp": "FAHP alone (section 4.1): other robots are static disks; it jams swaps",
+    "fahp-cgt": "FAHP plus the cooperative game (section 4.2): the method, with our fixes",
+    "orca": "ORCA (RVO2 through pyrvo), tuned in docs/orca.md",
+    "hrvo": "navground's HRVO (hybrid reciprocal velocity obstacles)",
+    "hl": "navground's Human-like behaviour (Guzzi et al. 2013)",
+    "social-force": "navground's SocialForce (Helbing and Molnar 1995)",
+    "navground-orca": "navground's ORCA (a second ORCA, other obstacle model)",
 }
 
 
