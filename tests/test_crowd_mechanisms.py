@@ -167,3 +167,28 @@ def test_world_for_docs():  # the mechanisms' scenes are valid scenarios
     for d in (passages.doorway(4), passages.corridor(4), passages.pocket()):
         s = parse_scenario(d)
         assert isinstance(s.world, World) and any(isinstance(o, Rect) for o in s.world.obstacles)
+
+
+def test_auto_route_steers_straight_until_the_robot_stalls():
+    """route: auto drives the pocket's robot exactly as 'straight' does until it has gone
+    route_after cycles without coming R/4 closer, then follows its route out and arrives
+    (straight alone never does)."""
+    from fahpnav.io.scenarios import parse_scenario
+    from fahpnav.sim import passages
+
+    s = parse_scenario(passages.pocket()).with_(noise=0.0)
+    auto = Simulation(s, planner_for(s, "fahp-cgt", route="auto", route_after=10)).run(0)
+    straight = Simulation(s, planner_for(s, "fahp-cgt", route="straight")).run(0)
+    assert auto.arrived.all() and not straight.arrived.any()
+    d = np.linalg.norm(straight.trajectories[:, 0] - s.goals()[0], axis=1)
+    best, since, k_stall = np.inf, 0, None
+    for k, dk in enumerate(d[:-1]):  # the cycle the straight run first stalls 10 cycles
+        since = 0 if dk < best - 0.25 * s.robots[0].radius else since + 1
+        best = min(best, dk) if since else dk
+        if since >= 10:
+            k_stall = k
+            break
+    assert k_stall is not None
+    np.testing.assert_array_equal(auto.trajectories[:k_stall + 1],
+                                  straight.trajectories[:k_stall + 1])
+    assert not np.array_equal(auto.trajectories[:k_stall + 3], straight.trajectories[:k_stall + 3])

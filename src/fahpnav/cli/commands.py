@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import sys
 import warnings
+from collections.abc import Callable
 
 from ..core import ahp as fahp
 from .errors import UsageError
@@ -50,7 +51,7 @@ def cmd_planners(args) -> int:
         if args.json:
             print(json.dumps(rows, indent=2))
             return 0
-        width = max(len(r["name"]) for r in rows)
+        width = max(len(str(r["name"])) for r in rows)
         for r in rows:
             note = "" if r["installed"] else f"  (needs: pip install 'fahpnav[{r['extra']}]')"
             print(f"{r['name']:<{width}}  {r['parameters']:>2} parameters  "
@@ -62,17 +63,17 @@ def cmd_planners(args) -> int:
         raise UsageError(f"planners: unknown planner {args.name!r}; choose one of "
                          f"{', '.join(PLANNERS)}")
     cfg = getattr(PLANNERS[args.name], "Config", None)
-    rows = [{"key": k, "default": d, "paper": p, "doc": doc}
+    keys = [{"key": k, "default": d, "paper": p, "doc": doc}
             for k, d, p, doc in (cfg.describe() if cfg else [])]
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(json.dumps(keys, indent=2))
         return 0
-    print(f"{args.name}: {len(rows)} parameters (default; profile paper's value; what it "
+    print(f"{args.name}: {len(keys)} parameters (default; profile paper's value; what it "
           f"does)\n")
-    for r in rows:
-        paper = "" if r["paper"] == "same" else f"; paper: {r['paper']}"
-        print(f"{r['key']} = {r['default']}{paper}")
-        print(textwrap.fill(r["doc"], width=92, initial_indent="    ",
+    for k in keys:
+        paper = "" if k["paper"] == "same" else f"; paper: {k['paper']}"
+        print(f"{k['key']} = {k['default']}{paper}")
+        print(textwrap.fill(k["doc"], width=92, initial_indent="    ",
                             subsequent_indent="    "))
     return 0
 
@@ -305,7 +306,8 @@ def cmd_generate(args) -> int:
         kw["seed"] = args.seed
     if args.kind == "random-swap":
         kw["obstacles"] = args.obstacles
-    d = {**generate.KINDS, **passages.KINDS}[args.kind](**kw)
+    kinds: dict[str, Callable[..., dict]] = {**generate.KINDS, **passages.KINDS}
+    d = kinds[args.kind](**kw)
     command = " ".join(["fahpnav generate", args.kind]
                        + [f"--{k} {v:g}" if isinstance(v, float) else f"--{k} {v}"
                           for k, v in kw.items()])

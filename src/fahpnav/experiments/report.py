@@ -90,7 +90,8 @@ def _legend(seeds: int, profile: str | None) -> str:
         "arrived with no collision and nobody stuck. Sim I: path length and our safety score "
         "(100 x min(1, edge clearance / 2R)). Sim II: mean path increase over the straight "
         f"line, and [in brackets] over {PAPER_UNIT:g} px for every robot, the paper's unit. "
-        "Sim III: mean increase of each robot's path over its own FAHP-alone path (Table 8). "
+        "Sim III: mean increase of each robot's path over its own path driving alone with the "
+        "same planner, parameters and noise seed (Table 8). "
         "Path figures count only robots that arrived. Bold: the least mean among the "
         "columns whose every run was clean. Paper figures are single runs, quoted; ROA and "
         "SDA cannot be rebuilt from the paper. 'paper as printed' is our reading of the "
@@ -106,8 +107,7 @@ def _caption(name: str) -> str:
             "instants; a red X marks any overlap, a black x a robot that did not arrive.")
 
 
-def write_report(out: Path, names, cells: dict, alone: dict, seeds: int,
-                 profile: str | None) -> str:
+def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None) -> str:
     """report.md, report.html, results.json and the figures; returns the table."""
     from ..viz.trajectories import plot_results, save_figure, sim1_figure
 
@@ -119,9 +119,6 @@ def write_report(out: Path, names, cells: dict, alone: dict, seeds: int,
         data[name] = {"paper": PAPER[name],
                       "planners": {k: {kk: vv for kk, vv in v.items() if kk != "result"}
                                    for k, v in mine.items()}}
-        ref = alone.get((name, profile or "fahpnav"))
-        if ref is not None:
-            data[name]["alone_path_length_exact"] = [float(x) for x in ref[0]]
         best = _best(name, mine)
         rows.append((name, paper_text(name), {k: cell_text(name, v) for k, v in mine.items()},
                      best))

@@ -34,17 +34,20 @@ def _scenario(name: str, profile: str | None = None):
 
 def _one_run(job):
     """One run: ``(scenario, column label, k, profile)`` with k = 0 the exact run and
-    k >= 1 noise seed k - 1. Returns ``(job, result, None)`` or ``(job, None, error)`` (a
-    planner that fails is a cell, not a crash)."""
+    k >= 1 noise seed k - 1. Returns ``(job, result, alone, None)`` or ``(job, None, None,
+    error)`` (a planner that fails is a cell, not a crash); ``alone``: Sim III's paths of
+    each robot driving alone, same planner, parameters and noise seed (Table 8)."""
     name, label, k, profile = job
     planner, params = _variants(name)[label]
     try:
         s = _scenario(name, profile)
-        res = run_scenario(s, seed=0 if k == 0 else k - 1, noise=0.0 if k == 0 else None,
-                           planner=planner_for(s, planner, **params))
+        seed, noise = (0, 0.0) if k == 0 else (k - 1, None)
+        res = run_scenario(s, seed=seed, noise=noise, planner=planner_for(s, planner, **params))
+        alone = (alone_paths(s.with_(noise=res.noise), seed, planner, params)
+                 if name.startswith("sim3") else None)
     except Exception as exc:  # noqa: BLE001 - reported, the others still run
-        return job, None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    return job, res, None
+        return job, None, None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return job, res, alone, None
 
 
 def metric(name: str, res, alone=None) -> float | None:
@@ -69,13 +72,12 @@ def metric_620(res) -> float | None:
     return float(np.mean(100 * (res.path_length[ok] / PAPER_UNIT - 1))) if ok.any() else None
 
 
-def _cell(name: str, runs, alone_by_seed):
-    """A cell's numbers from its runs ``[(result, error)]`` (exact run first)."""
-    for _, err in runs:
+def _cell(name: str, runs):
+    """A cell's numbers from its runs ``[(result, alone, error)]`` (exact run first)."""
+    for _, _, err in runs:
         if err is not None:
             return {"status": "failed", "reason": err}
-    results = [r for r, _ in runs]
-    alone = alone_by_seed or [None] * len(results)
+    results = [r for r, _, _ in runs]
 
     def one(r, a):
         out = r.summary() | {"metric": metric(name, r, a)}
@@ -83,13 +85,16 @@ def _cell(name: str, runs, alone_by_seed):
             out["metric_620"] = metric_620(r)
         return out
 
-    rows = [one(r, a) for r, a in zip(results, alone, strict=True)]
-    return {
+    rows = [one(r, a) for r, a, _ in runs]
+    cell = {
         "status": "ok", "exact": rows[0], "seeds": rows[1:], "runs": len(rows),
         "success": sum(r.success and not r.stuck.any() for r in results),
         "collisions": sum(r["collisions"] + r["obstacle_collisions"] for r in rows),
         "result": results[0],
     }
+    if runs[0][1] is not None:  # Sim III: the exact run's paths alone
+        cell["alone_path_length_exact"] = [float(x) for x in runs[0][1]]
+    return cell
 
 
 def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
@@ -106,24 +111,13 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
     names = list(scenarios or PAPER)
     jobs = [(n, label, k, profile) for n in names for label in _variants(n)
             for k in range(1 + seeds)]
-    alone = {}
-    for name in names:  # Table 8: each robot driving alone, per noise seed and profile
-        if name.startswith("sim3"):
-            for prof in {profile or "fahpnav", "paper"}:
-                s = _scenario(name, prof)
-                alone[name, prof] = [alone_paths(s.with_(noise=0.0), 0)] + [
-                    alone_paths(s, k) for k in range(seeds)]
     done = {}
     with make_executor("local", workers) as pool, Bar(len(jobs), "reproduce", progress) as bar:
-        for job, res, err in pool.map_unordered(_one_run, jobs):
-            done[job] = (res, err)
+        for job, res, alone, err in pool.map_unordered(_one_run, jobs):
+            done[job] = (res, alone, err)
             bar.step(f"{job[0]} {job[1].split(' ')[0]}")
-    cells = {}
-    for name in names:
-        for label, (_, params) in _variants(name).items():
-            prof = params.get("profile", profile or "fahpnav")
-            cells[name, label] = _cell(name, [done[(name, label, k, profile)]
-                                              for k in range(1 + seeds)],
-                                       alone.get((name, prof)))
+    cells = {(name, label): _cell(name, [done[(name, label, k, profile)]
+                                         for k in range(1 + seeds)])
+             for name in names for label in _variants(name)}
     out.mkdir(parents=True, exist_ok=True)  # only now: a failed or stopped run leaves none
-    return write_report(out, names, cells, alone, seeds, profile)
+    return write_report(out, names, cells, seeds, profile)

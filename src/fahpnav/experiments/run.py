@@ -63,13 +63,16 @@ def _names() -> tuple[str, ...]:
     return planner_names()
 
 
-def alone_paths(scenario: Scenario, seed: int | None = 0) -> np.ndarray:
-    """Each robot's FAHP path length when it drives alone (the others absent): Table 8's
-    'original travel distance'."""
+def alone_paths(scenario: Scenario, seed: int | None = 0, planner: str | None = None,
+                params: dict | None = None) -> np.ndarray:
+    """Each robot's path length when it drives alone (the others absent), with the planner
+    ``planner`` (default: the scenario's) and ``params`` on the scenario's: Table 8's
+    'original travel distance', the same method's path with nobody to meet. NaN where the
+    robot does not arrive alone."""
     out = np.empty(scenario.n)
     for i, r in enumerate(scenario.robots):
         solo = scenario.with_(robots=(r,), name=f"{scenario.name}-R{i + 1}-alone")
-        res = Simulation(solo, planner_for(solo, "fahp")).run(seed)
+        res = Simulation(solo, planner_for(solo, planner, **(params or {}))).run(seed)
         out[i] = res.path_length[0] if res.arrived[0] else np.nan
     return out
 
@@ -84,7 +87,8 @@ def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None =
               progress: bool = False) -> tuple[SimResult, Timing]:
     """One run and its timing. ``planner``: a planner object (default: a fresh one of the
     scenario's planner); ``noise`` overrides the scenario's sigma; ``alone`` also runs each
-    robot alone (``alone_paths``) and puts its paths in the result's extras. ``progress``:
+    robot alone with the same planner and parameters (``alone_paths``) and puts its paths
+    in the result's extras. ``progress``:
     cycles done of the time limit's, with an ETA, on stderr (``progress.Bar``) once the
     run has taken ``RUN_PROGRESS_DELAY`` s; the run usually ends before the limit."""
     from .progress import Bar
@@ -94,8 +98,11 @@ def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None =
     with Bar(limit, f"run {scenario.name}", progress, unit="cycles",
              delay=RUN_PROGRESS_DELAY) as bar:
         res = sim.run(seed, progress=lambda k, total: bar.update(k))
-    if alone:
-        res.extras["alone_path_length"] = alone_paths(scenario.with_(noise=res.noise), seed)
+    if alone:  # the same planner, the same parameters, each robot on its own
+        base = getattr(sim.planner, "base", None)
+        res.extras["alone_path_length"] = alone_paths(
+            scenario.with_(noise=res.noise), seed, getattr(sim.planner, "name", None),
+            base.to_dict() if base is not None else None)
     return res, sim.timing
 
 

@@ -31,47 +31,98 @@ PAPER_FAHP = {"method": "chang", "goalward": False, "subgoal": "boundary",
 ROUTE_DOC = ("'straight': the distance objective (or the preferred velocity) aims at the "
              "goal; 'geodesic': at a waypoint on the shortest path over the static map "
              "(planners/route.py: a visibility roadmap, one search per robot), so a goal behind "
-             "a shelf or a pocket is reached round it; open space is unchanged")
-ROUTE_MARGIN_DOC = ("routes keep this much more than the robot's radius from obstacles "
-                    "(1 R: measured, docs/crowds.md)")
+             "a shelf or a pocket is reached round it; 'auto': straight until the robot has "
+             "gone route_after cycles without getting closer to its goal, then geodesic for "
+             "the rest of its trip; open space is unchanged by either")
+ROUTES = ("straight", "geodesic", "auto")
+ROUTE_MARGIN_DOC = "routes keep this much more than the robot's radius from obstacles"
+ROUTE_AFTER_DOC = ("route: auto switches a robot to its route after this many cycles "
+                   "without coming R/4 closer (straight line) to its goal than before; a "
+                   "robot driving at its goal comes R/2 closer every cycle")
+
+
+def baseline_route(route: str = "geodesic") -> Any:
+    """The ``route`` field of a baseline (ORCA, navground): the route layer given equally."""
+    return param(route, ROUTE_DOC + " (geodesic by measurement for the baselines too: a "
+                 "100-robot warehouse, ORCA 65 -> 94 arrived; SPEC 6 gives the route to every "
+                 "planner)", "choice", choices=ROUTES)
+
+
+def baseline_route_margin() -> Any:
+    """The ``route_margin`` field of a baseline: 1 R, its measured best."""
+    return param(1.0, ROUTE_MARGIN_DOC + ": 1.0 by measurement for ORCA (a 100-robot "
+                 "warehouse, 3 seeds: 94 arrived and no collision at 1.0, 91 and 5-10 "
+                 "colliding pairs at 0.5; docs/crowds.md)", "float", lo=0.0, unit="R")
+
+
+def route_after_param() -> Any:
+    return param(20, ROUTE_AFTER_DOC, "int", lo=1, unit="cycles")
 
 
 class RouteMixin:
-    """The route layer for a planner (``route``, ``route_margin`` in its config)."""
+    """The route layer for a planner (``route``, ``route_margin``, ``route_after`` in its
+    config). With ``auto`` each robot steers at its goal until it stalls, then follows its
+    route: a robot once routed stays routed."""
 
     routes: Routes | None = None
 
     def _reset_routes(self, scenario, cfg) -> None:
         self.routes = None
-        if cfg.route == "geodesic":
+        self._routed = np.full(scenario.n, cfg.route == "geodesic")
+        if cfg.route in ("geodesic", "auto"):
             rm = Roadmap.build(scenario.world, float(scenario.radii().max()),
                                cfg.route_margin)
             self.routes = Routes(rm, scenario.goals(), scenario.starts())
+        self._route_after = int(getattr(cfg, "route_after", 0))
+        self._closest = np.hypot(*(scenario.goals() - scenario.starts()).T)
+        self._since = np.zeros(scenario.n, int)
+        self._quarter = 0.25 * scenario.radii()
+
+    def _on_route(self, state, goals) -> np.ndarray:
+        """(n,) the robots that follow their route this cycle (``auto``: those that have
+        stalled once; the estimate's straight-line distance is the measure)."""
+        if self._route_after and not self._routed.all():
+            d = np.hypot(*(np.asarray(goals) - np.asarray(state.est)).T)
+            closer = d < self._closest - self._quarter
+            self._closest = np.where(closer, d, np.minimum(self._closest, d))
+            self._since = np.where(closer, 0, self._since + 1)
+            self._routed |= np.asarray(state.active, bool) & (self._since >= self._route_after)
+        return self._routed & np.asarray(state.active, bool)
 
     def _targets(self, state, goals) -> np.ndarray:
         """Where each robot steers this cycle: its waypoint, or its goal."""
         if self.routes is None:
             return goals
-        w, _ = self.routes.waypoints(state.est, state.active)
-        return np.where(np.asarray(state.active)[:, None], w, goals)
+        on = self._on_route(state, goals)
+        if not on.any():
+            return goals
+        w, _ = self.routes.waypoints(state.est, on)
+        return np.where(on[:, None], w, goals)
 
     def _virtual_goals(self, state, goals) -> np.ndarray:
         """For velocity planners: a point in the waypoint's direction as far away as the
         route's remaining length (the goal itself without a route)."""
         if self.routes is None:
             return goals
+        on = self._on_route(state, goals)
+        if not on.any():
+            return goals
         est = np.asarray(state.est, float)
-        w, rem = self.routes.waypoints(est, state.active)
+        w, rem = self.routes.waypoints(est, on)
         d = w - est
         n = np.hypot(d[:, 0], d[:, 1])
         unit = np.divide(d, n[:, None], out=np.zeros_like(d), where=n[:, None] > 0)
         virtual = est + unit * (n + rem)[:, None]
-        return np.where(np.asarray(state.active)[:, None], virtual, goals)
+        return np.where(on[:, None], virtual, goals)
 
     def distance_to_goal(self, positions) -> np.ndarray | None:
-        """The distance still to go along the route (None: the straight line): the
-        simulator's stuck rule measures progress by it."""
-        return None if self.routes is None else self.routes.remaining(positions)
+        """The distance still to go along the route of each robot that follows one (the
+        straight line for the others; None: no route layer): the simulator's stuck rule
+        measures progress by it."""
+        if self.routes is None:
+            return None
+        straight = np.hypot(*(self.routes.goals - np.asarray(positions, float)).T)
+        return np.where(self._routed, self.routes.remaining(positions), straight)
 
 
 @dataclass(frozen=True)
@@ -113,8 +164,13 @@ class FahpConfig(Config):
         "all", "what the safety objective keeps clear of: 'all' the LiDAR sees (obstacles "
         "and every robot, the paper) or 'static' (obstacles, walls and parked robots: moving "
         "robots are the game's business)", "choice", choices=("all", "static"))
-    route: str = param("straight", ROUTE_DOC, "choice", choices=("straight", "geodesic"))
-    route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
+    route: str = param("straight", ROUTE_DOC, "choice", choices=ROUTES)
+    route_margin: float = param(
+        0.5, ROUTE_MARGIN_DOC + ": 0.5 by measurement for fahp-cgt (docs/crowds.md): "
+        "warehouses of 50-200 robots +19-24% -> +11-13% path over the straight line, sim3-3 "
+        "4.9 -> 0.5% over driving alone; at 1.0 the route keeps robots out of gaps under 4 R "
+        "and sends them round", "float", lo=0.0, unit="R")
+    route_after: int = route_after_param()
 
     def validate(self, where: str) -> None:
         try:

@@ -43,7 +43,7 @@ from ..core import game
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
-from .fahp import PAPER_FAHP, ROUTE_DOC, FahpConfig, FahpPlanner
+from .fahp import PAPER_FAHP, ROUTE_DOC, ROUTES, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
 
 __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
@@ -71,7 +71,7 @@ class FahpCgtConfig(FahpConfig):
         choices=("all", "static"))
     route: str = param("geodesic", ROUTE_DOC + "; geodesic by measurement: a 100-robot "
                        "warehouse 96 -> 100 arrived, path +31 -> +23% (docs/crowds.md)",
-                       "choice", choices=("straight", "geodesic"))
+                       "choice", choices=ROUTES)
     rule: str = param(
         "utilitarian", "arbitration rule: utilitarian (min sum of losses; default by "
         "measurement, README), nash-bargaining, nash-loss (eq. 21 as printed)", "choice",

@@ -49,7 +49,7 @@ from ..sim.obstacles import Circle
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, Config, ConfigError, param
 from .config import _is_auto as isauto
-from .fahp import ROUTE_DOC, ROUTE_MARGIN_DOC, RouteMixin
+from .fahp import RouteMixin, baseline_route, baseline_route_margin, route_after_param
 
 __all__ = ["OrcaPlanner", "OrcaConfig", "obstacle_polygons", "circle_polygon"]
 
@@ -111,10 +111,9 @@ class OrcaConfig(Config):
                          "float", lo=0.0, unit="scenario units")
     circle_sides: int = param(16, "circles become circumscribed polygons of this many sides",
                               "int", lo=3)
-    route: str = param("geodesic", ROUTE_DOC + " (the same default as fahp-cgt: SPEC 6 gives "
-                       "the route equally to every baseline)", "choice",
-                       choices=("straight", "geodesic"))
-    route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
+    route: str = baseline_route()
+    route_margin: float = baseline_route_margin()
+    route_after: int = route_after_param()
 
     def validate(self, where: str) -> None:
         m = self.radius_margin

@@ -17,6 +17,8 @@ returns a scenario mapping; every length is a multiple of the robot radius R.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .generate import RADIUS_PX, GenerateError, _check, _rounder, _scenario
@@ -99,4 +101,5 @@ def pocket(radius: float = RADIUS_PX) -> dict:
 
 
 #: ``fahpnav generate`` kinds of this module (``pocket`` takes no ``robots``).
-KINDS = {"doorway": doorway, "corridor": corridor, "pocket": pocket}
+KINDS: dict[str, Callable[..., dict]] = {"doorway": doorway, "corridor": corridor,
+                                         "pocket": pocket}

@@ -10,7 +10,7 @@ from typing import Any
 from ...sim.scenario import D_MIN_R
 from ..config import AUTO, Config, ConfigError, param
 from ..config import _is_auto as isauto
-from ..fahp import ROUTE_DOC, ROUTE_MARGIN_DOC
+from ..fahp import baseline_route, baseline_route_margin, route_after_param
 
 __all__ = ["NavgroundConfig", "NavgroundOrcaConfig", "HrvoConfig", "HlConfig",
            "SocialForceConfig"]
@@ -38,9 +38,9 @@ class NavgroundConfig(Config):
     perturb: float = param(0.01, "preferred-velocity perturbation, a fraction of the "
                            "preferred speed (orca's symmetry breaking; 0 = none)", "float",
                            lo=0.0)
-    route: str = param("geodesic", ROUTE_DOC + " (as fahp-cgt's default)", "choice",
-                       choices=("straight", "geodesic"))
-    route_margin: float = param(1.0, ROUTE_MARGIN_DOC, "float", lo=0.0, unit="R")
+    route: str = baseline_route()
+    route_margin: float = baseline_route_margin()
+    route_after: int = route_after_param()
 
     def validate(self, where: str) -> None:
         m = self.safety_margin
