@@ -11,6 +11,7 @@ from shapely.geometry import LineString, Point
 from shapely.geometry import Polygon as SPoly
 
 import fahpnav.planners.route as route
+import fahpnav.planners.route_geometry as route_geometry
 from fahpnav.sim import generate
 from fahpnav.sim.scenario import from_dict
 from fahpnav.sim.world import Circle, Rect, World
@@ -94,7 +95,7 @@ def test_disk_detour_matches_hand_geometry(margin):
     # the route bends around the circumscribed polygon P (vertices at a / cos(pi / k)): P
     # contains the disk of radius a and lies inside the disk of radius a / cos(pi / k), and
     # around convex sets a larger set never gives a shorter way round: both bounds are exact
-    k = math.ceil(2 * math.pi / route.MAX_ARC - 1e-9)
+    k = math.ceil(2 * math.pi / route_geometry.MAX_ARC - 1e-9)
     assert around_disk(D, a) - 1e-9 <= geo <= around_disk(D, a / math.cos(math.pi / k)) + 1e-9
     assert geo > 2 * D + 1.0  # it does go round
 

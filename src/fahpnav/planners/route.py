@@ -28,13 +28,11 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-#: Largest boundary turn one vertex covers: a corner turning by phi gets ceil(phi / MAX_ARC)
-#: vertices at most 1 / cos(MAX_ARC / 2) - 1 = 8.2 % beyond rho; a rect gets 8, a circle 8.
-MAX_ARC = math.pi / 4
+from .route_geometry import inflated_corners, ramp, seg_dist, tangent
+
 #: A sweep is free when its clearance is >= need (1 - VIS_RTOL): an edge along an inflated
-#: face lies exactly rho from it and rounding must not drop it (1e-9 >> float64 ulps); the
-#: bitangent test allows TANGENT_TOL on unit cross products (collinear vertices connect).
-VIS_RTOL = TANGENT_TOL = 1e-9
+#: face lies exactly rho from it and rounding must not drop it (1e-9 >> float64 ulps).
+VIS_RTOL = 1e-9
 BLOCK = 1 << 14  # segments per exact ``segment_clearance`` call (~10s of MB temporaries)
 SMALL = 256  # up to this many segments ``_free`` skips the raster (per-round overhead)
 COARSE = 8  # ``_slack`` samples COARSE cells apart, finer only where those cannot vouch
@@ -58,79 +56,6 @@ TUBE_CAP = 2.0  # tubes measured by exact tests: at most this many radii of slac
 #: Route search budget |s - g| + L, L = DETOUR0 |s - g| + DETOUR_MIN R at first (warehouse
 #: detours average ~5 %), x DETOUR_GROW until found or the ellipse holds all.
 DETOUR0, DETOUR_MIN, DETOUR_GROW = 0.1, 10.0, 3.0
-
-
-def _cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _seg_dist(p, a, b):
-    """(M,) distance from points p to segments a -> b, all (M, 2) (a == b allowed)."""
-    ab, ap = b - a, p - a
-    den = (ab * ab).sum(-1)
-    t = np.clip(np.divide((ap * ab).sum(-1), den, out=np.zeros(len(p)), where=den > 0), 0, 1)
-    return np.hypot(*(ap - t[:, None] * ab).T)
-
-
-def _ramp(n):
-    """For counts n (M,): each item's row, each row's first item, t in [0, 1] along it."""
-    row = np.repeat(np.arange(len(n)), n)
-    first = np.cumsum(n) - n
-    k = np.arange(int(n.sum())) - np.repeat(first, n)
-    return row, first, k / np.repeat(np.maximum(n - 1, 1), n)
-
-
-def _arc(center, offset: float, a0: float, phi: float):
-    """Polygon circumscribed about an arc (radius ``offset``, from ``a0`` turning ``phi``):
-    vertices (k, 2), boundary directions away from each (k, 2, 2)."""
-    k = max(1, math.ceil(phi / MAX_ARC - 1e-9))
-    half = phi / (2 * k)
-    mid = a0 + (2 * np.arange(k) + 1) * half           # vertex directions
-    lo, hi = mid - half, mid + half                    # tangent points either side
-    pts = np.asarray(center, float) + (offset / math.cos(half)) * np.column_stack(
-        [np.cos(mid), np.sin(mid)])
-    # away from the vertex: back along the CCW tangent (-sin a, cos a) at lo, on at hi
-    return pts, np.stack([np.column_stack([np.sin(lo), -np.cos(lo)]),
-                          np.column_stack([-np.sin(hi), np.cos(hi)])], axis=1)
-
-
-def _outline(o):
-    """A duck-typed obstacle: ('circle', centre, radius) or ('poly', CCW vertices, None)."""
-    if hasattr(o, "radius") and hasattr(o, "center"):
-        return "circle", np.asarray(o.center, float), float(o.radius)
-    if hasattr(o, "vertices"):
-        v = np.asarray(o.vertices, float)
-    else:
-        (x0, y0), (x1, y1) = o.min, o.max
-        v = np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], float)
-    return "poly", v[::-1] if _cross(v, np.roll(v, -1, axis=0)).sum() < 0 else v, None
-
-
-def inflated_corners(obstacles, rho: float):
-    """Vertex candidates (V, 2) and boundary directions (V, 2, 2) of ``obstacles`` inflated
-    by ``rho``: around a whole circle, at a polygon's convex corners (routes bend there)."""
-    pts, dirs = [np.zeros((0, 2))], [np.zeros((0, 2, 2))]
-    for o in obstacles:
-        kind, v, r = _outline(o)
-        if kind == "circle":
-            arcs = [_arc(v, r + rho, 0.0, 2 * math.pi)]
-        else:
-            e = np.roll(v, -1, axis=0) - v                       # edge i: v[i] -> v[i+1]
-            n = np.column_stack([e[:, 1], -e[:, 0]]) / np.hypot(*e.T)[:, None]  # outward
-            n_in = np.roll(n, 1, axis=0)                         # normal of the edge into i
-            arcs = [_arc(v[j], rho, math.atan2(n_in[j, 1], n_in[j, 0]),
-                         math.atan2(_cross(n_in[j], n[j]), float(n_in[j] @ n[j])))
-                    for j in np.flatnonzero(_cross(np.roll(e, 1, axis=0), e) > 0)]
-        pts += [a[0] for a in arcs]
-        dirs += [a[1] for a in arcs]
-    return np.concatenate(pts), np.concatenate(dirs)
-
-
-def _tangent(dirs, d):
-    """(M,) bool: the line through a vertex along ``d`` keeps both boundary directions on
-    one side (a shortest route is tangent at the vertices it bends round)."""
-    du = d / np.maximum(np.hypot(*d.T), 1e-300)[:, None]
-    return _cross(du, dirs[:, 0]) * _cross(du, dirs[:, 1]) >= -TANGENT_TOL
 
 
 class Raster:
@@ -205,7 +130,7 @@ def _seg_clear(world, p0, p1, cap):
     if not len(p0):
         return np.zeros(0)
     k = np.maximum(np.ceil(np.hypot(*d.T) / (CLEAR_PIECE * cap)).astype(np.intp), 1) + 1
-    row, first, t = _ramp(k)  # k - 1 pieces between k points per segment
+    row, first, t = ramp(k)  # k - 1 pieces between k points per segment
     x = p0[row] + t[:, None] * d[row]
     last = np.r_[first[1:], len(row)] - 1
     a, b = np.delete(x, last, axis=0), np.delete(x, first, axis=0)
@@ -228,15 +153,15 @@ def _slack(raster, p, w, need, a, b, slack):
     def vouch(row, t, s):  # margin of the sample at t of segment row, spacing s
         x = p[row] + t[:, None] * d[row]
         return np.maximum(raster.bound(x)[0] - need,
-                          slack[row] - _seg_dist(x, a[row], b[row])) - s / 2
+                          slack[row] - seg_dist(x, a[row], b[row])) - s / 2
     n = np.ceil(ln / (COARSE * raster.h)).astype(np.intp) + 1
-    row, first, t = _ramp(n)
+    row, first, t = ramp(n)
     big = np.repeat(ln / np.maximum(n - 1, 1), n)
     got = vouch(row, t, big)
     bad = np.flatnonzero(got < 0)
     fine = np.repeat(np.clip(slack, raster.h / 4, raster.h), n)[bad]
     m = np.ceil(big[bad] / fine).astype(np.intp) + 1
-    r2, _, t2 = _ramp(m)
+    r2, _, t2 = ramp(m)
     s2 = np.repeat(big[bad] / np.maximum(m - 1, 1), m)
     t2 = np.clip(np.repeat(t[bad], m) + (t2 - 0.5) * np.repeat(big[bad] / np.maximum(
         ln[row[bad]], 1e-300), m), 0, 1)
@@ -289,10 +214,10 @@ class Roadmap:
         raster = Raster(world, rho * RASTER_H, rho * RASTER_CAP, ext)
         pairs = _pairs(pts, tree, nearest)
         stats = {"vertices": n, "candidates": len(pairs), "nearest": nearest}
-        def tangent(p):  # bitangent at both ends
+        def bitangent(p):  # tangent at both ends
             d = pts[p[:, 1]] - pts[p[:, 0]]
-            return p[_tangent(dirs[p[:, 0]], d) & _tangent(dirs[p[:, 1]], d)]
-        pairs = np.concatenate([tangent(pairs[lo:lo + (1 << 20)])
+            return p[tangent(dirs[p[:, 0]], d) & tangent(dirs[p[:, 1]], d)]
+        pairs = np.concatenate([bitangent(pairs[lo:lo + (1 << 20)])
                                 for lo in range(0, len(pairs), 1 << 20)] or [pairs])
         stats["bitangent"] = len(pairs)
         pairs = pairs[_free(raster, pts[pairs[:, 0]], pts[pairs[:, 1]], rho, world)]
@@ -310,7 +235,7 @@ class Roadmap:
             return np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros(0)
         rows = np.repeat(np.arange(len(p)), k)
         verts = self.tree.query(p, k)[1].reshape(len(p), k).ravel()
-        ok = _tangent(self.dirs[verts], self.points[verts] - p[rows])
+        ok = tangent(self.dirs[verts], self.points[verts] - p[rows])
         rows, verts = rows[ok], verts[ok]
         ok = _free(self.raster, p[rows], self.points[verts], need[rows], self.world)
         rows, verts = rows[ok], verts[ok]
@@ -454,12 +379,12 @@ class Routes:
         for _ in range(ADVANCE):  # into the tube of the next edge: its end is in reach
             i = idx[self.cur[idx] + 1 < self.end[idx]]
             c = self.cur[i]
-            ok = _seg_dist(p[i], self.P[c], self.P[c + 1]) <= self.tube[c + 1]
+            ok = seg_dist(p[i], self.P[c], self.P[c + 1]) <= self.tube[c + 1]
             self.cur[i[ok]] += 1
             if not ok.any():
                 break
         c = self.cur[idx]
-        off = _seg_dist(p[idx], self.A[c], self.P[c]) > self.tube[c]
+        off = seg_dist(p[idx], self.A[c], self.P[c]) > self.tube[c]
         pull = ((idx + self.cycle) % PERIOD == 0) & (c + 1 < self.end[idx]) & ~off
         self._recheck(idx[off], p, optional=False)
         self._recheck(idx[pull], p, optional=True)
@@ -507,7 +432,7 @@ class Routes:
         # none of them in reach it is re-planned from where it is
         ahead = self.cur[rr]
         ln = self.end[rr] - ahead
-        row, first, _ = _ramp(ln)
+        row, first, _ = ramp(ln)
         e = np.repeat(ahead - first, ln) + np.arange(ln.sum())
         free = _free(self.rm.raster, p[rr][row], self.P[e], self._need_at(p[rr])[row],
                      self.rm.world)
