@@ -13,9 +13,9 @@ from fahpnav.sim import Simulation, generate, passages
 from fahpnav.sim.scenario import D_MIN_R, from_dict
 
 
-def _run(d, seed=0, planner=None):
+def _run(d, seed=0, planner=None, **params):
     s = from_dict(d)
-    return s, Simulation(s, planner_for(s, planner)).run(seed)
+    return s, Simulation(s, planner_for(s, planner, **params)).run(seed)
 
 
 def _everybody_home(r):
@@ -32,6 +32,17 @@ def test_random_swap_50_all_arrive(seed):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_warehouse_50_all_arrive(seed):
     _, r = _run(generate.warehouse(50, seed=seed), seed)
+    _everybody_home(r)
+
+
+def test_a_gap_closed_by_a_parked_robot_is_routed_round():
+    """Found in the 100-robot random swap of seed 1 (benchmarks/run.py's scene): robot 69's
+    route ran between a disk and a robot parked at its goal, too close to pass; re-planned
+    round, it string-pulled back to the free-looking gap, for ever (docs/crowds.md)."""
+    d = generate.random_swap(100, obstacles=20, seed=1)
+    _, blind = _run(d, 1, route_parked=0)
+    assert not blind.arrived.all()  # the scene still shows the failure without the switch
+    _, r = _run(d, 1)
     _everybody_home(r)
 
 

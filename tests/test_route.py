@@ -284,3 +284,45 @@ def test_unbounded_world():
     far = np.array([[100.0, 100.0]])  # outside the raster: must still be answered right
     w, rem = rt.waypoints(far)
     assert np.array_equal(w, g) or world.segment_clearance(far, w)[0] >= rt.need
+
+
+# ------------------------------------------------------------------ parked robots
+
+def _gap_world():
+    """A wall at x in [-1, 1] with a gap |y| < 3 (6 R): a disk of 1.1 R passes it straight."""
+    return World((-30, -30, 30, 30), (Rect((-1, -20), (1, -3)), Rect((-1, 3), (1, 20))))
+
+
+@pytest.mark.parametrize("aware", [True, False])
+def test_a_parked_robot_closing_a_gap_is_routed_round(aware):
+    world = _gap_world()
+    rm = route.Roadmap.build(world, R, 0.5)
+    s, g = np.array([-15.0, 0.0]), np.array([15.0, 0.0])
+    rt = route.Routes(rm, g[None], s[None])
+    blocker, r_b = np.array([0.0, 0.0]), R
+    # the gap is closed: beside the blocker a disk of need needs |y| >= need + r_b = 2.1,
+    # beside the wall |y| <= 3 - need = 1.9 (hand geometry)
+    rt.set_blockers(blocker[None], [r_b], [aware])
+    seen = []
+    path = follow(rt, world, s, g, check=lambda p, w, rem: seen.append((p[0], w[0])))
+    assert np.allclose(path[-1], g)
+    # the route was planned before the robot parked: it is checked again within PERIOD cycles
+    gap = [Point(*blocker).distance(LineString([p, w]))
+           for p, w in seen[route.PERIOD:] if not np.allclose(p, w)]
+    if aware:
+        # round a wall end (|y| >= 20 + rho): at least the two tangents to its corner
+        assert length(path) >= 2 * math.hypot(15, 20 + rm.rho) - 1e-6
+        assert min(gap) >= rt.need + r_b - 1e-9  # no waypoint through the closed gap
+        assert rt.stats["blocked"] > 0
+    else:  # the same layer blind to parked robots drives through it
+        assert length(path) == pytest.approx(30.0)
+        assert min(gap) < 1e-9
+
+
+def test_a_robot_beside_a_parked_one_may_move_away():
+    world = World((-30, -30, 30, 30))
+    rm = route.Roadmap.build(world, R, 0.5)
+    rt = route.Routes(rm, [[20.0, 0.0]], [[0.0, 0.0]])
+    rt.set_blockers([[-2.05, 0.0]], [R], [True])   # closer than need + r_b already
+    w, rem = rt.waypoints(np.array([[0.0, 0.0]]))
+    assert np.array_equal(w, [[20.0, 0.0]]) and rem[0] == 0  # moving away is not blocked

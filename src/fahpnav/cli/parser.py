@@ -294,7 +294,7 @@ def _add_demo(sub) -> None:
 def _add_ablate(sub) -> None:
     a = _sub(sub, "ablate", "each addition of ours alone, with 95%% intervals",
              "Each addition of ours alone: remove-one from ours, add-one to the paper's "
-             "method, over\nseeds, with 95%% intervals. Writes ablation.md, ablation.csv, "
+             "method, over\nseeds, with 95% intervals. Writes ablation.md, ablation.csv, "
              "ablation.png; the runs\nin --out/runs (a sweep: --resume continues it).")
     a.add_argument("scenario", nargs="+", help="scenario files or bundled names")
     a.add_argument("--profile", help="only one family: fahpnav (remove-one) or paper "

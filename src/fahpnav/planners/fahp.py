@@ -59,6 +59,17 @@ def route_after_param() -> Any:
     return param(20, ROUTE_AFTER_DOC, "int", lo=1, unit="cycles")
 
 
+def route_parked_param() -> Any:
+    """The ``route_parked`` field of every planner with a route layer."""
+    return param(20, "a robot that has gone this many cycles without getting R/4 closer "
+                 "(straight line) to its goal routes round the robots parked at their "
+                 "goals (or as stuck) as well as the map, from then on; 0: never. Without "
+                 "it a robot whose route runs through a gap a parked robot closes goes "
+                 "back and forth for ever (a 100-robot random swap, seed 1: 98 -> 100 "
+                 "arrived); every robot from the start costs path (docs/crowds.md)",
+                 "int", lo=0, unit="cycles")
+
+
 class RouteMixin:
     """The route layer for a planner (``route``, ``route_margin``, ``route_after`` in its
     config). With ``auto`` each robot steers at its goal until it stalls, then follows its
@@ -77,6 +88,25 @@ class RouteMixin:
         self._closest = np.hypot(*(scenario.goals() - scenario.starts()).T)
         self._since = np.zeros(scenario.n, int)
         self._quarter = 0.25 * scenario.radii()
+        self._radii = scenario.radii()
+        self._parked_after = int(getattr(cfg, "route_parked", 0))
+        self._stall = (self._closest.copy(), np.zeros(scenario.n, int),
+                       np.zeros(scenario.n, bool))
+
+    def _waypoints(self, state, on):
+        """The route layer's query; robots stalled ``route_parked`` cycles (the estimate's
+        straight-line distance is the measure) route round the parked robots too."""
+        assert self.routes is not None
+        if self._parked_after:
+            closest, since, aware = self._stall
+            est, active = np.asarray(state.est, float), np.asarray(state.active, bool)
+            d = np.hypot(*(self.routes.goals - est).T)
+            closer = d < closest - self._quarter
+            np.minimum(closest, d, out=closest)
+            since[:] = np.where(closer, 0, since + 1)
+            aware |= active & (since >= self._parked_after)
+            self.routes.set_blockers(est[~active], self._radii[~active], aware)
+        return self.routes.waypoints(state.est, on)
 
     def _on_route(self, state, goals) -> np.ndarray:
         """(n,) the robots that follow their route this cycle (``auto``: those that have
@@ -96,7 +126,7 @@ class RouteMixin:
         on = self._on_route(state, goals)
         if not on.any():
             return goals
-        w, _ = self.routes.waypoints(state.est, on)
+        w, _ = self._waypoints(state, on)
         return np.where(on[:, None], w, goals)
 
     def _virtual_goals(self, state, goals) -> np.ndarray:
@@ -108,7 +138,7 @@ class RouteMixin:
         if not on.any():
             return goals
         est = np.asarray(state.est, float)
-        w, rem = self.routes.waypoints(est, on)
+        w, rem = self._waypoints(state, on)
         d = w - est
         n = np.hypot(d[:, 0], d[:, 1])
         unit = np.divide(d, n[:, None], out=np.zeros_like(d), where=n[:, None] > 0)
@@ -171,6 +201,7 @@ class FahpConfig(Config):
         "4.9 -> 0.5% over driving alone; at 1.0 the route keeps robots out of gaps under 4 R "
         "and sends them round", "float", lo=0.0, unit="R")
     route_after: int = route_after_param()
+    route_parked: int = route_parked_param()
 
     def validate(self, where: str) -> None:
         try:

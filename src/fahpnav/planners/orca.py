@@ -49,7 +49,13 @@ from ..sim.obstacles import Circle
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, Config, ConfigError, param
 from .config import _is_auto as isauto
-from .fahp import RouteMixin, baseline_route, baseline_route_margin, route_after_param
+from .fahp import (
+    RouteMixin,
+    baseline_route,
+    baseline_route_margin,
+    route_after_param,
+    route_parked_param,
+)
 
 __all__ = ["OrcaPlanner", "OrcaConfig", "obstacle_polygons", "circle_polygon"]
 
@@ -114,6 +120,7 @@ class OrcaConfig(Config):
     route: str = baseline_route()
     route_margin: float = baseline_route_margin()
     route_after: int = route_after_param()
+    route_parked: int = route_parked_param()
 
     def validate(self, where: str) -> None:
         m = self.radius_margin

@@ -28,6 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from .route_blockers import Blockers
 from .route_geometry import inflated_corners, ramp, seg_dist, tangent
 
 #: A sweep is free when its clearance is >= need (1 - VIS_RTOL): an edge along an inflated
@@ -291,14 +292,20 @@ class Routes:
         self.stats = dict.fromkeys(("searches", "searched_vertices", "plans", "rechecks",
                                     "pulls", "exact_tests", "replans", "queries",
                                     "unreachable"), 0)
+        self.blockers = Blockers(self.need, n, self.stats)
         if starts is not None:
             self._plan(np.arange(n), np.asarray(starts, float).reshape(-1, 2))
+
+    def set_blockers(self, centers, radii, aware) -> None:
+        """Robots parked at their goals (or as stuck) that the routes of the ``aware``
+        robots (N,) bool go round besides the map (``route_blockers.Blockers``)."""
+        self.blockers.set(centers, radii, aware)
 
     def _need_at(self, points):
         c = self.rm.world.clearance(points, self.need)
         return np.clip(c * (1 - 1e-6), 1e-9 * self.rm.radius, self.need)
 
-    def _search(self, s, gi, sv, sw):
+    def _search(self, s, gi, sv, sw, who):
         """(vertices, geodesic left at each) from s (linked to ``sv`` at ``sw``) to goal
         ``gi``, or None. A route of length <= |s - g| + L lies in the ellipse |x - s| +
         |x - g| <= |s - g| + L: Dijkstra over its vertices is exact if it finds one."""
@@ -315,6 +322,9 @@ class Routes:
             self.stats["searches"], self.stats["searched_vertices"] = (
                 self.stats["searches"] + 1, self.stats["searched_vertices"] + len(cand))
             sub, local = _subgraph(rm.graph, cand, gv, gw)
+            if self.blockers.any_for(who) and self.blockers.near((s + g) / 2, lim / 2):
+                sub = self.blockers.unblocked(
+                    sub, np.concatenate([rm.points[cand], g[None]]), who)
             dist, pred = dijkstra(sub, indices=len(cand), limit=lim, return_predecessors=True)
             ls = local[sv]
             cost = np.where(ls >= 0, dist[np.maximum(ls, 0)] + sw, np.inf)
@@ -333,14 +343,18 @@ class Routes:
         through the ``k`` nearest vertices, all NEAREST if none of those is in reach)."""
         rm, g, nd = self.rm, self.goals[robots], self._need_at(pos)
         self.stats["plans"] += len(robots)
-        direct = _free(rm.raster, pos, g, nd, rm.world)
+        direct = _free(rm.raster, pos, g, nd, rm.world) & ~self.blockers.blocked(pos, g, robots)
         paths = [(g[i:i + 1], np.zeros(1)) if direct[i] else None for i in range(len(pos))]
         rest = np.flatnonzero(~direct)
         r, v, w = rm.connect(pos[rest], nd[rest], k)
         for q, (sv, sw) in zip(rest, _group(r, len(rest), v, w), strict=True):
             if not len(sv) and k < NEAREST:
                 _, sv, sw = rm.connect(pos[q:q + 1], nd[q:q + 1], NEAREST)
-            found = self._search(pos[q], int(self.gid.ravel()[robots[q]]), sv, sw)
+            if self.blockers.any_for(robots[q]) and len(sv):
+                free = ~self.blockers.blocked(np.repeat(pos[q:q + 1], len(sv), 0), rm.points[sv],
+                                      robots[q])
+                sv, sw = sv[free], sw[free]
+            found = self._search(pos[q], int(self.gid.ravel()[robots[q]]), sv, sw, robots[q])
             if found is not None:
                 paths[q] = (np.concatenate([rm.points[found[0]], g[q][None]]),
                             np.r_[found[1], 0.0])
@@ -385,7 +399,10 @@ class Routes:
                 break
         c = self.cur[idx]
         off = seg_dist(p[idx], self.A[c], self.P[c]) > self.tube[c]
-        pull = ((idx + self.cycle) % PERIOD == 0) & (c + 1 < self.end[idx]) & ~off
+        due = ((idx + self.cycle) % PERIOD == 0) & ~off
+        if self.blockers.tree is not None and due.any():  # a robot parked across the way since
+            off[due] = self.blockers.blocked(p[idx[due]], self.P[c[due]], idx[due])
+        pull = due & (c + 1 < self.end[idx]) & ~off
         self._recheck(idx[off], p, optional=False)
         self._recheck(idx[pull], p, optional=True)
         return self.P[self.cur], self.rem[self.cur]
@@ -422,6 +439,8 @@ class Routes:
             sl[x] = np.where(clear >= nd * (1 - VIS_RTOL), np.maximum(clear - self.need, 0),
                              -np.inf)
         ok = np.isfinite(sl)
+        if self.blockers.tree is not None and ok.any():
+            ok[ok] = ~self.blockers.blocked(p[robots[ok]], self.P[e[ok]], robots[ok])
         self.cur[robots[ok]], self.A[e[ok]] = e[ok], p[robots[ok]]
         self.tube[e[ok]] = np.minimum(sl[ok], TUBE_CAP * self.rm.radius)
         if optional or ok.all():
@@ -435,7 +454,7 @@ class Routes:
         row, first, _ = ramp(ln)
         e = np.repeat(ahead - first, ln) + np.arange(ln.sum())
         free = _free(self.rm.raster, p[rr][row], self.P[e], self._need_at(p[rr])[row],
-                     self.rm.world)
+                     self.rm.world) & ~self.blockers.blocked(p[rr][row], self.P[e], rr[row])
         cost = np.where(free, np.hypot(*(p[rr][row] - self.P[e]).T) + self.rem[e], np.inf)
         pick = np.lexsort((cost, row))[first]  # the cheapest entry of each robot
         hit, j = np.isfinite(cost[pick]), e[pick]

@@ -10,7 +10,7 @@ from typing import Any
 from ...sim.scenario import D_MIN_R
 from ..config import AUTO, Config, ConfigError, param
 from ..config import _is_auto as isauto
-from ..fahp import baseline_route, baseline_route_margin, route_after_param
+from ..fahp import baseline_route, baseline_route_margin, route_after_param, route_parked_param
 
 __all__ = ["NavgroundConfig", "NavgroundOrcaConfig", "HrvoConfig", "HlConfig",
            "SocialForceConfig"]
@@ -41,6 +41,7 @@ class NavgroundConfig(Config):
     route: str = baseline_route()
     route_margin: float = baseline_route_margin()
     route_after: int = route_after_param()
+    route_parked: int = route_parked_param()
 
     def validate(self, where: str) -> None:
         m = self.safety_margin
