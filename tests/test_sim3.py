@@ -2,7 +2,7 @@
 
 The three bundled scenarios share one layout; every start and goal has room; the aisles are
 wide enough for two robots to pass; and the exact run of each arrives with no collision and
-nobody stuck (each robot also arrives when it drives alone with FAHP).
+nobody stuck (each robot also arrives when it drives alone with the same planner).
 """
 
 import math
@@ -94,4 +94,4 @@ def test_exact_run_arrives_without_collision(scenarios, name):
     assert not res.stuck.any() and summary["stuck"] == [] and summary["timed_out"] == []
     assert res.collisions == [] and res.obstacle_collisions == []
     assert res.success
-    assert np.isfinite(alone).all(), alone  # every robot also arrives alone (FAHP)
+    assert np.isfinite(alone).all(), alone  # every robot also arrives alone (same planner)
