@@ -137,7 +137,7 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
                 rows.append({
                     "scene": kind, "N": n, "planner": planner, "seeds": len(cs),
                     "arrived %": 100.0 * float(np.mean(arrived)) / n,
-                    "stuck": sum(d.get("stuck", 0) for d in done),
+                    "stuck": sum(d.get("stuck", 0) for d in done), "partial": partial,
                     "collisions": sum(d.get("collisions", 0) for d in done),
                     "obstacle hits": sum(d.get("obstacle_collisions", 0) for d in done),
                     "increase % (arrived)": mean([d.get("increase") for d in done]),
@@ -268,11 +268,18 @@ def summary_text(whole, game_text, repro, demo) -> str:
             if not o:
                 continue
             need = 100.0 if n <= 200 else 99.5
+            part = bool(o.get("partial")) or bool(c and c.get("partial"))
+            if o.get("partial"):  # a run stopped at the budget: arrivals unknown, not 0
+                measured = (f"not finished within the budget ({o['cycles']:,} cycles run), "
+                            f"{o['collisions']} colliding pairs, {o['obstacle hits']} "
+                            "obstacle hits until then")
+            else:
+                measured = (f"{o['arrived %']:.1f}% arrived, {o['collisions']} colliding "
+                            f"pairs, {o['obstacle hits']} obstacle hits")
             rows.append({"target": f"{kind} N = {n:,}: arrived >= {need:g}%, 0 collisions",
-                         "measured": f"{o['arrived %']:.1f}% arrived, {o['collisions']} "
-                                     f"colliding pairs, {o['obstacle hits']} obstacle hits",
-                         "met": "yes" if o["arrived %"] >= need and not o["collisions"]
-                         and not o["obstacle hits"] else "no"})
+                         "measured": measured,
+                         "met": "no" if o.get("partial") else "yes" if o["arrived %"] >= need
+                         and not o["collisions"] and not o["obstacle hits"] else "no"})
             if c and o["increase % (arrived)"] is not None and c["increase % (arrived)"]:
                 ratio = o["increase % (arrived)"] / c["increase % (arrived)"]
                 rows.append({"target": f"{kind} N = {n:,}: path increase <= 1.5 x ORCA's",
@@ -286,11 +293,13 @@ def summary_text(whole, game_text, repro, demo) -> str:
                                          + ("never all home" if cm is None else f"{cm:.1f} s"),
                              "met": "yes" if cm is None or o["makespan s"] <= cm else "no"})
             if n >= 1000 and o["ours/ORCA"]:
+                met = "yes" if o["ours/ORCA"] <= TARGET_RATIO else "no"
                 rows.append({"target": f"{kind} N = {n:,}: whole run <= {TARGET_RATIO:g} x "
                                        f"ORCA per robot-step",
                              "measured": f"{o['us/robot-step']:,.0f} us vs ORCA "
-                                         f"{c['us/robot-step']:,.1f} us (x{o['ours/ORCA']:.0f})",
-                             "met": "yes" if o["ours/ORCA"] <= TARGET_RATIO else "no"})
+                                         f"{c['us/robot-step']:,.1f} us (x{o['ours/ORCA']:.1f})"
+                                         + (" over the cycles run (partial)" if part else ""),
+                             "met": f"{met}, partial" if part else met})
     am = game_median(game_text or "", "all-meet 12")
     if am is not None:
         rows.append({"target": f"12-robot all-meet game median <= {TARGET_GAME_MS:g} ms",
