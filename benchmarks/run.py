@@ -123,23 +123,28 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
                         + (" (stopped at the budget: partial)" if c["stopped"] else ""))
             cost = {p: median([c["us"] for c in cs]) for p, cs in cells.items()}
             for planner, cs in cells.items():
-                done = [c["done"] or {} for c in cs]
+                # a run stopped at the budget reports no arrivals or collisions: the counts
+                # are over the finished runs, empty when none finished (never invented zeros)
+                done = [c["done"] for c in cs if c["done"]]
                 arrived = [d.get("arrived", 0) for d in done]
                 notes = []
                 partial = sum(c["stopped"] for c in cs)
                 if partial:
                     notes.append(f"{partial} of {len(cs)} runs stopped at the {budget:g} s "
-                                 "budget (partial: robots still driving count as not "
-                                 "arrived)")
+                                 "budget (partial: its arrivals and collisions are not "
+                                 "recorded; counts over the finished runs)")
+
+                def total(key, done=done):
+                    return sum(d.get(key, 0) for d in done) if done else None
                 inexact = sum(d.get("inexact_games") or 0 for d in done)
                 if inexact:
                     notes.append(f"{inexact} inexact games")
                 rows.append({
                     "scene": kind, "N": n, "planner": planner, "seeds": len(cs),
-                    "arrived %": 100.0 * float(np.mean(arrived)) / n,
-                    "stuck": sum(d.get("stuck", 0) for d in done), "partial": partial,
-                    "collisions": sum(d.get("collisions", 0) for d in done),
-                    "obstacle hits": sum(d.get("obstacle_collisions", 0) for d in done),
+                    "arrived %": 100.0 * float(np.mean(arrived)) / n if done else None,
+                    "stuck": total("stuck"), "partial": partial,
+                    "collisions": total("collisions"),
+                    "obstacle hits": total("obstacle_collisions"),
                     "increase % (arrived)": mean([d.get("increase") for d in done]),
                     "makespan s": mean([d.get("makespan") for d in done]),
                     "cycles": median([c["cycles_done"] for c in cs]),
@@ -270,9 +275,8 @@ def summary_text(whole, game_text, repro, demo) -> str:
             need = 100.0 if n <= 200 else 99.5
             part = bool(o.get("partial")) or bool(c and c.get("partial"))
             if o.get("partial"):  # a run stopped at the budget: arrivals unknown, not 0
-                measured = (f"not finished within the budget ({o['cycles']:,} cycles run), "
-                            f"{o['collisions']} colliding pairs, {o['obstacle hits']} "
-                            "obstacle hits until then")
+                measured = (f"not finished within the budget ({o['cycles']:,} cycles run; a "
+                            "stopped run's arrivals and collisions are not recorded)")
             else:
                 measured = (f"{o['arrived %']:.1f}% arrived, {o['collisions']} colliding "
                             f"pairs, {o['obstacle hits']} obstacle hits")

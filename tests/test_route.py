@@ -326,3 +326,17 @@ def test_a_robot_beside_a_parked_one_may_move_away():
     rt.set_blockers([[-2.05, 0.0]], [R], [True])   # closer than need + r_b already
     w, rem = rt.waypoints(np.array([[0.0, 0.0]]))
     assert np.array_equal(w, [[20.0, 0.0]]) and rem[0] == 0  # moving away is not blocked
+
+
+@pytest.mark.parametrize("gap", [2.6, 2.05, 2.0])
+def test_a_goal_beside_a_parked_robot_keeps_its_route(gap):
+    """Goals need only be R_i + R_j apart: a parked neighbour 2.0-2.1 R from our goal must not
+    close the goal's links (found in review: the robot went blind, straight into the wall)."""
+    world = World((-30, -30, 30, 30), (Rect((-1, -15), (1, 15)),))
+    rm = route.Roadmap.build(world, R, 0.5)
+    s, g = np.array([-10.0, 0.0]), np.array([10.0, 0.0])
+    rt = route.Routes(rm, g[None])  # planned at the first query, the blocker known
+    rt.set_blockers([[10.0, gap]], [R], [True])
+    path = follow(rt, world, s, g, check=reachable(world, rt.need))
+    assert not rt.blind[0] and np.allclose(path[-1], g)
+    assert length(path) >= 2 * math.hypot(10, 15 + rm.rho) - 1e-6  # round the wall's end

@@ -101,8 +101,8 @@ class RouteMixin:
             closest, since, aware = self._stall
             est, active = np.asarray(state.est, float), np.asarray(state.active, bool)
             d = np.hypot(*(self.routes.goals - est).T)
-            closer = d < closest - self._quarter
-            np.minimum(closest, d, out=closest)
+            closer = d < closest - self._quarter  # progress counted from the last mark,
+            closest[closer] = d[closer]           # as the simulator's stuck rule does
             since[:] = np.where(closer, 0, since + 1)
             aware |= active & (since >= self._parked_after)
             self.routes.set_blockers(est[~active], self._radii[~active], aware)
@@ -114,7 +114,7 @@ class RouteMixin:
         if self._route_after and not self._routed.all():
             d = np.hypot(*(np.asarray(goals) - np.asarray(state.est)).T)
             closer = d < self._closest - self._quarter
-            self._closest = np.where(closer, d, np.minimum(self._closest, d))
+            self._closest = np.where(closer, d, self._closest)
             self._since = np.where(closer, 0, self._since + 1)
             self._routed |= np.asarray(state.active, bool) & (self._since >= self._route_after)
         return self._routed & np.asarray(state.active, bool)

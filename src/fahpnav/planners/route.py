@@ -324,7 +324,7 @@ class Routes:
             sub, local = _subgraph(rm.graph, cand, gv, gw)
             if self.blockers.any_for(who) and self.blockers.near((s + g) / 2, lim / 2):
                 sub = self.blockers.unblocked(
-                    sub, np.concatenate([rm.points[cand], g[None]]), who)
+                    sub, np.concatenate([rm.points[cand], g[None]]), who, len(cand))
             dist, pred = dijkstra(sub, indices=len(cand), limit=lim, return_predecessors=True)
             ls = local[sv]
             cost = np.where(ls >= 0, dist[np.maximum(ls, 0)] + sw, np.inf)
@@ -343,22 +343,28 @@ class Routes:
         through the ``k`` nearest vertices, all NEAREST if none of those is in reach)."""
         rm, g, nd = self.rm, self.goals[robots], self._need_at(pos)
         self.stats["plans"] += len(robots)
-        direct = _free(rm.raster, pos, g, nd, rm.world) & ~self.blockers.blocked(pos, g, robots)
+        direct = _free(rm.raster, pos, g, nd, rm.world) & ~self.blockers.blocked(
+            pos, g, robots, goal=True)
         paths = [(g[i:i + 1], np.zeros(1)) if direct[i] else None for i in range(len(pos))]
         rest = np.flatnonzero(~direct)
         r, v, w = rm.connect(pos[rest], nd[rest], k)
         for q, (sv, sw) in zip(rest, _group(r, len(rest), v, w), strict=True):
+            sv, sw = self._unblocked_links(pos[q], robots[q], sv, sw)
             if not len(sv) and k < NEAREST:
                 _, sv, sw = rm.connect(pos[q:q + 1], nd[q:q + 1], NEAREST)
-            if self.blockers.any_for(robots[q]) and len(sv):
-                free = ~self.blockers.blocked(np.repeat(pos[q:q + 1], len(sv), 0), rm.points[sv],
-                                      robots[q])
-                sv, sw = sv[free], sw[free]
+                sv, sw = self._unblocked_links(pos[q], robots[q], sv, sw)
             found = self._search(pos[q], int(self.gid.ravel()[robots[q]]), sv, sw, robots[q])
             if found is not None:
                 paths[q] = (np.concatenate([rm.points[found[0]], g[q][None]]),
                             np.r_[found[1], 0.0])
         self._store(robots, pos, paths)
+
+    def _unblocked_links(self, p, who, sv, sw):
+        """The links p -> roadmap vertices ``sv`` (lengths ``sw``) no blocker closes."""
+        if not self.blockers.any_for(who) or not len(sv):
+            return sv, sw
+        free = ~self.blockers.blocked(np.repeat(p[None], len(sv), 0), self.rm.points[sv], who)
+        return sv[free], sw[free]
 
     def _store(self, robots, pos, paths):
         """Append routes; one with none steers at its goal (no layer), retries later."""
@@ -401,7 +407,8 @@ class Routes:
         off = seg_dist(p[idx], self.A[c], self.P[c]) > self.tube[c]
         due = ((idx + self.cycle) % PERIOD == 0) & ~off
         if self.blockers.tree is not None and due.any():  # a robot parked across the way since
-            off[due] = self.blockers.blocked(p[idx[due]], self.P[c[due]], idx[due])
+            off[due] = self.blockers.blocked(p[idx[due]], self.P[c[due]], idx[due],
+                                             goal=c[due] == self.end[idx[due]] - 1)
         pull = due & (c + 1 < self.end[idx]) & ~off
         self._recheck(idx[off], p, optional=False)
         self._recheck(idx[pull], p, optional=True)
@@ -440,7 +447,8 @@ class Routes:
                              -np.inf)
         ok = np.isfinite(sl)
         if self.blockers.tree is not None and ok.any():
-            ok[ok] = ~self.blockers.blocked(p[robots[ok]], self.P[e[ok]], robots[ok])
+            ok[ok] = ~self.blockers.blocked(p[robots[ok]], self.P[e[ok]], robots[ok],
+                                            goal=e[ok] == self.end[robots[ok]] - 1)
         self.cur[robots[ok]], self.A[e[ok]] = e[ok], p[robots[ok]]
         self.tube[e[ok]] = np.minimum(sl[ok], TUBE_CAP * self.rm.radius)
         if optional or ok.all():
@@ -454,7 +462,8 @@ class Routes:
         row, first, _ = ramp(ln)
         e = np.repeat(ahead - first, ln) + np.arange(ln.sum())
         free = _free(self.rm.raster, p[rr][row], self.P[e], self._need_at(p[rr])[row],
-                     self.rm.world) & ~self.blockers.blocked(p[rr][row], self.P[e], rr[row])
+                     self.rm.world) & ~self.blockers.blocked(
+            p[rr][row], self.P[e], rr[row], goal=e == self.end[rr][row] - 1)
         cost = np.where(free, np.hypot(*(p[rr][row] - self.P[e]).T) + self.rem[e], np.inf)
         pick = np.lexsort((cost, row))[first]  # the cheapest entry of each robot
         hit, j = np.isfinite(cost[pick]), e[pick]

@@ -49,10 +49,12 @@ class Blockers:
         return self.tree is not None and bool(self.tree.query_ball_point(
             center, radius + self.need + float(self.radii.max()), return_length=True))
 
-    def blocked(self, a, b, who, now: bool = True) -> np.ndarray:
+    def blocked(self, a, b, who, now=True, goal=False) -> np.ndarray:
         """(M,) bool: the segment a -> b of robot ``who`` (M,) that is aware passes a blocker
-        closer than ``need`` + its radius (``now``: or than a is now, so a robot beside a
-        parked one may still move away)."""
+        closer than ``need`` + its radius. Relaxed at the ends: ``now`` (bool or (M,)): no
+        closer than a is now, so a robot beside a parked one may still move away; ``goal``
+        (bool or (M,)): b is the robot's goal, which it must reach however close a parked
+        neighbour is (goals need only be R_i + R_j apart)."""
         a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
         out = np.zeros(len(a), dtype=bool)
         if self.tree is None or not len(a):
@@ -61,6 +63,7 @@ class Blockers:
         if not len(sel):
             return out
         a, b = a[sel], b[sel]
+        now, goal = (np.broadcast_to(x, len(out))[sel] for x in (now, goal))
         reach = np.hypot(*(b - a).T) / 2 + self.need + float(self.radii.max())
         hits = self.tree.query_ball_point((a + b) / 2, reach)
         n = np.fromiter(map(len, hits), np.intp, len(a))
@@ -68,17 +71,21 @@ class Blockers:
             return out
         row, col = np.repeat(np.arange(len(a)), n), np.concatenate(hits).astype(np.intp)
         c, lim = self.centers[col], self.need + self.radii[col]
-        if now:
-            lim = np.minimum(lim, np.hypot(*(a[row] - c).T) * (1 - 1e-6))
+        for end, relax in ((a, now), (b, goal)):
+            if relax.any():
+                gap = np.hypot(*(end[row] - c).T) * (1 - 1e-6)
+                lim = np.where(relax[row], np.minimum(lim, gap), lim)
         out[sel[row[seg_dist(c, a[row], b[row]) < lim]]] = True
         self.stats["blocked"] += int(out.sum())
         return out
 
-    def unblocked(self, sub, pts, who):
+    def unblocked(self, sub, pts, who, goal_node: int):
         """The graph ``sub`` (CSR over the points ``pts``) without the edges a blocker
-        closes for robot ``who``."""
+        closes for robot ``who``; edges at ``goal_node`` (the robot's goal) are relaxed
+        there (``blocked``'s ``goal``)."""
         coo = sub.tocoo()
-        keep = ~self.blocked(pts[coo.row], pts[coo.col], who, now=False)
+        keep = ~self.blocked(pts[coo.col], pts[coo.row], who, now=False,
+                             goal=coo.row == goal_node)
         if keep.all():
             return sub
         return csr_matrix((coo.data[keep], (coo.row[keep], coo.col[keep])), shape=sub.shape)
