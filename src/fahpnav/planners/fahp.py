@@ -70,6 +70,15 @@ def route_parked_param() -> Any:
                  "int", lo=0, unit="cycles")
 
 
+def _stall_tick(closest, since, d, quarter) -> None:
+    """One cycle of a stall count, in place: ``since`` counts the cycles without getting
+    ``quarter`` (R/4) closer than the last mark ``closest``, which moves only then (the
+    simulator's stuck rule counts progress so)."""
+    closer = d < closest - quarter
+    closest[closer] = d[closer]
+    since[:] = np.where(closer, 0, since + 1)
+
+
 class RouteMixin:
     """The route layer for a planner (``route``, ``route_margin``, ``route_after`` in its
     config). With ``auto`` each robot steers at its goal until it stalls, then follows its
@@ -100,12 +109,10 @@ class RouteMixin:
         if self._parked_after:
             closest, since, aware = self._stall
             est, active = np.asarray(state.est, float), np.asarray(state.active, bool)
-            d = np.hypot(*(self.routes.goals - est).T)
-            closer = d < closest - self._quarter  # progress counted from the last mark,
-            closest[closer] = d[closer]           # as the simulator's stuck rule does
-            since[:] = np.where(closer, 0, since + 1)
+            _stall_tick(closest, since, np.hypot(*(self.routes.goals - est).T), self._quarter)
             aware |= active & (since >= self._parked_after)
-            self.routes.set_blockers(est[~active], self._radii[~active], aware)
+            if aware.any():  # blockers matter only to aware robots: no k-d tree before
+                self.routes.set_blockers(est[~active], self._radii[~active], aware)
         return self.routes.waypoints(state.est, on)
 
     def _on_route(self, state, goals) -> np.ndarray:
@@ -113,9 +120,7 @@ class RouteMixin:
         stalled once; the estimate's straight-line distance is the measure)."""
         if self._route_after and not self._routed.all():
             d = np.hypot(*(np.asarray(goals) - np.asarray(state.est)).T)
-            closer = d < self._closest - self._quarter
-            self._closest = np.where(closer, d, self._closest)
-            self._since = np.where(closer, 0, self._since + 1)
+            _stall_tick(self._closest, self._since, d, self._quarter)
             self._routed |= np.asarray(state.active, bool) & (self._since >= self._route_after)
         return self._routed & np.asarray(state.active, bool)
 
