@@ -45,6 +45,7 @@ from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
 from .fahp import PAPER_FAHP, ROUTE_DOC, ROUTES, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
+from .motion import Motion
 
 __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 
@@ -139,6 +140,12 @@ class FahpCgtConfig(FahpConfig):
         True, "each approaching pair keeps the side its motion already passes on, or "
         "passes on the right on a collision course (without: sim2-12 16.7% over 20 seeds, "
         "9.33% with)", "bool")
+    kinematics: str = param(
+        "aware", "what the game checks for collisions: 'aware' (the moves robots will "
+        "really make: a unicycle's turn-rate and acceleration limits, fahpnav.sim."
+        "kinematics, from its speed and turn rate now) or 'ignore' (the moves asked for, "
+        "as if every robot were holonomic); the same for holonomic robots", "choice",
+        choices=("aware", "ignore"))
     batch_robots: int = param(
         3, "games of up to this many robots are solved together, one batch per size and "
         "cycle (utilitarian; results do not depend on it)", "int", lo=1)
@@ -189,11 +196,13 @@ class FahpCgtPlanner(FahpPlanner):
         self.held = np.zeros(s.n, dtype=int)
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
+        self.motion = Motion(s)
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "anytime_games": 0, "game_robot_steps": 0, "horizon_cuts": 0}
 
     def plan(self, state, rng):
         self._headings = state.headings  # for the sensing fan (interaction: sensing)
+        self._state = state  # for the motion model (kinematics: aware)
         return super().plan(state, rng)
 
     def _turners(self, c, idx, choice) -> np.ndarray:
@@ -262,6 +271,9 @@ class FahpCgtPlanner(FahpPlanner):
         slow_end = c.origin[:, None, :] + f[None, :, None] * (c.points[:, :1] - c.origin[:, None])
         ends = np.concatenate([c.points, slow_end, c.origin[:, None, :]], axis=1)
         step = ends - c.origin[:, None, :]
+        # what robots will really do with each command (unicycles: turn rate, braking)
+        moves, lasts, first = (self.motion.predict(self._state, idx, step)
+                               if cfg.kinematics == "aware" else (step, None, None))
         slow_ok = np.repeat(c.feasible[:, :1], len(f), axis=1)
         # hold: a strategy (ours), or only for a robot with no movable candidate (paper)
         can_hold = np.ones((n, 1), bool) if cfg.hold else ~c.feasible.any(axis=1)[:, None]
@@ -274,14 +286,20 @@ class FahpCgtPlanner(FahpPlanner):
             best = np.where(strat[:, :hold], pay[:, :hold], -np.inf).max(axis=1)
             pay[:, hold] = np.where(np.isfinite(best), np.minimum(pay[:, hold], best),
                                     pay[:, hold])
-        sides = (pair_sides(c.origin, self.prev[idx], pairs, cfg.d_min) if cfg.pass_sides
+        prev = self.prev[idx]
+        vel = self._state.velocities
+        if cfg.kinematics == "aware" and vel is not None:  # unicycles: how they move now
+            prev = np.where(self.motion.uni[idx, None], vel[idx] * self.s.dt, prev)
+        sides = (pair_sides(c.origin, prev, pairs, cfg.d_min) if cfg.pass_sides
                  else np.zeros(len(pairs)))
         hr = np.full(n, float(cfg.horizon))  # each robot's horizon (adaptive: max_game)
-        extent = (self._extent(c, idx, step) if cfg.horizon_clip and cfg.conflict == "swept"
+        extent = (self._extent(c, idx, moves) if cfg.horizon_clip and cfg.conflict == "swept"
                   else None)
-        ctx = Round(c.origin, step, strat, self.radii[idx], pairs, sides, pay, cfg.d_min,
+        if lasts is not None and np.isfinite(lasts).any() and cfg.conflict == "swept":
+            extent = lasts if extent is None else np.minimum(extent, lasts)  # braking
+        ctx = Round(c.origin, moves, strat, self.radii[idx], pairs, sides, pay, cfg.d_min,
                     float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems,
-                    endpoints=cfg.conflict == "end-points", extent=extent)
+                    endpoints=cfg.conflict == "end-points", extent=extent, first=first)
         solved: dict[tuple, tuple] = {}
         while True:
             cur, label, solved = self._grow(ctx, pairs, group, strat, pay, solved)

@@ -139,7 +139,8 @@ class Round:
     R_i + R_j; its robots then all hold."""
 
     def __init__(self, origin, step, strat, radii, pairs, sides, pay, d_min, horizon, rule,
-                 limits=game.LIMITS, batch_elems=BATCH_ELEMS, endpoints=False, extent=None):
+                 limits=game.LIMITS, batch_elems=BATCH_ELEMS, endpoints=False, extent=None,
+                 first=None):
         self.origin, self.step, self.strat, self.radii = origin, step, strat, radii
         self.pairs, self.sides, self.pay = pairs, sides, pay
         self.d_min, self.rule = d_min, rule
@@ -148,6 +149,9 @@ class Round:
                                  (len(pairs),))
         self.limits, self.batch_elems, self.endpoints = limits, batch_elems, endpoints
         self.extent = extent  # (n, S) cycles each strategy can go on before the world
+        # (n, S, 2) this cycle's true displacements where they differ from ``step`` (a
+        # unicycle's chord, before it has turned): checked too, over this cycle alone
+        self.first = first
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
@@ -174,6 +178,9 @@ class Round:
             hi = np.minimum(self.h[ps], self.extent[i, cur[i]])[:, None]
             hj = np.minimum(self.h[ps], self.extent[j, cur[j]])[:, None]
             out = game.clipped_conflicts(r0, di[:, None], dj[:, None], hi, hj, d)[:, 0, 0]
+        if self.first is not None:
+            fi, fj = self.first[i, cur[i]], self.first[j, cur[j]]
+            out |= game.pair_conflicts(r0, fi[:, None], fj[:, None], d)[:, 0, 0]
         wrong = ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None], self.sides[ps])[:, 0, 0]
         if wrong.any():  # the side rule binds only pairs that can meet at all
             k = np.flatnonzero(wrong)
@@ -186,6 +193,9 @@ class Round:
         self.table[new] = _conflicts(self.origin, self.step, self.strat, self.radii,
                                      self.pairs[new], self.d_min, self.endpoints, self.h[new],
                                      self.extent)
+        if self.first is not None:
+            self.table[new] |= _conflicts(self.origin, self.first, self.strat, self.radii,
+                                          self.pairs[new], self.d_min)
         self.known[new] = True
         return self.table[ps]
 

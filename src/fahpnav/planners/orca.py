@@ -10,7 +10,9 @@ same clearance our planner keeps: agent radii add up to the scenario's ``d_min``
 
 * every agent is moved to the planner's view of its robot (``state.est``: noisy like ours)
   with ``set_agent_position``; its velocity stays the one RVO2 chose last cycle (the one the
-  simulator applied, up to its cap at ``max_speed * dt``);
+  simulator applied, up to its cap at ``max_speed * dt``) -- or, for unicycle robots, is
+  set to the robot's true velocity (``state.velocities``), which its turn-rate and
+  acceleration limits make differ from the command;
 * an active robot prefers to drive straight at its goal at ``max_speed`` (``distance / dt``
   for the last step), plus, if ``perturb > 0``, a vector of length ``perturb`` times that
   speed in a direction drawn from the run's generator (symmetry breaking, vanishing at the
@@ -195,11 +197,14 @@ class OrcaPlanner(RouteMixin):
             a = rng.uniform(0.0, 2.0 * np.pi, n)
             pref += (self.config.perturb * speed)[:, None] * np.column_stack([np.cos(a), np.sin(a)])
         pref[~active] = 0.0
+        vel = getattr(state, "velocities", None)  # unicycles: what they really do
         for i in range(n):
             sim.set_agent_position(i, (float(est[i, 0]), float(est[i, 1])))
             sim.set_agent_pref_velocity(i, (float(pref[i, 0]), float(pref[i, 1])))
             if not active[i]:
                 sim.set_agent_velocity(i, (0.0, 0.0))
+            elif vel is not None:
+                sim.set_agent_velocity(i, (float(vel[i, 0]), float(vel[i, 1])))
         sim.do_step()
         disp = np.zeros((n, 2))
         for i in np.flatnonzero(active):

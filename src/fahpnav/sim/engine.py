@@ -3,9 +3,12 @@
 Each decision cycle (``dt``): the simulator draws every active robot's position estimate
 (noise per SPEC section 2), asks the planner for one displacement per robot from that one
 snapshot (or takes them from the caller: ``Simulation.step(actions)``), caps each at
-``max_speed * dt``, and moves all robots at once in straight lines. During the move
+``max_speed * dt``, and moves all robots at once: a holonomic robot (the default) in a
+straight line, a unicycle along the arc its turn-rate and acceleration limits allow, drawn as
+``substeps`` chords (``fahpnav.sim.kinematics``: the same for every planner). During the move
 ``SafetyMonitor`` checks, in closed form on the *true* state, every robot against every
-obstacle and wall and every pair of robots, and records any overlap with its depth.
+obstacle and wall and every pair of robots, on every straight piece, and records any overlap
+with its depth.
 
 A robot arrives when it is within ``goal_tolerance`` of its goal and is then parked (an
 obstacle for the others). Clearances to obstacles are computed exactly up to the LiDAR
@@ -31,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from .kinematics import Drive
 from .result import SimResult
 from .safety import TTC_HORIZON, SafetyMonitor
 from .scenario import Scenario
@@ -57,6 +61,10 @@ class State:
     true: np.ndarray         # (N, 2) true positions: for baselines that need the true state
     sigma: float = 0.0       # sensing noise of this run (range readings x (1 + N(0, s^2)))
     range_noise: np.ndarray | None = None  # (N, rays) this cycle's relative range errors
+    #: (N, 2) true velocities now, if any robot is a unicycle (None: every robot is
+    #: holonomic and carries out its displacement exactly, so a planner knows its velocity)
+    velocities: np.ndarray | None = None
+    turn_rates: np.ndarray | None = None   # (N,) rad/s, likewise (odometry)
 
 
 @dataclass
@@ -111,6 +119,7 @@ class Simulation:
         self.best_k = np.zeros(n, dtype=int)
         self.traj = [self.pos.copy()]
         self.safety = SafetyMonitor(s)
+        self.drive = Drive(s.robots, s.dt, s.substeps)
         self.planner.reset(s)
         at_goal = self.best <= s.goal_tolerance
         along = getattr(self.planner, "distance_to_goal", None)
@@ -137,8 +146,11 @@ class Simulation:
             ranges = None
             if self.sigma > 0:
                 ranges = self.rng_range.normal(0.0, self.sigma, (self.scenario.n, self.rays))
+            uni = self.drive.any
             self._state = State(self.k * self.scenario.dt, self.k, est, self.headings.copy(),
-                                self.active.copy(), self.pos.copy(), self.sigma, ranges)
+                                self.active.copy(), self.pos.copy(), self.sigma, ranges,
+                                self.drive.velocities(self.headings) if uni else None,
+                                self.drive.turn_rates() if uni else None)
         return self._state
 
     def step(self, actions=None) -> State:
@@ -157,13 +169,21 @@ class Simulation:
         norm = np.linalg.norm(disp, axis=1)
         over = norm > self.steps_len
         disp[over] *= (self.steps_len[over] / norm[over])[:, None]
-        new = self.pos + disp
-        self.safety.check(self.k, self.pos, new, active)
-        if turned is not None:  # in-place rotation of robots that hold
-            self.headings = np.where(active, np.asarray(turned, dtype=float), self.headings)
-        moved = norm > 0
-        self.headings[moved] = np.arctan2(disp[moved, 1], disp[moved, 0])
-        self.length += np.linalg.norm(disp, axis=1)
+        if self.drive.any:  # unicycles: (v, omega) within their limits, along chords
+            path, self.headings = self.drive.move(self.pos, self.headings, disp, turned,
+                                                  active)
+            new = path[-1]
+            self.safety.check_path(self.k, path, active)
+            self.length += np.linalg.norm(np.diff(path, axis=0), axis=2).sum(axis=0)
+        else:
+            new = self.pos + disp
+            self.safety.check(self.k, self.pos, new, active)
+            if turned is not None:  # in-place rotation of robots that hold
+                self.headings = np.where(active, np.asarray(turned, dtype=float),
+                                         self.headings)
+            moved = norm > 0
+            self.headings[moved] = np.arctan2(disp[moved, 1], disp[moved, 0])
+            self.length += np.linalg.norm(disp, axis=1)
         self.pos = new
         self.k += 1
         self.traj.append(self.pos.copy())
@@ -197,6 +217,7 @@ class Simulation:
         newly_stuck = self.active & (k - self.best_k >= s.stuck_steps)
         self.stuck |= newly_stuck
         self.active &= ~newly_stuck
+        self.drive.stop(~self.active)
 
     def run(self, seed: int | None = 0,
             progress: Callable[[int, int], None] | None = None) -> SimResult:

@@ -75,9 +75,17 @@ class SafetyMonitor:
 
     def check(self, k: int, pos: np.ndarray, new: np.ndarray, active: np.ndarray) -> None:
         """Check the move of cycle ``k`` (``pos`` -> ``new``, true positions)."""
+        self.check_path(k, np.stack([pos, new]), active)
+
+    def check_path(self, k: int, path: np.ndarray, active: np.ndarray) -> None:
+        """Check the move of cycle ``k`` along ``path`` (m + 1, N, 2): true positions at
+        m + 1 equally spaced instants of the cycle, each robot moving linearly between
+        them (a unicycle's chords). A pair that overlaps on several chords of one cycle is
+        one event, at its deepest."""
         s, radii = self.s, self.radii
-        seg = s.world.segment_clearance(pos, new, self.reach_obstacles)
-        edge = seg - radii
+        m, pos = len(path) - 1, path[0]
+        edge = np.min([s.world.segment_clearance(path[q], path[q + 1], self.reach_obstacles)
+                       for q in range(m)], axis=0) - radii
         self.min_clear = np.minimum(self.min_clear, edge)
         for i in np.flatnonzero(edge < -COLLISION_TOL * radii):
             self.obstacle_collisions.append({"t": (k + 1) * s.dt, "robot": int(i),
@@ -87,6 +95,7 @@ class SafetyMonitor:
         self.safety_cnt[active] += 1
         if s.n < 2:
             return
+        # the reach covers the whole cycle's motion (two steps): one query for all chords
         pairs = cKDTree(pos).query_pairs(max(self.reach, self.reach_ttc),
                                          output_type="ndarray")
         if not len(pairs):
@@ -94,8 +103,9 @@ class SafetyMonitor:
         i, j = pairs[:, 0], pairs[:, 1]
         moving = active[i] | active[j]
         if moving.any():
+            d = path[1] - pos  # the first chord's velocity
             ttc = time_to_collision(pos[i[moving]] - pos[j[moving]],
-                                    ((new - pos)[i[moving]] - (new - pos)[j[moving]]) / s.dt,
+                                    (d[i[moving]] - d[j[moving]]) / (s.dt / m),
                                     radii[i[moving]] + radii[j[moving]])
             self.min_ttc = min(self.min_ttc, float(ttc.min()))
         near = np.einsum("ij,ij->i", pos[i] - pos[j], pos[i] - pos[j]) <= self.reach ** 2
@@ -103,13 +113,17 @@ class SafetyMonitor:
         if not len(pairs):
             return
         i, j = pairs[:, 0], pairs[:, 1]
-        dmin, tmin = pair_min_distance(pos, new, i, j)
+        dmin, tmin = pair_min_distance(path[0], path[1], i, j)
+        for q in range(1, m):
+            dq, tq = pair_min_distance(path[q], path[q + 1], i, j)
+            closer = dq < dmin
+            dmin, tmin = np.where(closer, dq, dmin), np.where(closer, q + tq, tmin)
         np.minimum.at(self.min_sep, i, dmin)
         np.minimum.at(self.min_sep, j, dmin)
         depth = radii[i] + radii[j] - dmin
         for a, b, dep, tt in zip(i, j, depth, tmin, strict=True):
             if dep > COLLISION_TOL * max(radii[a], radii[b]):
-                self.collisions.append({"t": (k + tt) * s.dt, "robots": [int(a), int(b)],
+                self.collisions.append({"t": (k + tt / m) * s.dt, "robots": [int(a), int(b)],
                                         "depth": float(dep)})
 
     def safety(self) -> np.ndarray:

@@ -16,6 +16,9 @@ sim.goal_tolerance    0.1 R                       ~7 sigma of the 3% position no
 sim.time_limit        4 x longest straight run / max_speed + 200 dt
 sim.stuck_steps       200 decision cycles         no progress of R/4 toward the goal in that
                                                   many cycles: the robot is reported stuck
+robot.kinematics      holonomic                   as the paper simulates; unicycle: turn rate
+                                                  and accelerations limited (sim/kinematics.py)
+sim.substeps          4                           chords per cycle of a unicycle's arc
 ====================  ==========================  ===========================================
 
 The ``planner:`` section names the planner and holds its parameters, checked by the
@@ -32,15 +35,17 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..core.errors import InputError
+from .kinematics import SUBSTEPS, Kinematics, kinematics_dict, parse_kinematics
 from .obstacles import Circle, Polygon, Rect
+from .parsing import AUTO, ScenarioError
+from .parsing import is_auto as _auto
+from .parsing import keys as _keys
+from .parsing import num as _num
+from .parsing import point as _point
 from .world import World
 
 __all__ = ["ScenarioError", "Scenario", "RobotSpec", "Lidar", "from_dict", "to_dict", "AUTO"]
 
-#: "Derive this default" (a NaN, so that the field keeps its type): a ``Scenario`` or
-#: ``RobotSpec`` built in Python fills it as ``from_dict`` does.
-AUTO = math.nan
 DT = 0.25                 # s, the decision cycle
 SPEED_R = 2.0             # max speed in R per second: a step of R/2 per cycle at DT
 LIDAR_RANGE_R = 10.0      # LiDAR range in R
@@ -51,14 +56,6 @@ GOAL_TOL_R = 0.1          # arrival tolerance in R
 STUCK_STEPS = 200         # cycles without R/4 of progress before a robot is reported stuck
 TIME_LIMIT_FACTOR = 4.0   # time limit: this x the longest straight run at the slowest speed
 TIME_LIMIT_EXTRA = 200    # ... plus this many cycles
-
-
-class ScenarioError(InputError):
-    """A scenario that cannot be used; the message names the key and the problem."""
-
-
-def _auto(v) -> bool:
-    return isinstance(v, float) and math.isnan(v)
 
 
 @dataclass(frozen=True)
@@ -75,7 +72,8 @@ class Lidar:
 class RobotSpec:
     """One robot: ``start`` and ``goal`` (x, y), ``radius`` R; ``max_speed`` (units per
     second; AUTO: SPEED_R x R), ``heading`` (radians; AUTO: facing the goal), ``lidar``
-    (None: the default LiDAR with range LIDAR_RANGE_R x R)."""
+    (None: the default LiDAR with range LIDAR_RANGE_R x R), ``kinematics`` (holonomic by
+    default; its AUTO limits scale with R: ``fahpnav.sim.kinematics``)."""
 
     start: tuple[float, float]
     goal: tuple[float, float]
@@ -83,6 +81,7 @@ class RobotSpec:
     max_speed: float = AUTO
     heading: float = AUTO
     lidar: Lidar = field(default_factory=Lidar)
+    kinematics: Kinematics = field(default_factory=Kinematics)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -99,6 +98,7 @@ class RobotSpec:
         if _auto(lidar.range):
             lidar = replace(lidar, range=LIDAR_RANGE_R * self.radius)
         set_(self, "lidar", lidar)
+        set_(self, "kinematics", self.kinematics.resolve(self.radius))
 
 
 @dataclass(frozen=True)
@@ -114,6 +114,7 @@ class Scenario:
     time_limit: float = AUTO
     goal_tolerance: float = AUTO
     stuck_steps: int = STUCK_STEPS
+    substeps: int = SUBSTEPS
     planner: str = "fahp-cgt"
     planner_params: dict = field(default_factory=dict)   # the planner: section, as given
     fahp_params: dict = field(default_factory=dict)      # the fahp: section, as given
@@ -182,45 +183,12 @@ class Scenario:
 
 _TOP = {"name", "description", "world", "robot", "robots", "sim", "fahp", "planner", "noise"}
 _WORLD = {"bounds", "obstacles"}
-_ROBOT = {"radius", "max_speed", "heading", "lidar"}
+_ROBOT = {"radius", "max_speed", "heading", "lidar", "kinematics"}
 _ROBOT_ITEM = _ROBOT | {"start", "goal"}
 _LIDAR = {"range", "rays", "fov"}
-_SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps"}
+_SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps", "substeps"}
 _FAHP = {"preference", "method", "spread"}
 _NOISE = {"sigma"}
-
-
-def _keys(d, allowed, where):
-    if not isinstance(d, dict):
-        raise ScenarioError(f"{where}: expected a mapping, got {type(d).__name__}")
-    for k in d:
-        if k not in allowed:
-            close = difflib.get_close_matches(str(k), sorted(allowed), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else \
-                f"; valid keys: {', '.join(sorted(allowed))}"
-            raise ScenarioError(f"{where}: unknown key {k!r}{hint}")
-    return d
-
-
-def _num(v, where, *, positive=False, nonneg=False, integer=False):
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ScenarioError(f"{where}: expected a number, got {v!r}")
-    v = int(v) if integer else float(v)
-    if integer and not float(v).is_integer():
-        raise ScenarioError(f"{where}: expected an integer, got {v!r}")
-    if not math.isfinite(v):
-        raise ScenarioError(f"{where}: must be finite, got {v!r}")
-    if positive and v <= 0:
-        raise ScenarioError(f"{where}: must be > 0, got {v:g}")
-    if nonneg and v < 0:
-        raise ScenarioError(f"{where}: must be >= 0, got {v:g}")
-    return v
-
-
-def _point(v, where):
-    if not isinstance(v, list | tuple) or len(v) != 2:
-        raise ScenarioError(f"{where}: expected a point [x, y], got {v!r}")
-    return (_num(v[0], f"{where}[0]"), _num(v[1], f"{where}[1]"))
 
 
 def _obstacle(o, where):
@@ -363,7 +331,8 @@ def _parse_robot(merged: dict, where: str) -> RobotSpec:
     )
     if lidar.fov > 2 * math.pi:
         raise ScenarioError(f"{where}.lidar.fov: at most 2 pi, got {lidar.fov:g}")
-    return RobotSpec(start, goal, radius, speed, heading, lidar)
+    kin = parse_kinematics(merged.get("kinematics", "holonomic"), f"{where}.kinematics")
+    return RobotSpec(start, goal, radius, speed, heading, lidar, kin)
 
 
 def _parse_robots(d: dict, source: str) -> list[RobotSpec]:
@@ -390,6 +359,8 @@ def _parse_sim(d: dict, source: str, robots: list[RobotSpec]) -> dict:
                                f"{source}: sim.goal_tolerance", positive=True),
         "stuck_steps": _num(sim.get("stuck_steps", STUCK_STEPS), f"{source}: sim.stuck_steps",
                             positive=True, integer=True),
+        "substeps": _num(sim.get("substeps", SUBSTEPS), f"{source}: sim.substeps",
+                         positive=True, integer=True),
     }
 
 
@@ -459,11 +430,12 @@ def to_dict(s: Scenario) -> dict:
                   "obstacles": [_obstacle_dict(o) for o in s.world.obstacles]},
         "robots": [
             {"start": list(r.start), "goal": list(r.goal), "radius": r.radius,
-             "max_speed": r.max_speed, "heading": r.heading, "lidar": asdict(r.lidar)}
+             "max_speed": r.max_speed, "heading": r.heading, "lidar": asdict(r.lidar),
+             "kinematics": kinematics_dict(r.kinematics)}
             for r in s.robots
         ],
         "sim": {"dt": s.dt, "time_limit": s.time_limit, "goal_tolerance": s.goal_tolerance,
-                "stuck_steps": s.stuck_steps},
+                "stuck_steps": s.stuck_steps, "substeps": s.substeps},
         **({"fahp": _plain(s.fahp_params)} if s.fahp_params else {}),
         "planner": {"name": s.planner, **_plain(s.planner_params)},
         "noise": {"sigma": s.noise},

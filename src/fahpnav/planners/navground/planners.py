@@ -176,7 +176,9 @@ class _NavgroundPlanner(RouteMixin):
             self.vel = disp
             return disp
         # everything in the behaviours' units (L, L/s) as Python floats: the glue is the cost
-        p_l, v_l = est / L, np.where(active[:, None], self.vel, 0.0) / L
+        vel = getattr(state, "velocities", None)  # unicycles: their true velocities
+        vel = self.vel if vel is None else vel
+        p_l, v_l = est / L, np.where(active[:, None], vel, 0.0) / L
         r_l = (self.radii / L).tolist()
         pref_l, heading = pref / L, np.arctan2(unit[:, 1], unit[:, 0])
         near = cKDTree(est).query_ball_point(est[idx], self.range)

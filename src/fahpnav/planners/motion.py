@@ -1,0 +1,73 @@
+"""What a robot will really do with a command: the planner's copy of the simulator's
+kinematics (``fahpnav.sim.kinematics``), so that FAHP-CGT's game checks the moves robots
+make, not the ones they ask for.
+
+A holonomic robot carries out its displacement exactly. A unicycle turns toward it at a
+limited rate and drives along its heading, and neither speed changes faster than its
+accelerations allow: asked to hold, a robot at speed brakes over ``v / a`` seconds and
+goes on meanwhile. The planner knows each robot's limits (its scenario) and reads its speed
+and turn rate (``State.velocities`` and ``State.turn_rates``: odometry) each cycle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..sim.kinematics import UNICYCLE, arc_chord, unicycle_command
+
+__all__ = ["Motion"]
+
+
+class Motion:
+    """The fleet's kinematic limits, for ``predict``."""
+
+    def __init__(self, scenario):
+        ks = [r.kinematics for r in scenario.robots]
+        self.uni = np.array([k.model == UNICYCLE for k in ks])
+        self.vmax = np.array([r.max_speed for r in scenario.robots], dtype=float)
+        self.wmax = np.array([k.max_angular_speed for k in ks], dtype=float)
+        self.accel = np.array([k.max_acceleration for k in ks], dtype=float)
+        self.alpha = np.array([k.max_angular_acceleration for k in ks], dtype=float)
+        self.dt = float(scenario.dt)
+
+    def predict(self, state, idx, step):
+        """What robots ``idx`` do with each strategy's command ``step`` (n, S, 2): this
+        cycle's displacement (n, S, 2) and for how many cycles it goes on (n, S; inf: for
+        good) -- the model FAHP-CGT's game checks over its horizon -- and this cycle's true
+        displacement, the chord of the arc (None when it is ``step``), checked as well.
+
+        A unicycle's displacement is as long as its forward speed allows (the braking or
+        acceleration limit, and slower the further it must turn), along the direction
+        asked (it turns there over the next cycles; along its heading when it holds); asked
+        to hold, it brakes, and goes on for as many cycles as it takes to cover its braking
+        distance at this cycle's speed. Holonomic robots (and a state that carries no
+        odometry): ``step`` itself, for good."""
+        vel, rates = state.velocities, state.turn_rates
+        uni = self.uni[idx]
+        forever = np.full(step.shape[:2], np.inf)
+        if vel is None or rates is None or not uni.any():
+            return step, forever, None
+        col = (slice(None), None)
+        head = np.asarray(state.headings, float)[idx][col]
+        v0 = np.hypot(vel[idx, 0], vel[idx, 1])[col]
+        accel = self.accel[idx][col]
+        v, w = unicycle_command(step, None, head, v0, np.asarray(rates)[idx][col],
+                                self.vmax[idx][col], self.wmax[idx][col], accel,
+                                self.alpha[idx][col], self.dt)
+        chord = arc_chord(v, w, head, self.dt)
+        length = np.hypot(chord[..., 0], chord[..., 1])
+        asked = np.hypot(step[..., 0], step[..., 1])
+        along = np.where(asked[..., None] > 0, step, np.stack(
+            [np.cos(head), np.sin(head)], axis=-1) * np.ones_like(asked)[..., None])
+        unit = along / np.maximum(np.hypot(along[..., 0], along[..., 1]), 1e-300)[..., None]
+        moves = np.where(uni[:, None, None], unit * length[..., None], step)
+        # holding: braking from v at accel per second takes ceil(v / (a dt)) cycles and
+        # covers sum_k max(v - k a dt, 0) dt beyond this one: go on at v for that far
+        dv = accel * self.dt
+        n_more = np.ceil(v / dv - 1e-9) - 1
+        more = np.maximum(n_more, 0) * (v - 0.5 * dv * (np.maximum(n_more, 0) + 1)) * self.dt
+        cycles = np.where(length > 0, 1 + np.ceil(np.maximum(more, 0) /
+                                                  np.maximum(length, 1e-300)), 1.0)
+        stop = uni[:, None] & (asked <= 0)
+        first = np.where(uni[:, None, None], chord, step)
+        return moves, np.where(stop, cycles, forever), first

@@ -1,0 +1,60 @@
+"""The checks a scenario mapping's values go through: mappings with known keys, numbers,
+points; each refusal names where the value sits. Shared by ``scenario`` and
+``kinematics``."""
+
+from __future__ import annotations
+
+import difflib
+import math
+
+from ..core.errors import InputError
+
+__all__ = ["ScenarioError", "AUTO", "is_auto", "keys", "num", "point"]
+
+#: "Derive this default" (a NaN, so that the field keeps its type): a ``Scenario`` or
+#: ``RobotSpec`` built in Python fills it as ``from_dict`` does.
+AUTO = math.nan
+
+
+class ScenarioError(InputError):
+    """A scenario that cannot be used; the message names the key and the problem."""
+
+
+def is_auto(v) -> bool:
+    return isinstance(v, float) and math.isnan(v)
+
+
+def keys(d, allowed, where):
+    """``d`` itself, if it is a mapping whose keys are all in ``allowed``."""
+    if not isinstance(d, dict):
+        raise ScenarioError(f"{where}: expected a mapping, got {type(d).__name__}")
+    for k in d:
+        if k not in allowed:
+            close = difflib.get_close_matches(str(k), sorted(allowed), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else \
+                f"; valid keys: {', '.join(sorted(allowed))}"
+            raise ScenarioError(f"{where}: unknown key {k!r}{hint}")
+    return d
+
+
+def num(v, where, *, positive=False, nonneg=False, integer=False):
+    """``v`` as a finite float (or int), within the bounds asked for."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ScenarioError(f"{where}: expected a number, got {v!r}")
+    v = int(v) if integer else float(v)
+    if integer and not float(v).is_integer():
+        raise ScenarioError(f"{where}: expected an integer, got {v!r}")
+    if not math.isfinite(v):
+        raise ScenarioError(f"{where}: must be finite, got {v!r}")
+    if positive and v <= 0:
+        raise ScenarioError(f"{where}: must be > 0, got {v:g}")
+    if nonneg and v < 0:
+        raise ScenarioError(f"{where}: must be >= 0, got {v:g}")
+    return v
+
+
+def point(v, where):
+    """``v`` as a point (x, y)."""
+    if not isinstance(v, list | tuple) or len(v) != 2:
+        raise ScenarioError(f"{where}: expected a point [x, y], got {v!r}")
+    return (num(v[0], f"{where}[0]"), num(v[1], f"{where}[1]"))
