@@ -145,7 +145,8 @@ def cmd_reproduce(args) -> int:
     out = OutDir(args.out, force=args.force)
     with out.guard():  # reproduce creates the directory only when it writes the report
         print(reproduce(out.path, seeds=args.seeds, workers=args.workers, profile=profile,
-                        progress=not args.quiet))
+                        progress=not args.quiet,
+                        kinematics=getattr(args, "kinematics", ("holonomic",))))
     print(f"\nreport: {args.out}/report.md and report.html (figures embedded), every number: "
           f"{args.out}/results.json")
     return 0

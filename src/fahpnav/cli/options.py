@@ -11,6 +11,7 @@ from .errors import UsageError
 
 __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
            "non_negative_float", "scenario_from_args", "check_startup", "PLANNER_OPTIONS",
+           "kinematics_model",
            "MAX_NOISE"]
 
 #: The largest noise sigma an option takes: 0.5 is already a range error of 50% per ray and
@@ -70,8 +71,9 @@ PLANNER_OPTIONS = {"rule": "rule", "preference": "preference", "method": "method
 def scenario_from_args(args):
     """The scenario of ``args.scenario`` with the command's options applied: ``--planner``
     (the file's planner parameters that the new planner takes carry over), ``--rule``,
-    ``--preference``, ``--method``, ``--profile``, ``--noise`` and each ``--set KEY=VALUE``
-    (any scenario key by its dotted name). An option that sets a parameter the planner does
+    ``--preference``, ``--method``, ``--profile``, ``--noise``, ``--kinematics`` (every robot's
+    model, its limits kept) and each ``--set KEY=VALUE`` (any scenario key by its dotted
+    name). An option that sets a parameter the planner does
     not take is refused naming the option: ``--rule: planner orca has no parameter 'rule'``.
     """
     from ..experiments.sweep import parse_set
@@ -119,7 +121,19 @@ def scenario_from_args(args):
             d.get("fahp", {}).pop(key.split(".", 1)[1], None)
         d = apply_override(d, key, values[0])
         given.append(f"--set {key}")
-    return parse_scenario(d, s.name + (f" with {', '.join(given)}" if given else ""))
+    kin = getattr(args, "kinematics", None)
+    if kin is not None:
+        given.append(f"--kinematics {kin}")
+    s = parse_scenario(d, s.name + (f" with {', '.join(given)}" if given else ""))
+    return s if kin is None else s.with_kinematics(kin)
+
+
+def kinematics_model(text: str) -> str:
+    from ..sim.kinematics import MODELS
+
+    if text not in MODELS:
+        raise argparse.ArgumentTypeError(f"expected {' or '.join(MODELS)}, got {text!r}")
+    return text
 
 
 def check_startup(scenario, source: str) -> None:

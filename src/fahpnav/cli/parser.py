@@ -15,6 +15,7 @@ from . import sweeps as sw
 from .errors import UsageError
 from .options import (
     MAX_NOISE,
+    kinematics_model,
     noise_sigma,
     non_negative_float,
     non_negative_int,
@@ -110,6 +111,27 @@ def _add_planners(sub) -> None:
     pl.set_defaults(func=c.cmd_planners)
 
 
+def _kinematics(p) -> None:
+    p.add_argument("--kinematics", type=kinematics_model, help="every robot's motion "
+                   "model: holonomic (the paper's) or unicycle (turn rate and accelerations "
+                   "limited, src/fahpnav/sim/kinematics.py; the file's limits kept)")
+
+
+def _kinematics_both(p) -> None:
+    p.add_argument("--kinematics", type=kinematics_models, default="holonomic",
+                   help="the robots' motion model: holonomic (the paper's; default), "
+                   "unicycle, or both (one table each)")
+
+
+def kinematics_models(text: str) -> tuple[str, ...]:
+    if text == "both":
+        return ("holonomic", "unicycle")
+    if text not in ("holonomic", "unicycle"):
+        raise argparse.ArgumentTypeError(f"expected holonomic, unicycle or both, got "
+                                         f"{text!r}")
+    return (text,)
+
+
 def _add_validate(sub) -> None:
     v = _sub(sub, "validate", "check a scenario file",
              "Every check that `run` makes before it starts: the YAML (no duplicate keys, "
@@ -140,6 +162,7 @@ def _add_run(sub) -> None:
     r.add_argument("--noise", type=noise_sigma, help=f"noise sigma in [0, {MAX_NOISE:g}] "
                    "(a fraction: range x (1 + N(0, s^2)), position + N(0, (s step)^2)); 0 "
                    "gives the exact run (default: the scenario's)")
+    _kinematics(r)
     r.add_argument("--alone", action="store_true",
                    help="also run each robot alone and report the increase over it")
     _out(r, "write result.json, trajectories.csv, trajectory.png in this directory")
@@ -163,6 +186,7 @@ def _add_compare(sub) -> None:
     cp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a scenario parameter by its dotted name (repeatable); planner "
                     "parameters reach every planner that takes them")
+    _kinematics(cp)
     _out(cp, "write compare.json, compare.md, compare.png in this directory")
     _video(cp, "each planner's exact run (PLANNER.mp4 or .gif)")
     cp.set_defaults(func=c.cmd_compare)
@@ -178,6 +202,7 @@ def _add_reproduce(sub) -> None:
     rp.add_argument("--workers", type=positive_int, help="processes (default: one per core)")
     rp.add_argument("--profile", help="run every column under this planner profile "
                     "(fahpnav or paper; default: each column's own)")
+    _kinematics_both(rp)
     rp.set_defaults(func=c.cmd_reproduce)
 
 
@@ -288,6 +313,7 @@ def _add_demo(sub) -> None:
     _out(d, "output directory", default="out/demo")
     d.add_argument("--seeds", type=positive_int, default=5, help="noise seeds per scenario")
     d.add_argument("--workers", type=positive_int, help="processes (default: one per core)")
+    _kinematics_both(d)
     d.set_defaults(func=c.cmd_demo)
 
 

@@ -98,7 +98,13 @@ def _legend(seeds: int, profile: str | None) -> str:
         "paper's method (docs/paper-profile.md). Sim I and Sim III layouts are ours." + prof)
 
 
-def _caption(name: str) -> str:
+def _caption(name: str, kin: str = "holonomic") -> str:
+    tail = "" if kin == "holonomic" else f" {kin.capitalize()} robots (turn rate and " \
+        "accelerations limited, src/fahpnav/sim/kinematics.py)."
+    return _caption_of(name) + tail
+
+
+def _caption_of(name: str) -> str:
     if name == "sim1":
         return ("Simulation I (Figure 5): the exact runs of RM_dist and RM_safety on our "
                 "obstacle field; RM_dist is shorter, RM_safety keeps farther from obstacles.")
@@ -107,64 +113,87 @@ def _caption(name: str) -> str:
             "instants; a red X marks any overlap, a black x a robot that did not arrive.")
 
 
-def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None) -> str:
-    """report.md, report.html, results.json and the figures; returns the table."""
+def _tag(kin: str) -> str:
+    return "" if kin == "holonomic" else f"-{kin}"
+
+
+def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
+                 kinematics=("holonomic",)) -> str:
+    """report.md, report.html, results.json and the figures; returns the table(s): one per
+    kinematics (``cells`` keyed by (scenario, column, kinematics)); results.json holds the
+    first one's under each scenario's ``planners`` and every one's under ``kinematics``."""
     from ..viz.trajectories import plot_results, save_figure, sim1_figure
 
-    data, rows, figures, sim1 = {}, [], [], []
+    data: dict = {}
+    tables, figures = [], []
     cols = list(VARIANTS)
-    for name in names:
-        variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
-        mine = {label: cells[name, label] for label in variants}
-        data[name] = {"paper": PAPER[name],
-                      "planners": {k: {kk: vv for kk, vv in v.items() if kk != "result"}
-                                   for k, v in mine.items()}}
-        best = _best(name, mine)
-        rows.append((name, paper_text(name), {k: cell_text(name, v) for k, v in mine.items()},
-                     best))
-        ran = [(k, v["result"]) for k, v in mine.items() if v["status"] == "ok"]
-        if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
-            sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
-        if ran:
-            fig = plot_results([r for _, r in ran], ncols=min(4, len(ran)),
-                               titles=[k for k, _ in ran], size=4.0)
-            save_figure(fig, out / f"{name}.png")
-            figures.append(name)
-    if sim1:
-        save_figure(sim1_figure(sim1), out / "sim1.png")
-        figures.insert(0, "sim1")
-    head = "| scenario | paper (quoted) | " + " | ".join(cols) + " |"
-    lines = [head, "|" + "---|" * (len(cols) + 2)]
-    for name, paper, texts, best in rows:
-        shown = [(f"**{texts[c]}**" if c == best else texts.get(c, "n/a")) for c in cols]
-        lines.append(f"| {name} | {paper} | " + " | ".join(shown) + " |")
-    table = "\n".join(lines)
+    for kin in kinematics:
+        rows, sim1, first = [], [], len(figures)
+        for name in names:
+            variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
+            mine = {label: cells[name, label, kin] for label in variants}
+            planners = {k: {kk: vv for kk, vv in v.items() if kk != "result"}
+                        for k, v in mine.items()}
+            entry = data.setdefault(name, {"paper": PAPER[name], "planners": planners,
+                                           "kinematics": {}})
+            entry["kinematics"][kin] = {"planners": planners}
+            best = _best(name, mine)
+            rows.append((name, paper_text(name),
+                         {k: cell_text(name, v) for k, v in mine.items()}, best))
+            ran = [(k, v["result"]) for k, v in mine.items() if v["status"] == "ok"]
+            if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
+                sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
+            if ran:
+                fig = plot_results([r for _, r in ran], ncols=min(4, len(ran)),
+                                   titles=[k for k, _ in ran], size=4.0)
+                save_figure(fig, out / f"{name}{_tag(kin)}.png")
+                figures.append((f"{name}{_tag(kin)}", name, kin))
+        if sim1:
+            save_figure(sim1_figure(sim1), out / f"sim1{_tag(kin)}.png")
+            figures.insert(first, (f"sim1{_tag(kin)}", "sim1", kin))
+        tables.append((kin, rows))
     legend = _legend(seeds, profile)
+    text = []
+    for kin, rows in tables:
+        head = "| scenario | paper (quoted) | " + " | ".join(cols) + " |"
+        lines = [head, "|" + "---|" * (len(cols) + 2)]
+        for name, paper, texts, best in rows:
+            shown = [(f"**{texts[c]}**" if c == best else texts.get(c, "n/a")) for c in cols]
+            lines.append(f"| {name} | {paper} | " + " | ".join(shown) + " |")
+        title = "" if len(tables) == 1 else f"### {kin.capitalize()} robots\n\n"
+        text.append(title + "\n".join(lines))
+    table = "\n\n".join(text)
     md = "\n".join(["# fahpnav reproduction report", "", legend, "", table, "",
-                    *[f"## {n}\n\n![{n}]({n}.png)\n\n*{_caption(n)}*\n" for n in figures]])
+                    *[f"## {f}\n\n![{f}]({f}.png)\n\n*{_caption(n, k)}*\n"
+                      for f, n, k in figures]])
     with atomic_write(out / "report.md") as fh:
         fh.write(md)
     with atomic_write(out / "report.html") as fh:
-        fh.write(_html(legend, rows, cols, figures, out))
+        fh.write(_html(legend, tables, cols, figures, out))
     write_json(out / "results.json", jsonable(data))
     return table
 
 
-def _html(legend, rows, cols, figures, out) -> str:
+def _html(legend, tables, cols, figures, out) -> str:
     th = "".join(f"<th>{html.escape(c)}</th>" for c in ["scenario", "paper (quoted)", *cols])
-    trs = "".join(
-        "<tr>" + f"<td>{html.escape(n)}</td><td>{html.escape(p)}</td>" +
-        "".join(f"<td class='best'>{html.escape(cells[c])}</td>" if c == best else
-                f"<td>{html.escape(cells.get(c, 'n/a'))}</td>" for c in cols) + "</tr>"
-        for n, p, cells, best in rows)
+    parts = []
+    for kin, rows in tables:
+        trs = "".join(
+            "<tr>" + f"<td>{html.escape(n)}</td><td>{html.escape(p)}</td>" +
+            "".join(f"<td class='best'>{html.escape(cells[c])}</td>" if c == best else
+                    f"<td>{html.escape(cells.get(c, 'n/a'))}</td>" for c in cols) + "</tr>"
+            for n, p, cells, best in rows)
+        title = "" if len(tables) == 1 else f"<h2>{html.escape(kin.capitalize())} robots</h2>"
+        parts.append(f"{title}<table><tr>{th}</tr>{trs}</table>")
     imgs = "".join(
-        f"<figure><img alt='{n}' src='data:image/png;base64,"
-        f"{base64.b64encode((out / f'{n}.png').read_bytes()).decode()}'/>"
-        f"<figcaption>{html.escape(_caption(n))}</figcaption></figure>" for n in figures)
+        f"<figure><img alt='{f}' src='data:image/png;base64,"
+        f"{base64.b64encode((out / f'{f}.png').read_bytes()).decode()}'/>"
+        f"<figcaption>{html.escape(_caption(n, k))}</figcaption></figure>"
+        for f, n, k in figures)
     return ("<!doctype html><html><head><meta charset='utf-8'><title>fahpnav reproduction"
             "</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:"
             "collapse}td,th{border:1px solid #999;padding:4px 8px;font-size:13px}"
             "td.best{background:#dff0d8;font-weight:bold}img{max-width:100%}"
             "figcaption{font-style:italic;margin-bottom:2em}</style>"
             f"</head><body><h1>fahpnav reproduction report</h1><p>{html.escape(legend)}</p>"
-            f"<table><tr>{th}</tr>{trs}</table>{imgs}</body></html>\n")
+            f"{''.join(parts)}{imgs}</body></html>\n")

@@ -3,7 +3,8 @@
 Every paper scenario runs, in one simulator and on common random numbers, with our planner
 (its default, and under each other arbitration rule), the paper's method as printed
 (``profile: paper``), FAHP alone (no game), ORCA and HRVO: the exact run and ``seeds``
-noise runs. The paper's figures (single runs) are quoted beside ours. ``reproduce``
+noise runs, with holonomic robots (the paper's), unicycles (``fahpnav.sim.kinematics``) or
+both. The paper's figures (single runs) are quoted beside ours. ``reproduce``
 computes and writes (``fahpnav.experiments.report`` lays out report.md, report.html and
 results.json); it returns the summary table.
 """
@@ -27,20 +28,23 @@ def _variants(name: str) -> dict:
     return SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
 
 
-def _scenario(name: str, profile: str | None = None):
+def _scenario(name: str, profile: str | None = None, kinematics: str = "holonomic"):
     s = load_scenario(name)
+    if kinematics != "holonomic":
+        s = s.with_kinematics(kinematics)
     return s if profile is None else s.with_planner(profile=profile)
 
 
 def _one_run(job):
-    """One run: ``(scenario, column label, k, profile)`` with k = 0 the exact run and
+    """One run: ``(scenario, column label, k, profile, kinematics)`` with k = 0 the exact
+    run and
     k >= 1 noise seed k - 1. Returns ``(job, result, alone, None)`` or ``(job, None, None,
     error)`` (a planner that fails is a cell, not a crash); ``alone``: Sim III's paths of
     each robot driving alone, same planner, parameters and noise seed (Table 8)."""
-    name, label, k, profile = job
+    name, label, k, profile, kin = job
     planner, params = _variants(name)[label]
     try:
-        s = _scenario(name, profile)
+        s = _scenario(name, profile, kin)
         seed, noise = (0, 0.0) if k == 0 else (k - 1, None)
         res = run_scenario(s, seed=seed, noise=noise, planner=planner_for(s, planner, **params))
         alone = (alone_paths(s.with_(noise=res.noise), seed, planner, params)
@@ -98,26 +102,28 @@ def _cell(name: str, runs):
 
 
 def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
-              workers: int | None = None, profile: str | None = None) -> str:
+              workers: int | None = None, profile: str | None = None,
+              kinematics=("holonomic",)) -> str:
     """Run the paper's scenarios; write the report; return the Markdown summary table.
 
     ``profile``: a planner profile for every column (default: each column's own; the
     'paper as printed' column is always the paper's). The runs go to ``workers`` processes
     (default: one per core; 1: this process); every run is seeded, so the numbers do not
-    depend on how many."""
+    depend on how many. ``kinematics``: the robots' models, one table each."""
     from .report import write_report
 
     out = Path(out)
     names = list(scenarios or PAPER)
-    jobs = [(n, label, k, profile) for n in names for label in _variants(n)
-            for k in range(1 + seeds)]
+    kins = tuple(kinematics)
+    jobs = [(n, label, k, profile, kin) for kin in kins for n in names
+            for label in _variants(n) for k in range(1 + seeds)]
     done = {}
     with make_executor("local", workers) as pool, Bar(len(jobs), "reproduce", progress) as bar:
         for job, res, alone, err in pool.map_unordered(_one_run, jobs):
             done[job] = (res, alone, err)
             bar.step(f"{job[0]} {job[1].split(' ')[0]}")
-    cells = {(name, label): _cell(name, [done[(name, label, k, profile)]
-                                         for k in range(1 + seeds)])
-             for name in names for label in _variants(name)}
+    cells = {(name, label, kin): _cell(name, [done[(name, label, k, profile, kin)]
+                                              for k in range(1 + seeds)])
+             for kin in kins for name in names for label in _variants(name)}
     out.mkdir(parents=True, exist_ok=True)  # only now: a failed or stopped run leaves none
-    return write_report(out, names, cells, seeds, profile)
+    return write_report(out, names, cells, seeds, profile, kins)

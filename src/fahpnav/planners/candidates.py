@@ -39,6 +39,7 @@ from ..core.spatial import near_pairs
 from ..sim.world import World
 
 __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_clear",
+           "swept_clear",
            "turn_in_place", "SWEEP_MARGIN"]
 
 #: The default swept-disk margin (``FahpConfig.sweep_margin``), a fraction of R: it covers the
@@ -113,6 +114,28 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
     return hit == 0
 
 
+def swept_clear(world: World, est, pts, radii, static_disks=None,
+                margin: float = SWEEP_MARGIN) -> np.ndarray:
+    """(N, K) True where robot i's disk, inflated by ``margin`` R, sweeps est_i -> pts_ik
+    clear of the static world and of ``static_disks`` (``evaluate``'s)."""
+    n, k = pts.shape[:2]
+    flat0 = np.repeat(est, k, axis=0)
+    flat1 = pts.reshape(-1, 2)
+    # the margin is not demanded of a robot that already stands closer than that (a start
+    # or goal within R (1 + margin) of a wall): it may move as long as it gets no closer and
+    # never closer than R itself.
+    inflated = radii * (1.0 + margin)
+    cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
+    here = world.clearance(est, cap)
+    need = np.minimum(inflated, np.maximum(here, radii))
+    seg = world.segment_clearance(flat0, flat1, cap, np.repeat(here, k)).reshape(n, k)
+    feas = seg >= need[:, None]
+    if static_disks is not None:
+        centers, disk_radii, exclude = static_disks
+        feas &= disks_clear(est, pts, radii, centers, disk_radii, exclude, margin)
+    return feas
+
+
 def evaluate(world: World, est, headings, goals, radii, steps, angles, readings, ranges,
              w_obj, goal_tol, static_disks=None, *, margin: float = SWEEP_MARGIN,
              goalward: bool = True, ray_test: bool = False) -> Candidates:
@@ -135,20 +158,7 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
         feas[:, 1:] = ~(readings < steps[:, None])  # inf (nothing within range) passes
         feas[:, 0] = world.segment_clearance(est, pts[:, 0]) > 0
     else:
-        flat0 = np.repeat(est, k, axis=0)
-        flat1 = pts.reshape(-1, 2)
-        # the margin is not demanded of a robot that already stands closer than that (a
-        # start or goal within R (1 + margin) of a wall): it may move as long as it gets no
-        # closer and never closer than R itself.
-        inflated = radii * (1.0 + margin)
-        cap = float(inflated.max(initial=0.0))  # nothing beyond it decides feasibility
-        here = world.clearance(est, cap)
-        need = np.minimum(inflated, np.maximum(here, radii))
-        seg = world.segment_clearance(flat0, flat1, cap, np.repeat(here, k)).reshape(n, k)
-        feas = seg >= need[:, None]
-        if static_disks is not None:
-            centers, disk_radii, exclude = static_disks
-            feas &= disks_clear(est, pts, radii, centers, disk_radii, exclude, margin)
+        feas = swept_clear(world, est, pts, radii, static_disks, margin)
     if not goalward:
         feas[:, 0] &= reach
 

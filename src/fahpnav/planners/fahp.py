@@ -9,22 +9,24 @@ reading (docs/paper-profile.md), ``fahpnav`` (the default) to ours.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from ..core import ahp
 from ..sim.sensing import ray_angles, scan
-from .candidates import SWEEP_MARGIN, choose_moves, evaluate, turn_in_place
+from .candidates import SWEEP_MARGIN, choose_moves, evaluate, swept_clear, turn_in_place
 from .config import Config, ConfigError, param
+from .motion import Motion
 from .route import Roadmap, Routes
 
 __all__ = ["FahpPlanner", "FahpConfig"]
 
 #: The paper's readings of the FAHP step (docs/paper-profile.md gives the sentence for each).
 PAPER_FAHP = {"method": "chang", "goalward": False, "subgoal": "boundary",
-              "feasibility": "ray", "turn_on_hold": False, "route": "straight"}
+              "feasibility": "ray", "turn_on_hold": False, "route": "straight",
+              "kinematics": "ignore"}
 
 #: The route switch, shared by every planner that steers at a goal (FAHP's distance and
 #: rotation objectives, ORCA's and navground's preferred velocity): SPEC 6.
@@ -199,6 +201,13 @@ class FahpConfig(Config):
         "all", "what the safety objective keeps clear of: 'all' the LiDAR sees (obstacles "
         "and every robot, the paper) or 'static' (obstacles, walls and parked robots: moving "
         "robots are the game's business)", "choice", choices=("all", "static"))
+    kinematics: str = param(
+        "aware", "'aware': plan the moves robots will really make (a unicycle's turn-rate "
+        "and acceleration limits, src/fahpnav/sim/kinematics.py, from its speed and turn "
+        "rate now): a move is movable only if it leaves room to brake before the static "
+        "world, and the game checks the true moves (braking included); 'ignore': plan as "
+        "if every robot were holonomic. The same for holonomic robots (docs/kinematics.md)",
+        "choice", choices=("aware", "ignore"))
     route: str = param("straight", ROUTE_DOC, "choice", choices=ROUTES)
     route_margin: float = param(
         0.5, ROUTE_MARGIN_DOC + ": 0.5 by measurement for fahp-cgt (docs/crowds.md): "
@@ -258,6 +267,8 @@ class FahpPlanner(RouteMixin):
         self.w_obj = cfg.weights()
         self._reset_routes(s, cfg)
         self.aims = self.goals  # where each robot steers this cycle (waypoint or goal)
+        self.motion = Motion(s)
+        self.turn_to = np.full(s.n, np.nan)  # a unicycle's heading while it turns in place
         self.stats = {}
 
     def candidates(self, state, rng, idx, static_others):
@@ -275,15 +286,49 @@ class FahpPlanner(RouteMixin):
             readings = scan(s.world, est, angles, self.ranges[idx], others=state.est[parked],
                             radii=self.radii[parked], sigma=state.sigma, rng=rng,
                             noise=noise)
-        disks = None
-        if len(static_others):  # exclude: where robot i itself is among the disks, or -1
-            where = np.full(s.n, -1)
-            where[static_others] = np.arange(len(static_others))
-            disks = (state.est[static_others], self.radii[static_others], where[idx])
+        disks = self._disks(state, idx, static_others)
         return evaluate(s.world, est, state.headings[idx], self.aims[idx], self.radii[idx],
                         self.reach[idx], angles, readings, self.ranges[idx], self.w_obj,
                         s.goal_tolerance, disks, margin=cfg.sweep_margin,
                         goalward=cfg.goalward, ray_test=cfg.feasibility == "ray")
+
+    def _disks(self, state, idx, static_others):
+        """The robots ``static_others`` as disks a move of robots ``idx`` keeps clear of
+        (``evaluate``'s ``static_disks``), or None."""
+        if not len(static_others):
+            return None
+        where = np.full(self.s.n, -1)  # where robot i itself is among the disks, or -1
+        where[static_others] = np.arange(len(static_others))
+        return state.est[static_others], self.radii[static_others], where[idx]
+
+    def _admissible(self, state, c, idx, static_others):
+        """``c`` with the moves a unicycle could not stop after before the static world
+        made unmovable (``kinematics: aware``; ``Motion.stopping_ends``), and those it
+        would only turn toward: choosing one, it turns, its fan turns with it, and the best
+        move flips to the fan's other edge (it rocks in place; sim1-safety). With none left
+        it turns in place and keeps the turn (``_keep_turning``)."""
+        out = self.motion.stopping_ends(state, idx, c.points - c.origin[:, None, :])
+        if out is None:
+            return c
+        ends, still = out
+        ok = swept_clear(self.s.world, c.origin, c.origin[:, None, :] + ends,
+                         self.radii[idx], self._disks(state, idx, static_others),
+                         self.config.sweep_margin) & ~still
+        feasible = c.feasible & (ok | ~self.motion.uni[idx][:, None])
+        return replace(c, feasible=feasible, scores=np.where(feasible, c.scores, 0.0))
+
+    def _keep_turning(self, state, idx, blocked, headings):
+        """A unicycle turning in place keeps its turn's heading until it faces it (one
+        cycle turns it only so far): asked anew each cycle, the side of the goal flips as
+        it turns past it, and it rocks for ever (sim1-safety)."""
+        going = self.turn_to[blocked]
+        on = self.motion.uni[blocked] & np.isfinite(going)
+        on &= np.abs((going - state.headings[blocked] + np.pi) % (2 * np.pi) - np.pi) > 1e-3
+        headings[blocked[on]] = going[on]
+        free = np.setdiff1d(idx, blocked)
+        self.turn_to[free] = np.nan
+        self.turn_to[blocked] = np.where(self.motion.uni[blocked], headings[blocked], np.nan)
+        return headings
 
     def _decide(self, state, c, idx, choice, disp) -> None:
         """A hook after the FAHP choice (``choice`` per robot of ``idx``, -1: none feasible;
@@ -315,6 +360,8 @@ class FahpPlanner(RouteMixin):
             return (self._capped(disp) if boundary else disp), headings
         others = np.arange(self.s.n) if self.robots_static else np.flatnonzero(~state.active)
         c = self.candidates(state, rng, idx, others)
+        if self.config.kinematics == "aware":
+            c = self._admissible(state, c, idx, others)
         choice = choose_moves(c)
         moving = choice >= 0
         disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
@@ -326,6 +373,8 @@ class FahpPlanner(RouteMixin):
         if self.config.turn_on_hold:
             headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
                                               self.aims[blocked], self.fov)
+            if self.config.kinematics == "aware":
+                headings = self._keep_turning(state, idx, blocked, headings)
         return (self._capped(disp) if boundary else disp), headings
 
     def _capped(self, disp):

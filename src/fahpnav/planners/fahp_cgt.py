@@ -45,7 +45,6 @@ from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
 from .fahp import PAPER_FAHP, ROUTE_DOC, ROUTES, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
-from .motion import Motion
 
 __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 
@@ -140,12 +139,6 @@ class FahpCgtConfig(FahpConfig):
         True, "each approaching pair keeps the side its motion already passes on, or "
         "passes on the right on a collision course (without: sim2-12 16.7% over 20 seeds, "
         "9.33% with)", "bool")
-    kinematics: str = param(
-        "aware", "what the game checks for collisions: 'aware' (the moves robots will "
-        "really make: a unicycle's turn-rate and acceleration limits, fahpnav.sim."
-        "kinematics, from its speed and turn rate now) or 'ignore' (the moves asked for, "
-        "as if every robot were holonomic); the same for holonomic robots", "choice",
-        choices=("aware", "ignore"))
     batch_robots: int = param(
         3, "games of up to this many robots are solved together, one batch per size and "
         "cycle (utilitarian; results do not depend on it)", "int", lo=1)
@@ -196,7 +189,7 @@ class FahpCgtPlanner(FahpPlanner):
         self.held = np.zeros(s.n, dtype=int)
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
-        self.motion = Motion(s)
+
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "anytime_games": 0, "game_robot_steps": 0, "horizon_cuts": 0}
 

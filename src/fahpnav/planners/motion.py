@@ -18,6 +18,13 @@ from ..sim.kinematics import UNICYCLE, arc_chord, unicycle_command
 __all__ = ["Motion"]
 
 
+def _braking(v, dv):
+    """sum over k >= 1 of max(v - k dv, 0): the speeds of the cycles after this one while
+    braking from ``v`` by ``dv`` a cycle (times dt: the distance still covered)."""
+    n = np.maximum(np.ceil(v / dv - 1e-9) - 1, 0)
+    return np.maximum(n * (v - 0.5 * dv * (n + 1)), 0.0)
+
+
 class Motion:
     """The fleet's kinematic limits, for ``predict``."""
 
@@ -61,13 +68,36 @@ class Motion:
             [np.cos(head), np.sin(head)], axis=-1) * np.ones_like(asked)[..., None])
         unit = along / np.maximum(np.hypot(along[..., 0], along[..., 1]), 1e-300)[..., None]
         moves = np.where(uni[:, None, None], unit * length[..., None], step)
-        # holding: braking from v at accel per second takes ceil(v / (a dt)) cycles and
-        # covers sum_k max(v - k a dt, 0) dt beyond this one: go on at v for that far
-        dv = accel * self.dt
-        n_more = np.ceil(v / dv - 1e-9) - 1
-        more = np.maximum(n_more, 0) * (v - 0.5 * dv * (np.maximum(n_more, 0) + 1)) * self.dt
+        # holding: braking from v covers sum_k max(v - k a dt, 0) dt beyond this cycle: go
+        # on at v for that far
+        more = _braking(v, accel * self.dt) * self.dt
         cycles = np.where(length > 0, 1 + np.ceil(np.maximum(more, 0) /
                                                   np.maximum(length, 1e-300)), 1.0)
         stop = uni[:, None] & (asked <= 0)
         first = np.where(uni[:, None, None], chord, step)
         return moves, np.where(stop, cycles, forever), first
+
+    def stopping_ends(self, state, idx, step):
+        """(n, K, 2) where robots ``idx`` could be brought to rest at the earliest after
+        carrying out ``step`` this cycle, relative to where they are: this cycle's chord,
+        then the braking distance at the speed it ends with, straight on (an admissible
+        move leaves room to stop: the dynamic window's rule), and (n, K) which commands
+        move the robot no distance at all (a unicycle asked to go more than pi/2 off its
+        heading only turns); None when no robot of ``idx`` is a unicycle or the state
+        carries no odometry."""
+        vel, rates = state.velocities, state.turn_rates
+        uni = self.uni[idx]
+        if vel is None or rates is None or not uni.any():
+            return None
+        col = (slice(None), None)
+        head = np.asarray(state.headings, float)[idx][col]
+        v0 = np.hypot(vel[idx, 0], vel[idx, 1])[col]
+        accel = self.accel[idx][col]
+        v, w = unicycle_command(step, None, head, v0, np.asarray(rates)[idx][col],
+                                self.vmax[idx][col], self.wmax[idx][col], accel,
+                                self.alpha[idx][col], self.dt)
+        chord = arc_chord(v, w, head, self.dt)
+        brake = _braking(v, accel * self.dt) * self.dt
+        unit = np.stack([np.cos(head + w * self.dt), np.sin(head + w * self.dt)], axis=-1)
+        ends = np.where(uni[:, None, None], chord + unit * brake[..., None], step)
+        return ends, uni[:, None] & (v <= 1e-6 * self.vmax[idx][col])

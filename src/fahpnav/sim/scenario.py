@@ -168,6 +168,12 @@ class Scenario:
         section's (``planner:`` wins a key both give)."""
         return {**self.fahp_params, **self.planner_params}
 
+    def with_kinematics(self, model: str) -> Scenario:
+        """A copy whose every robot moves by ``model`` (holonomic or unicycle), with the
+        limits it has."""
+        return replace(self, robots=tuple(
+            replace(r, kinematics=replace(r.kinematics, model=model)) for r in self.robots))
+
     def with_planner(self, name: str | None = None, **params) -> Scenario:
         """A copy with the planner renamed (if given) and ``params`` set on top of its
         parameters (checked when the planner is made)."""
