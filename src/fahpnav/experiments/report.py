@@ -125,7 +125,8 @@ def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
     from ..viz.trajectories import plot_results, save_figure, sim1_figure
 
     data: dict = {}
-    tables, figures = [], []
+    tables: list = []
+    figures: list[tuple[str, str, str]] = []
     cols = list(VARIANTS)
     for kin in kinematics:
         rows, sim1, first = [], [], len(figures)

@@ -37,6 +37,23 @@ class Motion:
         self.alpha = np.array([k.max_angular_acceleration for k in ks], dtype=float)
         self.dt = float(scenario.dt)
 
+    def _commands(self, state, idx, step):
+        """(uni, headings, v, omega, braking per cycle) of robots ``idx`` for each command
+        ``step`` (n, S, 2), broadcast to (n, S); None when none of them is a unicycle or the
+        state carries no odometry."""
+        vel, rates = state.velocities, state.turn_rates
+        uni = self.uni[idx]
+        if vel is None or rates is None or not uni.any():
+            return None
+        col = (slice(None), None)
+        head = np.asarray(state.headings, float)[idx][col]
+        v0 = np.hypot(vel[idx, 0], vel[idx, 1])[col]
+        dv = self.accel[idx][col] * self.dt
+        v, w = unicycle_command(step, None, head, v0, np.asarray(rates)[idx][col],
+                                self.vmax[idx][col], self.wmax[idx][col],
+                                self.accel[idx][col], self.alpha[idx][col], self.dt)
+        return uni, head, v, w, dv
+
     def predict(self, state, idx, step):
         """What robots ``idx`` do with each strategy's command ``step`` (n, S, 2): this
         cycle's displacement (n, S, 2) and for how many cycles it goes on (n, S; inf: for
@@ -49,18 +66,11 @@ class Motion:
         to hold, it brakes, and goes on for as many cycles as it takes to cover its braking
         distance at this cycle's speed. Holonomic robots (and a state that carries no
         odometry): ``step`` itself, for good."""
-        vel, rates = state.velocities, state.turn_rates
-        uni = self.uni[idx]
         forever = np.full(step.shape[:2], np.inf)
-        if vel is None or rates is None or not uni.any():
+        got = self._commands(state, idx, step)
+        if got is None:
             return step, forever, None
-        col = (slice(None), None)
-        head = np.asarray(state.headings, float)[idx][col]
-        v0 = np.hypot(vel[idx, 0], vel[idx, 1])[col]
-        accel = self.accel[idx][col]
-        v, w = unicycle_command(step, None, head, v0, np.asarray(rates)[idx][col],
-                                self.vmax[idx][col], self.wmax[idx][col], accel,
-                                self.alpha[idx][col], self.dt)
+        uni, head, v, w, dv = got
         chord = arc_chord(v, w, head, self.dt)
         length = np.hypot(chord[..., 0], chord[..., 1])
         asked = np.hypot(step[..., 0], step[..., 1])
@@ -70,7 +80,7 @@ class Motion:
         moves = np.where(uni[:, None, None], unit * length[..., None], step)
         # holding: braking from v covers sum_k max(v - k a dt, 0) dt beyond this cycle: go
         # on at v for that far
-        more = _braking(v, accel * self.dt) * self.dt
+        more = _braking(v, dv) * self.dt
         cycles = np.where(length > 0, 1 + np.ceil(np.maximum(more, 0) /
                                                   np.maximum(length, 1e-300)), 1.0)
         stop = uni[:, None] & (asked <= 0)
@@ -85,19 +95,12 @@ class Motion:
         move the robot no distance at all (a unicycle asked to go more than pi/2 off its
         heading only turns); None when no robot of ``idx`` is a unicycle or the state
         carries no odometry."""
-        vel, rates = state.velocities, state.turn_rates
-        uni = self.uni[idx]
-        if vel is None or rates is None or not uni.any():
+        got = self._commands(state, idx, step)
+        if got is None:
             return None
-        col = (slice(None), None)
-        head = np.asarray(state.headings, float)[idx][col]
-        v0 = np.hypot(vel[idx, 0], vel[idx, 1])[col]
-        accel = self.accel[idx][col]
-        v, w = unicycle_command(step, None, head, v0, np.asarray(rates)[idx][col],
-                                self.vmax[idx][col], self.wmax[idx][col], accel,
-                                self.alpha[idx][col], self.dt)
+        uni, head, v, w, dv = got
         chord = arc_chord(v, w, head, self.dt)
-        brake = _braking(v, accel * self.dt) * self.dt
+        brake = _braking(v, dv) * self.dt
         unit = np.stack([np.cos(head + w * self.dt), np.sin(head + w * self.dt)], axis=-1)
         ends = np.where(uni[:, None, None], chord + unit * brake[..., None], step)
-        return ends, uni[:, None] & (v <= 1e-6 * self.vmax[idx][col])
+        return ends, uni[:, None] & (v <= 1e-6 * self.vmax[idx][:, None])

@@ -3,6 +3,7 @@ beside it by ``fahpnav.sim.engine.Simulation``), with the per-robot and summary 
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -196,6 +197,21 @@ class SimResult:
             d["planner"] = {"name": self.planner, **self.planner_config}
         return d
 
+    def kinematics(self) -> dict:
+        """The robots' motion models: ``{model: {limits: count}}`` (one entry per distinct
+        set of limits; holonomic robots list none)."""
+        from .kinematics import kinematics_dict
+
+        out: dict = {}
+        for r in self.scenario.robots:
+            k = kinematics_dict(r.kinematics)
+            model = k.pop("model")
+            key = json.dumps(k if model != "holonomic" else {}, sort_keys=True)
+            out.setdefault(model, {})
+            out[model][key] = out[model].get(key, 0) + 1
+        return {m: [{"limits": json.loads(k), "robots": c} for k, c in v.items()]
+                for m, v in out.items()}
+
     def to_dict(self) -> dict:
         """Every number of the run, JSON-ready (the run's ``result.json`` adds timings)."""
         return {
@@ -203,6 +219,7 @@ class SimResult:
             "planner": self.planner,
             "seed": self.seed,
             "noise": self.noise,
+            "kinematics": self.kinematics(),
             "parameters": self.parameters(),
             "robots": self.robot_dicts(),
             "summary": self.summary(),
