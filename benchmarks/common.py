@@ -131,6 +131,8 @@ def child(spec: dict) -> None:
     t1 = time.perf_counter()
     s = from_dict(d)
     t2 = time.perf_counter()
+    if spec.get("kinematics"):
+        s = s.with_kinematics(spec["kinematics"])
     if spec.get("cycles"):
         s = s.with_(time_limit=spec["cycles"] * s.dt)  # exactly that many decision cycles
     emit = lambda obj: print(json.dumps(obj), flush=True)  # noqa: E731

@@ -317,17 +317,20 @@ class FahpPlanner(RouteMixin):
         feasible = c.feasible & (ok | ~self.motion.uni[idx][:, None])
         return replace(c, feasible=feasible, scores=np.where(feasible, c.scores, 0.0))
 
-    def _keep_turning(self, state, idx, blocked, headings):
-        """A unicycle turning in place keeps its turn's heading until it faces it (one
-        cycle turns it only so far): asked anew each cycle, the side of the goal flips as
-        it turns past it, and it rocks for ever (sim1-safety)."""
-        going = self.turn_to[blocked]
-        on = self.motion.uni[blocked] & np.isfinite(going)
-        on &= np.abs((going - state.headings[blocked] + np.pi) % (2 * np.pi) - np.pi) > 1e-3
-        headings[blocked[on]] = going[on]
-        free = np.setdiff1d(idx, blocked)
-        self.turn_to[free] = np.nan
-        self.turn_to[blocked] = np.where(self.motion.uni[blocked], headings[blocked], np.nan)
+    def _keep_turning(self, state, idx, blocked, headings, disp):
+        """A unicycle that turns in place goes on turning to that heading while it holds,
+        until it faces it (one cycle turns it only so far): asked anew each cycle, the side
+        of the goal flips as it turns past it and it rocks for ever (sim1-safety); a turn
+        asked once after ``wait_turn`` held cycles would stop after one cycle, and two
+        robots head-on in an aisle wait for ever. A robot that moves ends its turn."""
+        uni = self.motion.uni[idx]
+        going = self.turn_to[idx]
+        holding = ~(np.abs(disp[idx]) > 0).any(axis=1)
+        left = np.abs((going - state.headings[idx] + np.pi) % (2 * np.pi) - np.pi)
+        keep = uni & holding & np.isfinite(going) & (left > 1e-3)
+        headings[idx[keep]] = going[keep]
+        new = np.isin(idx, blocked) & uni & ~keep
+        self.turn_to[idx] = np.where(keep, going, np.where(new, headings[idx], np.nan))
         return headings
 
     def _decide(self, state, c, idx, choice, disp) -> None:
@@ -374,7 +377,7 @@ class FahpPlanner(RouteMixin):
             headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
                                               self.aims[blocked], self.fov)
             if self.config.kinematics == "aware":
-                headings = self._keep_turning(state, idx, blocked, headings)
+                headings = self._keep_turning(state, idx, blocked, headings, disp)
         return (self._capped(disp) if boundary else disp), headings
 
     def _capped(self, disp):

@@ -54,11 +54,22 @@ class Motion:
                                 self.accel[idx][col], self.alpha[idx][col], self.dt)
         return uni, head, v, w, dv
 
+    def chords(self, state, idx, step):
+        """(n, S, 2) the displacement robots ``idx`` make this cycle when commanded
+        ``step`` (n, S, 2): the chord of a unicycle's arc, ``step`` itself for a holonomic
+        robot (and when the state carries no odometry)."""
+        got = self._commands(state, idx, step)
+        if got is None:
+            return step
+        uni, head, v, w, _ = got
+        return np.where(uni[:, None, None], arc_chord(v, w, head, self.dt), step)
+
     def predict(self, state, idx, step):
         """What robots ``idx`` do with each strategy's command ``step`` (n, S, 2): this
         cycle's displacement (n, S, 2) and for how many cycles it goes on (n, S; inf: for
-        good) -- the model FAHP-CGT's game checks over its horizon -- and this cycle's true
-        displacement, the chord of the arc (None when it is ``step``), checked as well.
+        good) -- the model FAHP-CGT's game checks over its horizon -- and the stopping
+        path, this cycle's true displacement (the chord of its arc) followed by braking to
+        rest (None when it is ``step``), checked as well.
 
         A unicycle's displacement is as long as its forward speed allows (the braking or
         acceleration limit, and slower the further it must turn), along the direction
@@ -84,7 +95,10 @@ class Motion:
         cycles = np.where(length > 0, 1 + np.ceil(np.maximum(more, 0) /
                                                   np.maximum(length, 1e-300)), 1.0)
         stop = uni[:, None] & (asked <= 0)
-        first = np.where(uni[:, None, None], chord, step)
+        # this cycle's chord and then braking to rest, straight on: two robots whose
+        # stopping paths keep clear can always still stop (the dynamic window's rule)
+        ahead = np.stack([np.cos(head + w * self.dt), np.sin(head + w * self.dt)], axis=-1)
+        first = np.where(uni[:, None, None], chord + ahead * more[..., None], step)
         return moves, np.where(stop, cycles, forever), first
 
     def stopping_ends(self, state, idx, step):
