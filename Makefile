@@ -23,6 +23,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 	$(BIN)/python benchmarks/crowds.py
+	$(BIN)/python benchmarks/kinematics.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

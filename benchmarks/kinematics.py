@@ -139,12 +139,15 @@ with their sources, and every one is a scenario key. Braking is limited like acc
 
 With `kinematics: aware` (default; `ignore` is the paper profile's), FAHP and the game
 plan what a unicycle will really do with each command (src/fahpnav/planners/motion.py):
-a move is movable only if the robot could still brake to rest before the static world
-after it; a command more than pi/2 off the heading (which only turns the robot) is no move,
-and a robot with none turns in place and keeps that turn until it faces it; the game checks
-each strategy's true chord this cycle and, over its horizon, the move at the speed the
-robot can reach, a hold as braking to rest. Holonomic robots are planned exactly as before
-(the golden tests hold bit for bit). On unicycles, {seeds} noise seeds:
+a move is movable only if the robot could still brake to rest after it (its turn decaying
+as it brakes, cycle by cycle as the simulator does it) clear of the static world and the
+parked robots; a command more than pi/2 off the heading (which only turns the robot) is no
+move, and a robot with none turns in place and goes on turning while it holds until it
+faces that way; the game checks each strategy's stopping path (this cycle's chord, then
+braking to rest), so a pair meets in a game while both can still stop, and over its
+horizon the move at the speed the robot can reach, a hold as braking to rest. Holonomic
+robots are planned exactly as before (the golden tests hold bit for bit). On unicycles,
+{seeds} noise seeds:
 
 {aware}
 
@@ -164,6 +167,12 @@ arrival, a stuck robot or the time limit; *us/robot-step*: planner and simulator
 {crowds}
 
 ## What is not met or not done
+
+- fahp-cgt on unicycle crowds: not every robot arrives and some pairs overlap (the crowd
+  table above; ORCA, given the true velocities, brings all home with a few overlaps and
+  more obstacle hits). Two causes seen: a robot that arrives is parked at once, and one
+  already at speed beside its goal cannot brake clear; pairs whose moves never conflicted
+  over the horizon meet too late to stop.
 
 - The limits of the KMP 1500 itself: not in our references (above).
 - Planners other than fahp-cgt and fahp plan as if holonomic; the simulator holds them to

@@ -310,10 +310,16 @@ class FahpPlanner(RouteMixin):
         out = self.motion.stopping_ends(state, idx, c.points - c.origin[:, None, :])
         if out is None:
             return c
-        ends, still = out
-        ok = swept_clear(self.s.world, c.origin, c.origin[:, None, :] + ends,
-                         self.radii[idx], self._disks(state, idx, static_others),
-                         self.config.sweep_margin) & ~still
+        chord, stop, still = out
+        disks = self._disks(state, idx, static_others)
+        margin, n, k = self.config.sweep_margin, *chord.shape[:2]
+        ok = swept_clear(self.s.world, c.origin, c.origin[:, None, :] + chord,
+                         self.radii[idx], disks, margin) & ~still
+        if disks is not None:  # the braking tail starts where the chord ends
+            disks = (disks[0], disks[1], np.repeat(disks[2], k))
+        ends = (c.origin[:, None, :] + chord).reshape(-1, 2)
+        ok &= swept_clear(self.s.world, ends, (c.origin[:, None, :] + stop).reshape(-1, 1, 2),
+                          np.repeat(self.radii[idx], k), disks, margin).reshape(n, k)
         feasible = c.feasible & (ok | ~self.motion.uni[idx][:, None])
         return replace(c, feasible=feasible, scores=np.where(feasible, c.scores, 0.0))
 

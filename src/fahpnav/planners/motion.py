@@ -54,6 +54,24 @@ class Motion:
                                 self.accel[idx][col], self.alpha[idx][col], self.dt)
         return uni, head, v, w, dv
 
+    def _braking_path(self, idx, head, v, w):
+        """(n, S, 2) the displacement of braking to rest (asked to hold: forward speed and
+        turn rate brought to zero within the limits) from heading ``head`` at (v, w),
+        cycle by cycle as the simulator does it, the turn going on as it decays."""
+        col = (slice(None), None)
+        vmax, wmax = self.vmax[idx][col], self.wmax[idx][col]
+        accel, alpha = self.accel[idx][col], self.alpha[idx][col]
+        cycles = int(np.ceil(max(float(np.max(v / (accel * self.dt), initial=0.0)),
+                                 float(np.max(np.abs(w) / (alpha * self.dt), initial=0.0)))
+                             - 1e-9))
+        zero = np.zeros((*np.shape(v), 2))
+        out, th = zero.copy(), np.broadcast_to(head, np.shape(v)).astype(float)
+        for _ in range(cycles):
+            v, w = unicycle_command(zero, None, th, v, w, vmax, wmax, accel, alpha, self.dt)
+            out += arc_chord(v, w, th, self.dt)
+            th = th + w * self.dt
+        return out
+
     def chords(self, state, idx, step):
         """(n, S, 2) the displacement robots ``idx`` make this cycle when commanded
         ``step`` (n, S, 2): the chord of a unicycle's arc, ``step`` itself for a holonomic
@@ -97,24 +115,24 @@ class Motion:
         stop = uni[:, None] & (asked <= 0)
         # this cycle's chord and then braking to rest, straight on: two robots whose
         # stopping paths keep clear can always still stop (the dynamic window's rule)
-        ahead = np.stack([np.cos(head + w * self.dt), np.sin(head + w * self.dt)], axis=-1)
-        first = np.where(uni[:, None, None], chord + ahead * more[..., None], step)
+        tail = self._braking_path(idx, head + w * self.dt, v, w)
+        first = np.where(uni[:, None, None], chord + tail, step)
         return moves, np.where(stop, cycles, forever), first
 
     def stopping_ends(self, state, idx, step):
-        """(n, K, 2) where robots ``idx`` could be brought to rest at the earliest after
-        carrying out ``step`` this cycle, relative to where they are: this cycle's chord,
-        then the braking distance at the speed it ends with, straight on (an admissible
-        move leaves room to stop: the dynamic window's rule), and (n, K) which commands
-        move the robot no distance at all (a unicycle asked to go more than pi/2 off its
+        """Where robots ``idx`` get to carrying out ``step`` (n, K, 2) this cycle (the
+        chord of the arc) and where they could be brought to rest at the earliest after it
+        (``_braking_path``), both relative to where they are now -- an admissible move
+        leaves room to stop, the dynamic window's rule -- and (n, K) which commands move
+        the robot no distance at all (a unicycle asked to go more than pi/2 off its
         heading only turns); None when no robot of ``idx`` is a unicycle or the state
-        carries no odometry."""
+        carries no odometry. Holonomic robots: ``step``, twice."""
         got = self._commands(state, idx, step)
         if got is None:
             return None
-        uni, head, v, w, dv = got
+        uni, head, v, w, _ = got
         chord = arc_chord(v, w, head, self.dt)
-        brake = _braking(v, dv) * self.dt
-        unit = np.stack([np.cos(head + w * self.dt), np.sin(head + w * self.dt)], axis=-1)
-        ends = np.where(uni[:, None, None], chord + unit * brake[..., None], step)
-        return ends, uni[:, None] & (v <= 1e-6 * self.vmax[idx][:, None])
+        stop = chord + self._braking_path(idx, head + w * self.dt, v, w)
+        on = uni[:, None, None]
+        return (np.where(on, chord, step), np.where(on, stop, step),
+                uni[:, None] & (v <= 1e-6 * self.vmax[idx][:, None]))
