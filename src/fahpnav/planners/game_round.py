@@ -72,7 +72,7 @@ def _settle(members, pairs, forbid, strat, pay, rule, limits):
         p = np.where(strat[members], pay[members], -np.inf)
         return game.parallel_greedy(p, lp, forbid), False
     opts = [np.flatnonzero(strat[r]) for r in members]
-    comp = {(a, b): ~c[np.ix_(opts[a], opts[b])]
+    comp = {(a, b): ~c.take(opts[a], 0).take(opts[b], 1)
             for (a, b), c in zip(lp.tolist(), forbid, strict=True) if c.any()}
     g = game.Game(tuple(pay[r, o] for r, o in zip(members, opts, strict=True)), comp)
     try:

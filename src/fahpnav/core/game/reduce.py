@@ -41,6 +41,15 @@ def _elimination_order(n: int, edges: set[tuple[int, int]],
 _LOWER = np.tri(64, 64, -1, dtype=bool)  # _LOWER[a, b]: b comes before a
 
 
+def starts(blocks: list[np.ndarray]) -> list[int]:
+    """Where each block begins among the blocks' columns side by side."""
+    out, at = [], 0
+    for b in blocks:
+        out.append(at)
+        at += b.shape[1]
+    return out
+
+
 def _reduce(doms: list[list[int]], cons: dict) -> bool:
     """In place, to a fixpoint: drop strategies with no compatible strategy of some neighbour
     (arc consistency) or dominated by an earlier one (no lower weight, compatible with a
@@ -57,10 +66,9 @@ def _reduce(doms: list[list[int]], cons: dict) -> bool:
             keep = np.arange(len(doms[r])) == 0
         else:
             blocks = [cons[p] if p[0] == r else cons[p].T for p in nbrs[r]]
-            keep = blocks[0].any(1)
-            for b in blocks[1:]:
-                keep &= b.any(1)  # a compatible strategy left with every neighbour
-            m = np.hstack(blocks)
+            m = np.concatenate(blocks, axis=1)
+            # a compatible strategy left with every neighbour (each block's columns)
+            keep = np.logical_or.reduceat(m, starts(blocks), axis=1).all(1)
             mf = m.astype(np.float32)  # BLAS; counts of a few hundred are exact in float32
             cover = (mf @ (1.0 - mf).T) == 0  # cover[a, b]: b is compatible wherever a is
             k = len(m)
@@ -88,7 +96,7 @@ def _reduced(game: Game, allowed: list[np.ndarray], q: list[list[int]]):
             for a, qi in zip(allowed, q, strict=True)]
     if not all(doms):
         return None
-    cons = {p: c[np.ix_(doms[p[0]], doms[p[1]])] for p, c in game.compatible.items()}
+    cons = {p: c.take(doms[p[0]], 0).take(doms[p[1]], 1) for p, c in game.compatible.items()}
     if not _reduce(doms, cons):
         return None
     return doms, {p: c for p, c in cons.items() if not c.all()}
