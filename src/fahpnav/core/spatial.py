@@ -13,10 +13,12 @@ from scipy.spatial import cKDTree
 __all__ = ["near_pairs", "min_by_row"]
 
 
-def near_pairs(points, centers, radius, tree=None) -> tuple[np.ndarray, np.ndarray]:
+def near_pairs(points, centers, radius, tree=None, ptree=None
+               ) -> tuple[np.ndarray, np.ndarray]:
     """Index arrays ``(i, j)`` of every pair with ``|points[i] - centers[j]| <= radius``,
     sorted by ``i`` (``j`` in no particular order within one ``i``). ``tree``: a
-    ``cKDTree`` of ``centers`` if the caller keeps one."""
+    ``cKDTree`` of ``centers`` if the caller keeps one; ``ptree``: one of ``points``, for a
+    caller that asks about the same points more than once (the same tree, the same pairs)."""
     p = np.asarray(points, float).reshape(-1, 2)
     c = np.asarray(centers, float).reshape(-1, 2)
     if not len(p) or not len(c) or not np.isfinite(radius):
@@ -25,7 +27,8 @@ def near_pairs(points, centers, radius, tree=None) -> tuple[np.ndarray, np.ndarr
             return i, j
         return np.zeros(0, np.intp), np.zeros(0, np.intp)
     tree = cKDTree(c) if tree is None else tree
-    m = cKDTree(p).sparse_distance_matrix(tree, float(radius), output_type="ndarray")
+    ptree = cKDTree(p) if ptree is None else ptree
+    m = ptree.sparse_distance_matrix(tree, float(radius), output_type="ndarray")
     order = np.argsort(m["i"], kind="stable")
     return m["i"][order].astype(np.intp), m["j"][order].astype(np.intp)
 

@@ -68,14 +68,22 @@ class NearQueries:
             return cKDTree(c) if len(c) else None
         return tree(self.circle_centers), tree(self._poly_bounds[0])
 
-    def _near_circles(self, p: np.ndarray, reach: float):
-        """(query, circle) pairs with the circle's surface within ``reach`` of p."""
+    def _query_tree(self, p: np.ndarray) -> cKDTree | None:
+        """The k-d tree of query points p when both kinds of obstacle are queried about
+        them (one build instead of two); None: ``near_pairs`` builds its own."""
+        both = len(self.circle_radii) and len(self._poly_bounds[0]) and len(p)
+        return cKDTree(p) if both else None
+
+    def _near_circles(self, p: np.ndarray, reach: float, ptree=None):
+        """(query, circle) pairs with the circle's surface within ``reach`` of p
+        (``ptree``: ``_query_tree(p)``, if the caller has it)."""
         r = self.circle_radii
         if not len(r):
             return np.zeros(0, np.intp), np.zeros(0, np.intp)
-        return near_pairs(p, self.circle_centers, reach + float(r.max()), self._trees[0])
+        return near_pairs(p, self.circle_centers, reach + float(r.max()), self._trees[0],
+                          ptree)
 
-    def _near_edges(self, p: np.ndarray, reach):
+    def _near_edges(self, p: np.ndarray, reach, ptree=None):
         """(query, edge) pairs over every edge of each polygon whose bounding circle is
         within ``reach`` (scalar or per query) of p; rows sorted, grouped by polygon.
         Returns (rows, edges, group starts)."""
@@ -84,7 +92,8 @@ class NearQueries:
             z = np.zeros(0, np.intp)
             return z, z, z
         reach = np.broadcast_to(np.asarray(reach, float), (len(p),))
-        i, k = near_pairs(p, center, float(reach.max() + radius.max()), self._trees[1])
+        i, k = near_pairs(p, center, float(reach.max() + radius.max()), self._trees[1],
+                          ptree)
         keep = np.hypot(*(p[i] - center[k]).T) <= reach[i] + radius[k]
         i, k = i[keep], k[keep]
         cnt = counts[k]
@@ -92,13 +101,14 @@ class NearQueries:
         e = np.arange(cnt.sum()) - np.repeat(first, cnt) + np.repeat(self._poly_starts[k], cnt)
         return np.repeat(i, cnt), e, first
 
-    def _near_clearance(self, p: np.ndarray, cap: float) -> np.ndarray:
+    def _near_clearance(self, p: np.ndarray, cap: float, ptree=None) -> np.ndarray:
         d = self._wall_clearance(p)
-        i, j = self._near_circles(p, cap)
+        ptree = self._query_tree(p) if ptree is None else ptree
+        i, j = self._near_circles(p, cap, ptree)
         if len(i):
             dc = np.hypot(*(p[i] - self.circle_centers[j]).T) - self.circle_radii[j]
             d = np.minimum(d, min_by_row(i, dc, len(p)))
-        rows, e, first = self._near_edges(p, cap)
+        rows, e, first = self._near_edges(p, cap, ptree)
         if len(rows):
             edges = self._edges[e]
             dist = point_segment_distance(p[rows], edges[:, 0], edges[:, 1])
@@ -111,11 +121,12 @@ class NearQueries:
         ca = self._near_clearance(a, cap) if a_clearance is None else a_clearance
         d = np.minimum(ca, self._near_clearance(b, cap))
         mid, half = (a + b) / 2, np.hypot(*(b - a).T) / 2
-        i, j = self._near_circles(mid, cap + float(half.max(initial=0.0)))
+        ptree = self._query_tree(mid)
+        i, j = self._near_circles(mid, cap + float(half.max(initial=0.0)), ptree)
         if len(i):
             dc = point_segment_distance(self.circle_centers[j], a[i], b[i]) - self.circle_radii[j]
             d = np.minimum(d, min_by_row(i, np.maximum(dc, 0.0), len(a)))
-        rows, e, _ = self._near_edges(mid, cap + half)
+        rows, e, _ = self._near_edges(mid, cap + half, ptree)
         if len(rows):
             edges = self._edges[e]
             ds = segment_segment_distance(a[rows], b[rows], edges[:, 0], edges[:, 1])
@@ -124,12 +135,13 @@ class NearQueries:
 
     def _near_raycast(self, o: np.ndarray, d: np.ndarray, max_range: float) -> np.ndarray:
         t = self._wall_rays(o, d)
-        i, j = self._near_circles(o, max_range)
+        ptree = self._query_tree(o)
+        i, j = self._near_circles(o, max_range, ptree)
         if len(i):
             tc = _ray_disk_t((o[i] - self.circle_centers[j])[:, None, :], d[i],
                              self.circle_radii[j][:, None])
             t = np.minimum(t, min_by_row(i, tc, len(o)))
-        rows, e, _ = self._near_edges(o, max_range)
+        rows, e, _ = self._near_edges(o, max_range, ptree)
         if len(rows):
             edges = self._edges[e]
             ax, ay = edges[:, 0, 0], edges[:, 0, 1]
@@ -137,5 +149,6 @@ class NearQueries:
             wx, wy = (ax - o[rows, 0])[:, None], (ay - o[rows, 1])[:, None]
             ts = _ray_segment_t(wx, wy, d[rows, :, 0], d[rows, :, 1], ex, ey)
             t = np.minimum(t, min_by_row(rows, ts, len(o)))
-        t = np.where((self._near_clearance(o, 0.0) < 0)[:, None], 0.0, np.maximum(t, 0.0))
+        t = np.where((self._near_clearance(o, 0.0, ptree) < 0)[:, None], 0.0,
+                     np.maximum(t, 0.0))
         return np.where(t > max_range, np.inf, t)
