@@ -46,6 +46,9 @@ class _Tree:
                 if at[j] == at[i] + 1:
                     self.nxt[at[i]][a] = mk
         self.full = tuple((1 << len(doms[r])) - 1 for r in order)
+        # rest_bound's pair bests per level x, keyed by the two domains side by side
+        self.shift = [len(doms[r]) for r in order[1:]] + [0]
+        self.pair_cache: list[dict[int, float]] = [{} for _ in order]
         self.memo: dict[tuple[int, ...], tuple] = {}
         self.nodes = 0
         self.pick = [0] * n  # the current path
@@ -67,25 +70,42 @@ class _Tree:
 
     def rest_bound(self, m: int, dom: tuple[int, ...]) -> tuple:
         """(best value of level m, bound on the levels after it): their best values, levels
-        1-2, 3-4, ... taken in pairs (best pair of values compatible with each other)."""
-        ys, nxt = self.ys, self.nxt
-        mins = [ys[m + k][(d & -d).bit_length() - 1] for k, d in enumerate(dom)]
-        tot: float = sum(mins) - mins[0]
-        for k in range(1, len(dom) - 1, 2):
-            yi, yj, dj, nx, mj = ys[m + k], ys[m + k + 1], dom[k + 1], nxt[m + k], mins[k + 1]
-            best, x = math.inf, dom[k]
-            while x:
-                a = (x & -x).bit_length() - 1
-                x &= x - 1
-                if yi[a] + mj >= best:
-                    break
-                z = dj & nx[a]
-                if z:
-                    v = yi[a] + yj[(z & -z).bit_length() - 1]
-                    if v < best:
-                        best = v
-            tot += best - mins[k] - mj
-        return mins[0], tot
+        1-2, 3-4, ... taken in pairs (best pair of values compatible with each other).
+        A pair's best depends only on its two levels' domains, which most branches leave
+        as they were: each is computed once (``pair_best``) and looked up after."""
+        ys, cache, shift = self.ys, self.pair_cache, self.shift
+        last = len(dom) - 1
+        tot: float = 0
+        for k in range(1, last, 2):
+            x = m + k
+            key = dom[k] << shift[x] | dom[k + 1]
+            best = cache[x].get(key)
+            if best is None:
+                best = cache[x][key] = self.pair_best(x, dom[k], dom[k + 1])
+            tot += best
+        if last % 2:  # the last level has no partner
+            d = dom[last]
+            tot += ys[m + last][(d & -d).bit_length() - 1]
+        d = dom[0]
+        return ys[m][(d & -d).bit_length() - 1], tot
+
+    def pair_best(self, x: int, di: int, dj: int) -> float:
+        """The best sum of values of levels x and x + 1 compatible with each other, their
+        domains di, dj (inf: no compatible pair)."""
+        yi, yj, nx = self.ys[x], self.ys[x + 1], self.nxt[x]
+        mj = yj[(dj & -dj).bit_length() - 1]
+        best: float = math.inf
+        while di:
+            a = (di & -di).bit_length() - 1
+            di &= di - 1
+            if yi[a] + mj >= best:
+                break
+            z = dj & nx[a]
+            if z:
+                v = yi[a] + yj[(z & -z).bit_length() - 1]
+                if v < best:
+                    best = v
+        return best
 
     def choice(self, path: list[int]) -> tuple[int, ...]:
         """Strategy indices per robot of a path of domain positions along the order."""
