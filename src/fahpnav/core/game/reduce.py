@@ -38,7 +38,8 @@ def _elimination_order(n: int, edges: set[tuple[int, int]],
     return out, widest
 
 
-_LOWER = np.tri(64, 64, -1, dtype=bool)  # _LOWER[a, b]: b comes before a
+# _NOT_BEFORE[a, b]: 0 where b comes before a, else 1 (float32, added to exact counts)
+_NOT_BEFORE = 1 - np.tri(64, 64, -1, dtype=np.float32)
 
 
 def starts(blocks: list[np.ndarray]) -> list[int]:
@@ -63,24 +64,28 @@ def _reduce(doms: list[list[int]], cons: dict) -> bool:
     while dirty:
         r = dirty.pop()
         if not nbrs[r]:  # unconstrained: only the best strategy can be chosen
-            keep = np.arange(len(doms[r])) == 0
+            kept = np.zeros(1, np.intp)
         else:
             blocks = [cons[p] if p[0] == r else cons[p].T for p in nbrs[r]]
             m = np.concatenate(blocks, axis=1)
-            # a compatible strategy left with every neighbour (each block's columns)
-            keep = np.logical_or.reduceat(m, starts(blocks), axis=1).all(1)
-            mf = m.astype(np.float32)  # BLAS; counts of a few hundred are exact in float32
-            cover = (mf @ (1.0 - mf).T) == 0  # cover[a, b]: b is compatible wherever a is
             k = len(m)
-            lower = _LOWER[:k, :k] if k <= len(_LOWER) else np.tri(k, k, -1, dtype=bool)
-            keep &= ~(cover & lower).any(1)  # ... and b comes first
-        if keep.all():
+            mf = m.astype(np.float32)  # BLAS; counts of a few hundred are exact in float32
+            # miss[a, b]: columns where a is compatible and b is not; 0 with b before a: b
+            # is compatible wherever a is and comes first, so a is dominated
+            miss = mf @ (1.0 - mf).T
+            miss += (_NOT_BEFORE[:k, :k] if k <= len(_NOT_BEFORE)
+                     else 1 - np.tri(k, k, -1, dtype=np.float32))
+            # ... and a compatible strategy left with every neighbour (each block's columns)
+            kept = np.flatnonzero(np.logical_or.reduceat(m, starts(blocks), axis=1).all(1)
+                                  & (miss.min(1) > 0))
+        if len(kept) == len(doms[r]):
             continue
-        if not keep.any():
+        if not len(kept):
             return False
-        doms[r] = [k for k, ok in zip(doms[r], keep, strict=True) if ok]
+        dr = doms[r]
+        doms[r] = [dr[x] for x in kept.tolist()]
         for p in nbrs[r]:
-            cons[p] = cons[p][keep] if p[0] == r else cons[p][:, keep]
+            cons[p] = cons[p][kept] if p[0] == r else cons[p][:, kept]
             dirty.add(p[1] if p[0] == r else p[0])
     return True
 
