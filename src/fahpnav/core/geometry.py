@@ -41,13 +41,13 @@ def point_segment_distance(p, a, b) -> np.ndarray:
 
     Zero-length segments (a == b) reduce to point-point distance.
     """
-    p, a, b = (np.asarray(x, dtype=float) for x in (p, a, b))
+    p, a, b = np.asarray(p, dtype=float), np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     abx, aby = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
     apx, apy = p[..., 0] - a[..., 0], p[..., 1] - a[..., 1]
     den = abx * abx + aby * aby
-    num = apx * abx + apy * aby
-    shape = np.broadcast_shapes(num.shape, den.shape)
-    t = np.clip(np.divide(num, den, out=np.zeros(shape), where=den > 0), 0.0, 1.0)
+    num = apx * abx + apy * aby  # broadcast over p and the segments: den's shape within
+    t = np.divide(num, den, out=np.zeros(num.shape), where=den > 0)
+    np.clip(t, 0.0, 1.0, out=t)
     return np.hypot(apx - t * abx, apy - t * aby)
 
 
