@@ -43,8 +43,13 @@ def point_segment_distance(p, a, b) -> np.ndarray:
     """
     p, a, b = np.asarray(p, dtype=float), np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     abx, aby = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
-    apx, apy = p[..., 0] - a[..., 0], p[..., 1] - a[..., 1]
-    den = abx * abx + aby * aby
+    return _to_segment(p[..., 0] - a[..., 0], p[..., 1] - a[..., 1], abx, aby,
+                       abx * abx + aby * aby)
+
+
+def _to_segment(apx, apy, abx, aby, den) -> np.ndarray:
+    """``point_segment_distance`` from the offsets ap = p - a, the segment ab = b - a and
+    its squared length ``den``, for callers that share them."""
     num = apx * abx + apy * aby  # broadcast over p and the segments: den's shape within
     t = np.divide(num, den, out=np.zeros(num.shape), where=den > 0)
     np.clip(t, 0.0, 1.0, out=t)
@@ -59,12 +64,17 @@ def segment_segment_distance(a0, a1, b0, b1) -> np.ndarray:
     """
     a0, a1, b0, b1 = (np.asarray(x, dtype=float) for x in (a0, a1, b0, b1))
     ea, eb = a1 - a0, b1 - b0
-    s1, s2 = np.sign(_cross(ea, b0 - a0)), np.sign(_cross(ea, b1 - a0))
-    s3, s4 = np.sign(_cross(eb, a0 - b0)), np.sign(_cross(eb, a1 - b0))
+    w1, w2, w3, w4 = b0 - a0, b1 - a0, a0 - b0, a1 - b0  # each end from the other's start
+    s1, s2 = np.sign(_cross(ea, w1)), np.sign(_cross(ea, w2))
+    s3, s4 = np.sign(_cross(eb, w3)), np.sign(_cross(eb, w4))
     crossing = (s1 * s2 < 0) & (s3 * s4 < 0)
+    eax, eay, ebx, eby = ea[..., 0], ea[..., 1], eb[..., 0], eb[..., 1]
+    la, lb = eax * eax + eay * eay, ebx * ebx + eby * eby
     d = np.minimum(
-        np.minimum(point_segment_distance(a0, b0, b1), point_segment_distance(a1, b0, b1)),
-        np.minimum(point_segment_distance(b0, a0, a1), point_segment_distance(b1, a0, a1)),
+        np.minimum(_to_segment(w3[..., 0], w3[..., 1], ebx, eby, lb),
+                   _to_segment(w4[..., 0], w4[..., 1], ebx, eby, lb)),
+        np.minimum(_to_segment(w1[..., 0], w1[..., 1], eax, eay, la),
+                   _to_segment(w2[..., 0], w2[..., 1], eax, eay, la)),
     )
     return np.where(crossing, 0.0, d)
 
