@@ -19,7 +19,7 @@ from ..core.geometry import (
     point_segment_distance,
     segment_segment_distance,
 )
-from ..core.spatial import min_by_row, near_pairs
+from ..core.spatial import min_by_row, near_pairs, query_tree
 
 
 class NearQueries:
@@ -72,7 +72,7 @@ class NearQueries:
         """The k-d tree of query points p when both kinds of obstacle are queried about
         them (one build instead of two); None: ``near_pairs`` builds its own."""
         both = len(self.circle_radii) and len(self._poly_bounds[0]) and len(p)
-        return cKDTree(p) if both else None
+        return query_tree(p) if both else None
 
     def _near_circles(self, p: np.ndarray, reach: float, ptree=None):
         """(query, circle) pairs with the circle's surface within ``reach`` of p
