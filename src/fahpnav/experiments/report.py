@@ -117,14 +117,28 @@ def _tag(kin: str) -> str:
     return "" if kin == "holonomic" else f"-{kin}"
 
 
-def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
-                 kinematics=("holonomic",)) -> str:
-    """report.md, report.html, results.json and the figures; returns the table(s): one per
-    kinematics (``cells`` keyed by (scenario, column, kinematics)); results.json holds the
-    first one's under each scenario's ``planners`` and every one's under ``kinematics``."""
+def draw_figure(job) -> None:
+    """One figure of the report, ``(path, results, titles)`` (a scenario's columns) or
+    ``(path, sim1, None)`` (Sim I's two preferences), drawn and saved: a job for a pool."""
     from ..viz.trajectories import plot_results, save_figure, sim1_figure
 
+    path, results, titles = job
+    if titles is None:
+        save_figure(sim1_figure(results), path)
+    else:
+        save_figure(plot_results(results, ncols=min(4, len(results)), titles=titles,
+                                 size=4.0), path)
+
+
+def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
+                 kinematics=("holonomic",), pool=None) -> str:
+    """report.md, report.html, results.json and the figures; returns the table(s): one per
+    kinematics (``cells`` keyed by (scenario, column, kinematics)); results.json holds the
+    first one's under each scenario's ``planners`` and every one's under ``kinematics``.
+    ``pool``: an executor (``executors.make_executor``) to draw the figures in, else this
+    process."""
     data: dict = {}
+    jobs: list[tuple[Path, list, list[str] | None]] = []  # draw_figure's
     tables: list = []
     figures: list[tuple[str, str, str]] = []
     cols = list(VARIANTS)
@@ -145,14 +159,15 @@ def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
             if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
                 sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
             if ran:
-                fig = plot_results([r for _, r in ran], ncols=min(4, len(ran)),
-                                   titles=[k for k, _ in ran], size=4.0)
-                save_figure(fig, out / f"{name}{_tag(kin)}.png")
+                jobs.append((out / f"{name}{_tag(kin)}.png", [r for _, r in ran],
+                             [k for k, _ in ran]))
                 figures.append((f"{name}{_tag(kin)}", name, kin))
         if sim1:
-            save_figure(sim1_figure(sim1), out / f"sim1{_tag(kin)}.png")
+            jobs.append((out / f"sim1{_tag(kin)}.png", sim1, None))
             figures.insert(first, (f"sim1{_tag(kin)}", "sim1", kin))
         tables.append((kin, rows))
+    for _ in (map if pool is None else pool.map_unordered)(draw_figure, jobs):
+        pass  # the files are the figures
     legend = _legend(seeds, profile)
     text = []
     for kin, rows in tables:

@@ -118,12 +118,13 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
     jobs = [(n, label, k, profile, kin) for kin in kins for n in names
             for label in _variants(n) for k in range(1 + seeds)]
     done = {}
-    with make_executor("local", workers) as pool, Bar(len(jobs), "reproduce", progress) as bar:
-        for job, res, alone, err in pool.map_unordered(_one_run, jobs):
-            done[job] = (res, alone, err)
-            bar.step(f"{job[0]} {job[1].split(' ')[0]}")
-    cells = {(name, label, kin): _cell(name, [done[(name, label, k, profile, kin)]
-                                              for k in range(1 + seeds)])
-             for kin in kins for name in names for label in _variants(name)}
-    out.mkdir(parents=True, exist_ok=True)  # only now: a failed or stopped run leaves none
-    return write_report(out, names, cells, seeds, profile, kins)
+    with make_executor("local", workers) as pool:
+        with Bar(len(jobs), "reproduce", progress) as bar:
+            for job, res, alone, err in pool.map_unordered(_one_run, jobs):
+                done[job] = (res, alone, err)
+                bar.step(f"{job[0]} {job[1].split(' ')[0]}")
+        cells = {(name, label, kin): _cell(name, [done[(name, label, k, profile, kin)]
+                                                  for k in range(1 + seeds)])
+                 for kin in kins for name in names for label in _variants(name)}
+        out.mkdir(parents=True, exist_ok=True)  # only now: a failed or stopped run leaves none
+        return write_report(out, names, cells, seeds, profile, kins, pool)  # figures too
