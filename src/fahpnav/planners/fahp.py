@@ -312,7 +312,8 @@ class FahpPlanner(RouteMixin):
             return c
         chord, stop, still = out
         disks = self._disks(state, idx, static_others)
-        margin, n, k = self.config.sweep_margin, *chord.shape[:2]
+        margin = self.config.sweep_margin
+        n, k = chord.shape[:2]
         ok = swept_clear(self.s.world, c.origin, c.origin[:, None, :] + chord,
                          self.radii[idx], disks, margin) & ~still
         if disks is not None:  # the braking tail starts where the chord ends
