@@ -41,7 +41,10 @@ def aware_rows(names, seeds) -> list[dict]:
             rows.append({"scenario": name, "kinematics": mode, "runs": len(runs),
                          "all arrived": sum(bool(r.arrived.all()) for r in runs),
                          "arrived %": 100 * mean([float(r.arrived.mean()) for r in runs]),
-                         "colliding pairs": sum(len(r.collisions) for r in runs),
+                         "colliding pairs": sum(r.summary()["collisions"] for r in runs),
+                         "deepest overlap (R)": max(
+                             [c["depth"] / r.scenario.robots[0].radius for r in runs
+                              for c in r.collisions], default=0.0),
                          "increase % (runs all arrived)": mean(inc) if inc else None})
             say(f"{name} {mode}: {rows[-1]}")
     return rows

@@ -36,6 +36,20 @@ def test_kinematics_parsed_with_defaults_that_scale_with_r():
     assert _scene("holonomic").robots[0].kinematics.model == "holonomic"
     s = _scene({"model": "unicycle", "max_angular_speed": 0.5})
     assert from_dict(to_dict(s)) == s
+    # a robot's own kinematics mapping is merged over the fleet's, key by key
+    k = _scene({"model": "unicycle"}, robots=[{"start": [30, 100], "goal": [370, 100],
+                                               "kinematics": {"max_acceleration": 3}}]
+               ).robots[0].kinematics
+    assert (k.model, k.max_acceleration) == ("unicycle", 3.0)
+
+
+def test_bad_values_from_python_are_refused():
+    from fahpnav.sim.kinematics import Kinematics
+
+    with pytest.raises(ScenarioError, match="substeps"):
+        _scene().with_(substeps=0)
+    with pytest.raises(ScenarioError, match="max_acceleration"):
+        Kinematics("unicycle", max_acceleration=-1.0)
 
 
 @pytest.mark.parametrize("kin, message", [
@@ -76,6 +90,7 @@ def test_simulator_keeps_turn_rate_and_accelerations():
     assert np.abs(np.diff(speeds)).max() <= k.max_acceleration * s.dt + 1e-12
     assert np.abs(np.diff(rates)).max() <= k.max_angular_acceleration * s.dt + 1e-12
     assert heads[-1] == pytest.approx(math.pi / 2, abs=1e-6)  # it did turn to the move
+    assert max(np.unwrap(heads)) <= math.pi / 2 + 1e-9  # and never past it (no overshoot)
     # at rest facing +x, a move at +90 deg gives no forward speed: it only turns at first
     assert speeds[1] == pytest.approx(0.0, abs=1e-9)
 
@@ -124,12 +139,47 @@ def test_planner_predicts_what_the_simulator_does():
     assert state.velocities is not None and state.turn_rates is not None
     cmd = np.array([[[0.0, 5.0]]])
     chord = Motion(s).chords(state, np.array([0]), cmd)
-    _, _, stopping = Motion(s).predict(state, np.array([0]), cmd)
+    hold = np.zeros((1, 1, 2))
+    _, _, stopping = Motion(s).predict(state, np.array([0]), hold)
     before = sim.pos[0].copy()
     sim.step(cmd[:, 0])
     np.testing.assert_allclose(chord[0, 0], sim.pos[0] - before, atol=1e-9)
-    # the stopping path goes on from there: longer, never shorter
-    assert np.hypot(*stopping[0, 0]) > np.hypot(*chord[0, 0])
+    # asked to hold from there on, the robot brakes to rest where the planner says
+    state, before = sim.observe(), sim.pos[0].copy()
+    _, _, stopping = Motion(s).predict(state, np.array([0]), hold)
+    for _ in range(20):
+        sim.step(hold[:, 0])
+    assert sim.drive.v[0] == 0.0 and sim.drive.w[0] == 0.0
+    np.testing.assert_allclose(stopping[0, 0], sim.pos[0] - before, atol=1e-9)
+
+
+def test_mixed_fleet_velocities_are_true_for_both_kinds():
+    s = from_dict({"world": {"bounds": [0, 0, 400, 200]}, "robot": {"radius": 10},
+                   "robots": [{"start": [30, 50], "goal": [370, 50]},
+                              {"start": [30, 150], "goal": [370, 150],
+                               "kinematics": "unicycle"}]})
+    sim = Simulation(s, Sideways())
+    sim.reset(0)
+    for _ in range(3):
+        before = sim.pos.copy()
+        sim.step()
+    vel = sim.observe().velocities
+    np.testing.assert_allclose(vel[0], (sim.pos[0] - before[0]) / s.dt)  # holonomic
+    assert np.hypot(*vel[1]) == pytest.approx(sim.drive.v[1])            # unicycle
+
+
+def test_a_unicycle_that_arrives_at_speed_brakes_within_its_limit():
+    s = load_scenario("sim2-2").with_kinematics("unicycle")
+    sim = Simulation(s, planner_for(s, "fahp-cgt"), noise=0.0)
+    sim.reset(0)
+    speeds = [sim.drive.v.copy()]
+    while not sim.done:
+        sim.step()
+        speeds.append(sim.drive.v.copy())
+    assert sim.result().arrived.all()
+    dv = np.abs(np.diff(np.array(speeds), axis=0)).max()
+    assert dv <= s.robots[0].kinematics.max_acceleration * s.dt + 1e-9
+    assert not sim.drive.v.any()  # the run ends with every robot at rest
 
 
 def test_holonomic_state_has_no_odometry_and_unicycle_ones_do():
@@ -171,7 +221,8 @@ def test_planning_the_true_moves_keeps_a_unicycle_swap_safe():
     assert deepest < 0.05 * aware[0].scenario.robots[0].radius
     ignore = _runs("sim2-12", kinematics="ignore")
     assert not all(r.arrived.all() for r in ignore)
-    assert max(c["depth"] for r in ignore for c in r.collisions) > 0.1 * 20
+    assert max(c["depth"] for r in ignore for c in r.collisions) > \
+        0.1 * ignore[0].scenario.robots[0].radius
 
 
 def test_single_robot_goes_round_obstacles_as_a_unicycle():

@@ -385,6 +385,11 @@ class FahpPlanner(RouteMixin):
                                               self.aims[blocked], self.fov)
             if self.config.kinematics == "aware":
                 headings = self._keep_turning(state, idx, blocked, headings, disp)
+        if self.config.kinematics == "aware" and state.velocities is not None:
+            # a unicycle still rolling brakes straight: it is asked no turn until at rest
+            # (what Motion predicts of a hold), then turns where it was to
+            rolling = self.motion.uni & (np.hypot(*state.velocities.T) > 0)
+            headings[rolling] = state.headings[rolling]
         return (self._capped(disp) if boundary else disp), headings
 
     def _capped(self, disp):

@@ -149,8 +149,10 @@ class Round:
                                  (len(pairs),))
         self.limits, self.batch_elems, self.endpoints = limits, batch_elems, endpoints
         self.extent = extent  # (n, S) cycles each strategy can go on before the world
-        # (n, S, 2) this cycle's true displacements where they differ from ``step`` (a
-        # unicycle's chord, before it has turned): checked too, over this cycle alone
+        # (n, S, 2) each strategy's stopping path where it differs from ``step`` (a
+        # unicycle's chord this cycle, then braking to rest): checked too, as one straight
+        # simultaneous motion over [0, 1] -- an approximation in time (the braking takes
+        # up to a few cycles, and two robots' differ), not a timed or untimed exact test
         self.first = first
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known

@@ -113,8 +113,9 @@ class Motion:
         cycles = np.where(length > 0, 1 + np.ceil(np.maximum(more, 0) /
                                                   np.maximum(length, 1e-300)), 1.0)
         stop = uni[:, None] & (asked <= 0)
-        # this cycle's chord and then braking to rest, straight on: two robots whose
-        # stopping paths keep clear can always still stop (the dynamic window's rule)
+        # this cycle's chord and then braking to rest, as the simulator brakes: the game
+        # checks it as one straight motion of the pair over one interval (its timing and
+        # curve approximated), so that a pair meets in a game while both can still stop
         tail = self._braking_path(idx, head + w * self.dt, v, w)
         first = np.where(uni[:, None, None], chord + tail, step)
         return moves, np.where(stop, cycles, forever), first

@@ -11,11 +11,13 @@ obstacle and wall and every pair of robots, on every straight piece, and records
 with its depth.
 
 A robot arrives when it is within ``goal_tolerance`` of its goal and is then parked (an
-obstacle for the others). Clearances to obstacles are computed exactly up to the LiDAR
-range (``min_clearance`` beyond it reads "at least the range"; walls are always exact), so
-a large map costs only the obstacles near each robot. A robot that has not come ``R/4``
-closer to its goal in ``stuck_steps`` cycles is reported stuck and parked. The run ends
-when no robot is active or at ``time_limit``.
+obstacle for the others; a unicycle that arrives, or is parked, at speed first brakes to
+rest within its limits, moving and checked like the others, its path counted).
+Clearances to obstacles are computed exactly up to the LiDAR range (``min_clearance``
+beyond it reads "at least the range"; walls are always exact), so a large map costs only
+the obstacles near each robot. A robot that has not come ``R/4`` closer to its goal in
+``stuck_steps`` cycles is reported stuck and parked. The run ends when no robot is active
+(nor braking) or at ``time_limit``.
 
 Randomness, on common random numbers: the seed's ``numpy.random.SeedSequence`` is split
 into three independent streams -- position noise, range noise, the planner's own draws --
@@ -137,7 +139,8 @@ class Simulation:
 
     @property
     def done(self) -> bool:
-        return not self.active.any() or self.k >= self.max_steps
+        coasting = self.drive.any and bool(self.drive.coasting(self.active).any())
+        return not (self.active.any() or coasting) or self.k >= self.max_steps
 
     def observe(self) -> State:
         """This cycle's snapshot (position estimates drawn once per cycle)."""
@@ -170,10 +173,11 @@ class Simulation:
         over = norm > self.steps_len
         disp[over] *= (self.steps_len[over] / norm[over])[:, None]
         if self.drive.any:  # unicycles: (v, omega) within their limits, along chords
+            moving = active | self.drive.coasting(active)  # arrived at speed: brakes
             path, self.headings = self.drive.move(self.pos, self.headings, disp, turned,
-                                                  active)
+                                                  moving)
             new = path[-1]
-            self.safety.check_path(self.k, path, active)
+            self.safety.check_path(self.k, path, moving)
             self.length += np.linalg.norm(np.diff(path, axis=0), axis=2).sum(axis=0)
         else:
             new = self.pos + disp
@@ -217,7 +221,6 @@ class Simulation:
         newly_stuck = self.active & (k - self.best_k >= s.stuck_steps)
         self.stuck |= newly_stuck
         self.active &= ~newly_stuck
-        self.drive.stop(~self.active)
 
     def run(self, seed: int | None = 0,
             progress: Callable[[int, int], None] | None = None) -> SimResult:

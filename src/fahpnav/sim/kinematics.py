@@ -77,6 +77,11 @@ class Kinematics:
         if self.model not in MODELS:
             raise ScenarioError(f"kinematics: unknown model {self.model!r}; choose "
                                 f"{' or '.join(MODELS)}")
+        for f in _FIELDS:
+            v = getattr(self, f)
+            if not is_auto(v) and not (isinstance(v, int | float) and v > 0
+                                       and np.isfinite(v)):
+                raise ScenarioError(f"kinematics.{f} must be a finite number > 0, got {v!r}")
 
     def resolve(self, radius: float) -> Kinematics:
         """The limits left AUTO filled for a robot of ``radius``."""
@@ -108,6 +113,15 @@ def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
+def _landing_rate(e, dw, dt):
+    """The fastest turn rate that still lands exactly on an error ``e`` >= 0 braking by
+    ``dw`` a cycle: turning w now and w - dw, w - 2 dw, ... over n more cycles covers
+    dt ((n + 1) w - dw n (n + 1) / 2), and braking to rest after them needs w <= (n + 1)
+    dw; the least such n is the least m = n + 1 with m (m + 1) / 2 >= e / (dw dt)."""
+    m = np.maximum(np.ceil((np.sqrt(1.0 + 8.0 * e / (dw * dt)) - 1.0) / 2.0 - 1e-12), 1.0)
+    return e / (m * dt) + dw * (m - 1) / 2
+
+
 def unicycle_command(disp, turned, headings, v0, w0, vmax, wmax, accel, alpha, dt):
     """(v, omega) that carry out displacements ``disp`` (..., 2) over ``dt`` from headings
     ``headings`` at speeds (v0, w0), within the limits (module docstring); arrays broadcast
@@ -117,7 +131,7 @@ def unicycle_command(disp, turned, headings, v0, w0, vmax, wmax, accel, alpha, d
     keep = headings if turned is None else np.asarray(turned, float)
     want = np.where(dist > 0, want, keep)
     e = _wrap(want - headings)
-    rate = np.minimum(np.minimum(np.abs(e) / dt, np.sqrt(2 * alpha * np.abs(e))), wmax)
+    rate = np.minimum(_landing_rate(np.abs(e), alpha * dt, dt), wmax)
     v_des = dist / dt * np.maximum(np.cos(e), 0.0)
     dv, dw = accel * dt, alpha * dt
     v = np.clip(np.clip(v_des, v0 - dv, v0 + dv), 0.0, vmax)
@@ -147,6 +161,7 @@ class Drive:
         self.dt, self.m = float(dt), int(substeps)
         self.v = np.zeros(len(ks))
         self.w = np.zeros(len(ks))
+        self.vel_h = np.zeros((len(ks), 2))
 
     @property
     def any(self) -> bool:
@@ -166,6 +181,7 @@ class Drive:
         m, h = self.m, self.dt / self.m
         v, w = self.command(disp, turned, headings, active)
         self.v, self.w = np.where(self.uni, v, 0.0), np.where(self.uni, w, 0.0)
+        self.vel_h = np.where(self.uni[:, None], 0.0, disp / self.dt)  # holonomic: exact
         uni = self.uni
         path = np.empty((m + 1, *pos.shape))
         path[0] = pos
@@ -186,13 +202,15 @@ class Drive:
         return self.w * self.uni
 
     def velocities(self, headings) -> np.ndarray:
-        """(N, 2) each unicycle's velocity at the end of the cycle (zero for the others)."""
-        return (self.v * self.uni)[:, None] * np.column_stack([np.cos(headings),
-                                                               np.sin(headings)])
+        """(N, 2) each robot's velocity now: a unicycle's along its heading, a holonomic
+        robot's the displacement it made last cycle over dt."""
+        ahead = np.column_stack([np.cos(headings), np.sin(headings)])
+        return self.vel_h + (self.v * self.uni)[:, None] * ahead
 
-    def stop(self, which) -> None:
-        """Robots that arrived or were parked stop."""
-        self.v[which], self.w[which] = 0.0, 0.0
+    def coasting(self, active) -> np.ndarray:
+        """(N,) unicycles that have arrived or been parked but are still moving: they brake
+        to rest (asked to hold) within their limits, moving and checked like the others."""
+        return self.uni & ~active & ((self.v > 0) | (self.w != 0))
 
 
 def chord_error_bound(v: float, w: float, dt: float, substeps: int) -> float:

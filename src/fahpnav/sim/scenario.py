@@ -136,6 +136,10 @@ class Scenario:
             set_(self, "goal_tolerance", GOAL_TOL_R * rmax)
         set_(self, "planner_params", dict(self.planner_params))
         set_(self, "fahp_params", dict(self.fahp_params))
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) \
+                or self.substeps < 1:
+            raise ScenarioError(f"scenario substeps must be an integer >= 1, got "
+                                f"{self.substeps!r}")
         for key in ("dt", "time_limit", "goal_tolerance"):
             v = getattr(self, key)
             if not (math.isfinite(v) and (v > 0 or (v == 0 and key == "goal_tolerance"))):
@@ -346,8 +350,21 @@ def _parse_robots(d: dict, source: str) -> list[RobotSpec]:
     items = d["robots"]
     if not isinstance(items, list) or not items:
         raise ScenarioError(f"{source}: robots: expected a non-empty list")
-    return [_parse_robot({**base, **_keys(item, _ROBOT_ITEM, f"{source}: robots[{i}]")},
+    return [_parse_robot(_merge(base, _keys(item, _ROBOT_ITEM, f"{source}: robots[{i}]")),
                          f"{source}: robots[{i}]") for i, item in enumerate(items)]
+
+
+def _merge(base: dict, item: dict) -> dict:
+    """A robot's keys over the ``robot:`` defaults; a ``kinematics`` mapping given in both
+    is merged key by key (a robot that sets one limit keeps the fleet's model)."""
+    out = {**base, **item}
+    kb, ki = base.get("kinematics"), item.get("kinematics")
+    if ki is not None and kb is not None:
+        kb = {"model": kb} if isinstance(kb, str) else kb
+        ki = {"model": ki} if isinstance(ki, str) else ki
+        if isinstance(kb, dict) and isinstance(ki, dict):
+            out["kinematics"] = {**kb, **ki}
+    return out
 
 
 def _parse_sim(d: dict, source: str, robots: list[RobotSpec]) -> dict:
