@@ -173,9 +173,9 @@ arrival, a stuck robot or the time limit; *us/robot-step*: planner and simulator
 
 - fahp-cgt on unicycle crowds: not every robot arrives and some pairs overlap (the crowd
   table above; ORCA, given the true velocities, brings all home with a few overlaps and
-  more obstacle hits). Two causes seen: a robot that arrives is parked at once, and one
-  already at speed beside its goal cannot brake clear; pairs whose moves never conflicted
-  over the horizon meet too late to stop.
+  more obstacle hits). A cause seen: pairs whose moves never conflicted over the horizon
+  meet too late to stop; the game checks stopping paths as one straight motion of the pair
+  over one interval, an approximation in time.
 
 - The limits of the KMP 1500 itself: not in our references (above).
 - Planners other than fahp-cgt and fahp plan as if holonomic; the simulator holds them to

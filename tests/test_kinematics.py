@@ -213,8 +213,8 @@ def _runs(name, **params):
 
 def test_planning_the_true_moves_keeps_a_unicycle_swap_safe():
     # measured on sim2-12 with unicycles, 3% noise, seeds 0-4 (docs/kinematics.md): aware,
-    # all arrive, one pair overlapped 0.3 px (0.015 R) once; ignore, 0-12 of 12 arrive
-    # and overlaps 6-11 px deep in four runs of five
+    # all arrive, one pair overlapped 0.002 R once; ignore, 4 of 5 runs all home, 4
+    # colliding pairs, up to 0.74 R deep (seeds 0 and 1 here: aware clean, ignore not)
     aware = _runs("sim2-12")
     assert all(r.arrived.all() for r in aware)
     deepest = max((c["depth"] for r in aware for c in r.collisions), default=0.0)
