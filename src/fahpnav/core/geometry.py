@@ -12,9 +12,15 @@ import numpy as np
 
 from .spatial import min_by_row, near_pairs
 
-__all__ = ["raycast_disks", "point_segment_distance", "segment_segment_distance",
+__all__ = ["wrap_angle", "raycast_disks", "point_segment_distance", "segment_segment_distance",
            "points_in_polygon", "PARALLEL_EPS", "EDGE_PARAM_EPS", "CHUNK_ELEMS",
            "NEAR_MIN_PAIRS"]
+
+
+def wrap_angle(a):
+    """Angles (radians, arrays or floats) wrapped into [-pi, pi)."""
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
 
 # A ray is treated as parallel to an edge (no hit) when |sin(angle between them)| is below
 # this; a ray grazing along an edge is still stopped by the neighbouring edges at its ends.

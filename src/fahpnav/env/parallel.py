@@ -35,6 +35,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from ..core.geometry import wrap_angle
 from ..io.scenarios import load_scenario
 from ..planners.registry import make_planner
 from ..sim.engine import Simulation, State
@@ -52,10 +53,6 @@ class RewardWeights:
     arrival: float = 10.0
     collision: float = -10.0
     time: float = -0.01
-
-
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
 
 
 class FahpnavParallelEnv(ParallelEnv):
@@ -130,7 +127,7 @@ class FahpnavParallelEnv(ParallelEnv):
             h = state.headings[i]
             c, sn = np.cos(h), np.sin(h)
             disp[i] = np.array([c * a[0] - sn * a[1], sn * a[0] + c * a[1]]) * s.dt
-            turned[i] = _wrap(h + a[2] * s.dt)
+            turned[i] = wrap_angle(h + a[2] * s.dt)
         before = np.linalg.norm(s.goals() - sim.pos, axis=1)
         was = sim.active.copy()
         seen = len(sim.safety.collisions), len(sim.safety.obstacle_collisions)

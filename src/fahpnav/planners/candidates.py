@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import point_segment_distance
+from ..core.geometry import point_segment_distance, wrap_angle
 from ..core.spatial import near_pairs
 from ..sim.world import World
 
@@ -46,10 +46,6 @@ __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_
 #: localisation noise (3% of a step of R/2 is 0.015 R per axis, so 0.1 R is ~6 sigma) and
 #: float rounding.
 SWEEP_MARGIN = 0.1
-
-
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
 
 
 @dataclass(frozen=True)
@@ -182,7 +178,7 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     move_heading[:, -1] = headings  # hold keeps its heading
     face = goals[:, None, :] - all_pts
     at_goal = np.hypot(face[..., 0], face[..., 1]) <= goal_tol
-    turn = np.abs(_wrap(np.arctan2(face[..., 1], face[..., 0]) - move_heading))
+    turn = np.abs(wrap_angle(np.arctan2(face[..., 1], face[..., 0]) - move_heading))
     rotation = np.where(at_goal, 1.0, (np.pi - turn) / np.pi)
 
     b = np.stack([distance, safety, rotation], axis=-1)  # (N, K+1, 3)
@@ -206,8 +202,8 @@ def turn_in_place(est, headings, goals, fov):
     The paper's rays span only the front half-plane; without this a robot that faces a
     pocket can never back out."""
     to_goal = np.arctan2(goals[:, 1] - est[:, 1], goals[:, 0] - est[:, 0])
-    side = np.where(_wrap(to_goal - headings) < 0, -1.0, 1.0)
-    return _wrap(headings + side * fov / 2)
+    side = np.where(wrap_angle(to_goal - headings) < 0, -1.0, 1.0)
+    return wrap_angle(headings + side * fov / 2)
 
 
 def choose_moves(c: Candidates) -> np.ndarray:

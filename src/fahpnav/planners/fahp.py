@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..core import ahp
+from ..core.geometry import wrap_angle
 from ..sim.sensing import ray_angles, scan
 from .candidates import SWEEP_MARGIN, choose_moves, evaluate, swept_clear, turn_in_place
 from .config import Config, ConfigError, param
@@ -333,7 +334,7 @@ class FahpPlanner(RouteMixin):
         uni = self.motion.uni[idx]
         going = self.turn_to[idx]
         holding = ~(np.abs(disp[idx]) > 0).any(axis=1)
-        left = np.abs((going - state.headings[idx] + np.pi) % (2 * np.pi) - np.pi)
+        left = np.abs(wrap_angle(going - state.headings[idx]))
         keep = uni & holding & np.isfinite(going) & (left > 1e-3)
         headings[idx[keep]] = going[keep]
         new = np.isin(idx, blocked) & uni & ~keep

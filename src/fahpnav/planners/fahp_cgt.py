@@ -40,6 +40,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..core import game
+from ..core.geometry import wrap_angle
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
@@ -234,8 +235,8 @@ class FahpCgtPlanner(FahpPlanner):
         rel = origin[j] - origin[i]
         bear = np.arctan2(rel[:, 1], rel[:, 0])
         half = self.fov / 2
-        sees_j = np.abs(_wrap(bear - head[i])) <= half
-        sees_i = np.abs(_wrap(bear + np.pi - head[j])) <= half
+        sees_j = np.abs(wrap_angle(bear - head[i])) <= half
+        sees_i = np.abs(wrap_angle(bear + np.pi - head[j])) <= half
         return sees_j | sees_i
 
     def _play(self, k, c, idx, choice, disp) -> None:
@@ -383,7 +384,3 @@ def _hold_payoffs(feasible, hold_score, held, patience):
     worth half the worst safe move was measured worse: 1.85/4.10/15.4/25.9% on Sim II.)"""
     out = hold_score * patience ** held.astype(float)
     return np.where(feasible.any(axis=1), out, hold_score)
-
-
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi

@@ -49,6 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.geometry import wrap_angle
 from .parsing import AUTO, ScenarioError, is_auto, keys, num
 
 __all__ = ["Kinematics", "Drive", "parse_kinematics", "kinematics_dict", "MODELS",
@@ -109,10 +110,6 @@ def kinematics_dict(k: Kinematics) -> dict:
     return {"model": k.model, **{f: getattr(k, f) for f in _FIELDS}}
 
 
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
 def _landing_rate(e, dw, dt):
     """The fastest turn rate that still lands exactly on an error ``e`` >= 0 braking by
     ``dw`` a cycle: turning w now and w - dw, w - 2 dw, ... over n more cycles covers
@@ -130,7 +127,7 @@ def unicycle_command(disp, turned, headings, v0, w0, vmax, wmax, accel, alpha, d
     want = np.arctan2(disp[..., 1], disp[..., 0])
     keep = headings if turned is None else np.asarray(turned, float)
     want = np.where(dist > 0, want, keep)
-    e = _wrap(want - headings)
+    e = wrap_angle(want - headings)
     rate = np.minimum(_landing_rate(np.abs(e), alpha * dt, dt), wmax)
     v_des = dist / dt * np.maximum(np.cos(e), 0.0)
     dv, dw = accel * dt, alpha * dt
@@ -190,7 +187,7 @@ class Drive:
             path[s] = np.where(uni[:, None], path[s - 1] + arc_chord(v, w, th, h),
                                pos + disp * (s / m))
             th = np.where(uni, th + w * h, th)
-        end = _wrap(th)
+        end = wrap_angle(th)
         if turned is not None:
             end = np.where(~uni & active, np.asarray(turned, dtype=float), end)
         moved = ~uni & (np.linalg.norm(disp, axis=1) > 0)

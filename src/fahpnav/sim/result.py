@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.geometry import wrap_angle
 from .scenario import Scenario
 
 __all__ = ["SimResult", "safety_score"]
@@ -186,7 +187,7 @@ class SimResult:
             v = d[:, i][np.hypot(d[:, i, 0], d[:, i, 1]) > 0]
             if len(v) > 1:
                 a = np.arctan2(v[:, 1], v[:, 0])
-                out[i] = np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi).sum()
+                out[i] = np.abs(wrap_angle(np.diff(a))).sum()
         return out
 
     def parameters(self) -> dict:
