@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sim.kinematics import UNICYCLE, arc_chord, unicycle_command
+from ..sim.kinematics import FleetLimits, arc_chord, unicycle_command
 
 __all__ = ["Motion"]
 
@@ -25,16 +25,11 @@ def _braking(v, dv):
     return np.maximum(n * (v - 0.5 * dv * (n + 1)), 0.0)
 
 
-class Motion:
-    """The fleet's kinematic limits, for ``predict``."""
+class Motion(FleetLimits):
+    """The fleet's kinematic limits (the simulator's), for ``predict``."""
 
     def __init__(self, scenario):
-        ks = [r.kinematics for r in scenario.robots]
-        self.uni = np.array([k.model == UNICYCLE for k in ks])
-        self.vmax = np.array([r.max_speed for r in scenario.robots], dtype=float)
-        self.wmax = np.array([k.max_angular_speed for k in ks], dtype=float)
-        self.accel = np.array([k.max_acceleration for k in ks], dtype=float)
-        self.alpha = np.array([k.max_angular_acceleration for k in ks], dtype=float)
+        super().__init__(scenario.robots)
         self.dt = float(scenario.dt)
 
     def _commands(self, state, idx, step):
@@ -72,6 +67,12 @@ class Motion:
             th = th + w * self.dt
         return out
 
+    def _stopping(self, idx, head, v, w):
+        """This cycle's chord of (v, w) from ``head``, and that chord followed by braking
+        to rest (``_braking_path``)."""
+        chord = arc_chord(v, w, head, self.dt)
+        return chord, chord + self._braking_path(idx, head + w * self.dt, v, w)
+
     def chords(self, state, idx, step):
         """(n, S, 2) the displacement robots ``idx`` make this cycle when commanded
         ``step`` (n, S, 2): the chord of a unicycle's arc, ``step`` itself for a holonomic
@@ -100,7 +101,7 @@ class Motion:
         if got is None:
             return step, forever, None
         uni, head, v, w, dv = got
-        chord = arc_chord(v, w, head, self.dt)
+        chord, stopping = self._stopping(idx, head, v, w)
         length = np.hypot(chord[..., 0], chord[..., 1])
         asked = np.hypot(step[..., 0], step[..., 1])
         along = np.where(asked[..., None] > 0, step, np.stack(
@@ -116,8 +117,7 @@ class Motion:
         # this cycle's chord and then braking to rest, as the simulator brakes: the game
         # checks it as one straight motion of the pair over one interval (its timing and
         # curve approximated), so that a pair meets in a game while both can still stop
-        tail = self._braking_path(idx, head + w * self.dt, v, w)
-        first = np.where(uni[:, None, None], chord + tail, step)
+        first = np.where(uni[:, None, None], stopping, step)
         return moves, np.where(stop, cycles, forever), first
 
     def stopping_ends(self, state, idx, step):
@@ -132,8 +132,7 @@ class Motion:
         if got is None:
             return None
         uni, head, v, w, _ = got
-        chord = arc_chord(v, w, head, self.dt)
-        stop = chord + self._braking_path(idx, head + w * self.dt, v, w)
+        chord, stop = self._stopping(idx, head, v, w)
         on = uni[:, None, None]
         return (np.where(on, chord, step), np.where(on, stop, step),
                 uni[:, None] & (v <= 1e-6 * self.vmax[idx][:, None]))

@@ -14,12 +14,12 @@ comparison of planners under one model is on equal terms.
   ``max_angular_acceleration * dt`` from one cycle to the next. The command becomes
   (v, omega) the way ir-sim's ``omni_to_diff`` maps a holonomic velocity (and navground's
   differential-drive kinematics its twist): the heading error ``e`` to the displacement's
-  direction (to the asked heading, for a robot that holds) is turned at
-  ``min(|e| / dt, sqrt(2 alpha |e|), w)`` -- the whole error in one cycle if it can be, no
-  faster than it can be braked to zero over the rest of the error (no overshoot); the
-  forward speed is the displacement's speed times ``max(cos e, 0)`` (nothing forward of a
-  goal behind). Then both are limited by the accelerations. A robot starts at rest, and a
-  robot that arrives or is parked stops.
+  direction (to the asked heading, for a robot that holds) is turned at the fastest rate
+  that still lands on it braking by ``alpha dt`` a cycle (``_landing_rate``: the whole
+  error in one cycle if it can be; no overshoot), at most w; the forward speed is the
+  displacement's speed times ``max(cos e, 0)`` (nothing forward of a goal behind). Then both
+  are limited by the accelerations. A robot starts at rest, and a robot that arrives or is
+  parked at speed brakes to rest (``Drive.coasting``).
 
   The cycle's motion is the exact arc of constant (v, omega), drawn through ``substeps``
   points on it (``sim.substeps``, default 4); the robot's true path is the chain of chords
@@ -53,8 +53,8 @@ from ..core.geometry import wrap_angle
 from .parsing import AUTO, ScenarioError, is_auto, keys, num
 
 __all__ = ["Kinematics", "Drive", "parse_kinematics", "kinematics_dict", "MODELS",
-           "HOLONOMIC", "UNICYCLE", "SUBSTEPS", "chord_error_bound", "unicycle_command",
-           "arc_chord"]
+           "HOLONOMIC", "UNICYCLE", "SUBSTEPS", "unicycle_command", "arc_chord",
+           "FleetLimits"]
 
 HOLONOMIC, UNICYCLE = "holonomic", "unicycle"
 MODELS = (HOLONOMIC, UNICYCLE)
@@ -144,21 +144,31 @@ def arc_chord(v, w, headings, t):
     return np.stack([length * np.cos(mid), length * np.sin(mid)], axis=-1)
 
 
-class Drive:
-    """The fleet's drive state over a run: each unicycle's forward speed and turn rate.
-    ``move`` turns one cycle's commands into the true path (``substeps + 1`` points)."""
+class FleetLimits:
+    """Each robot's model and limits as (N,) arrays: ``uni`` (a unicycle), ``vmax``,
+    ``wmax``, ``accel``, ``alpha``; the simulator's ``Drive`` and the planners' motion
+    model read the same ones."""
 
-    def __init__(self, robots, dt: float, substeps: int):
+    def __init__(self, robots):
         ks = [r.kinematics for r in robots]
         self.uni = np.array([k.model == UNICYCLE for k in ks])
         self.vmax = np.array([r.max_speed for r in robots], dtype=float)
         self.wmax = np.array([k.max_angular_speed for k in ks], dtype=float)
         self.accel = np.array([k.max_acceleration for k in ks], dtype=float)
         self.alpha = np.array([k.max_angular_acceleration for k in ks], dtype=float)
+
+
+class Drive(FleetLimits):
+    """The fleet's drive state over a run: each unicycle's forward speed and turn rate.
+    ``move`` turns one cycle's commands into the true path (``substeps + 1`` points)."""
+
+    def __init__(self, robots, dt: float, substeps: int):
+        super().__init__(robots)
+        n = len(self.uni)
         self.dt, self.m = float(dt), int(substeps)
-        self.v = np.zeros(len(ks))
-        self.w = np.zeros(len(ks))
-        self.vel_h = np.zeros((len(ks), 2))
+        self.v = np.zeros(n)
+        self.w = np.zeros(n)
+        self.vel_h = np.zeros((n, 2))
 
     @property
     def any(self) -> bool:
@@ -209,10 +219,4 @@ class Drive:
         to rest (asked to hold) within their limits, moving and checked like the others."""
         return self.uni & ~active & ((self.v > 0) | (self.w != 0))
 
-
-def chord_error_bound(v: float, w: float, dt: float, substeps: int) -> float:
-    """The furthest a chord of the arc (v, w) over dt / substeps lies from the arc (its
-    sagitta, ``(v / w) (1 - cos(w h / 2))``), bounded by ``v h |w| h / 8``."""
-    h = dt / substeps
-    return abs(v) * h * abs(w) * h / 8.0 if w else 0.0
 
