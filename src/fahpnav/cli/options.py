@@ -11,7 +11,7 @@ from .errors import UsageError
 
 __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
            "non_negative_float", "scenario_from_args", "check_startup", "PLANNER_OPTIONS",
-           "kinematics_model",
+           "kinematics_model", "kinematics_models",
            "MAX_NOISE"]
 
 #: The largest noise sigma an option takes: 0.5 is already a range error of 50% per ray and
@@ -134,6 +134,18 @@ def kinematics_model(text: str) -> str:
     if text not in MODELS:
         raise argparse.ArgumentTypeError(f"expected {' or '.join(MODELS)}, got {text!r}")
     return text
+
+
+def kinematics_models(text: str) -> tuple[str, ...]:
+    """``kinematics_model``'s models, or ``both``: every model, one table each."""
+    from ..sim.kinematics import MODELS
+
+    if text == "both":
+        return MODELS
+    if text not in MODELS:
+        raise argparse.ArgumentTypeError(f"expected {', '.join(MODELS)} or both, got "
+                                         f"{text!r}")
+    return (text,)
 
 
 def check_startup(scenario, source: str) -> None:

@@ -16,6 +16,7 @@ from .errors import UsageError
 from .options import (
     MAX_NOISE,
     kinematics_model,
+    kinematics_models,
     noise_sigma,
     non_negative_float,
     non_negative_int,
@@ -121,15 +122,6 @@ def _kinematics_both(p) -> None:
     p.add_argument("--kinematics", type=kinematics_models, default="holonomic",
                    help="the robots' motion model: holonomic (the paper's; default), "
                    "unicycle, or both (one table each)")
-
-
-def kinematics_models(text: str) -> tuple[str, ...]:
-    if text == "both":
-        return ("holonomic", "unicycle")
-    if text not in ("holonomic", "unicycle"):
-        raise argparse.ArgumentTypeError(f"expected holonomic, unicycle or both, got "
-                                         f"{text!r}")
-    return (text,)
 
 
 def _add_validate(sub) -> None:

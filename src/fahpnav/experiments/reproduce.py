@@ -29,9 +29,7 @@ def _variants(name: str) -> dict:
 
 
 def _scenario(name: str, profile: str | None = None, kinematics: str = "holonomic"):
-    s = load_scenario(name)
-    if kinematics != "holonomic":
-        s = s.with_kinematics(kinematics)
+    s = load_scenario(name).with_kinematics(kinematics)
     return s if profile is None else s.with_planner(profile=profile)
 
 
