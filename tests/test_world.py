@@ -363,21 +363,6 @@ def test_nearby_keeps_close_obstacles():
     assert near.sum() > 100
 
 
-def test_blockwise_evaluation_matches_single_block(monkeypatch):
-    import fahpnav.core.geometry as world_module
-
-    world = random_scene(2)
-    rng = np.random.default_rng(11)
-    a, b = rng.uniform(0, SIZE, (2, 50, 2))
-    ang = rng.uniform(-4, 4, (50, 7))
-    whole = (world.clearance(a), world.segment_clearance(a, b), world.raycast(a, ang, 30.0))
-    monkeypatch.setattr(world_module, "CHUNK_ELEMS", 100)  # forces many small row blocks
-    parts = (world.clearance(a), world.segment_clearance(a, b), world.raycast(a, ang, 30.0))
-    for x, y in zip(whole, parts, strict=True):
-        np.testing.assert_array_equal(x, y)
-    assert np.isinf(whole[2]).any()
-
-
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_queries_within_reach_match_all_pairs(monkeypatch, seed):
     """The k-d tree path (queries limited to obstacles within reach) gives the all-pairs

@@ -13,7 +13,7 @@ import numpy as np
 from .spatial import min_by_row, near_pairs
 
 __all__ = ["wrap_angle", "raycast_disks", "point_segment_distance", "segment_segment_distance",
-           "points_in_polygon", "PARALLEL_EPS", "EDGE_PARAM_EPS", "CHUNK_ELEMS",
+           "points_in_polygon", "PARALLEL_EPS", "EDGE_PARAM_EPS",
            "NEAR_MIN_PAIRS"]
 
 
@@ -28,9 +28,6 @@ PARALLEL_EPS = 1e-12
 # Slack on the edge parameter s in [0, 1]: a ray through a vertex shared by two edges must
 # not slip between them because of rounding in s.
 EDGE_PARAM_EPS = 1e-9
-# Work in row blocks so each (rows x edges [x rays]) temporary stays near this many elements:
-# bounds memory for large scenes while keeping numpy's per-call overhead negligible.
-CHUNK_ELEMS = 1 << 17
 # Above this many (query x object) pairs, a query with a finite reach asks a k-d tree which
 # objects are within reach (``fahpnav.spatial``) instead of testing every pair.
 NEAR_MIN_PAIRS = 4096
@@ -160,31 +157,6 @@ def _ray_disks_near(o, d, c, r, exclude, max_range: float) -> np.ndarray:
     return min_by_row(i, t, len(o))
 
 
-def _ray_segment_t(wx, wy, dx, dy, ex, ey) -> np.ndarray:
-    """Distance along unit rays (dx, dy) to edges a -> a + e, with w = a - o; broadcast.
-
-    Solves o + t d = a + s e; conditions are tested on numerators scaled by sign(denom)
-    so that only the hits need a division.
-    """
-    denom = dx * ey - dy * ex
-    sign = np.where(denom < 0, -1.0, 1.0)
-    tn = (wx * ey - wy * ex) * sign
-    sn = (wx * dy - wy * dx) * sign
-    denom = np.abs(denom)
-    hit = (denom > PARALLEL_EPS * np.hypot(ex, ey)) & (tn >= 0)
-    hit &= (sn >= -EDGE_PARAM_EPS * denom) & (sn <= (1 + EDGE_PARAM_EPS) * denom)
-    return np.divide(tn, denom, out=np.full(denom.shape, np.inf), where=hit)
-
-
-def _ray_segments(o: np.ndarray, d: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against edges (E,2,2)."""
-    ax, ay = edges[:, 0, 0], edges[:, 0, 1]
-    ex, ey = edges[:, 1, 0] - ax, edges[:, 1, 1] - ay  # (E,)
-    wx, wy = (ax - o[:, 0, None])[:, None], (ay - o[:, 1, None])[:, None]  # (N, 1, E)
-    t = _ray_segment_t(wx, wy, d[..., 0, None], d[..., 1, None], ex, ey)  # (N, R, E)
-    return t.min(axis=-1, initial=np.inf)
-
-
 def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.inf) -> np.ndarray:
     """Distance along each ray to the first disk hit; ``np.inf`` if none within ``max_range``.
 
@@ -214,14 +186,6 @@ def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.in
             ex = ex[:, None] == np.arange(len(c))[None, :]
         t = _ray_disks(o, d, c, r, ex)
     return np.where(t > max_range, np.inf, t)
-
-
-def _blockwise(fn, arrays: tuple[np.ndarray, ...], per_row: int):
-    """fn over row blocks of ``arrays``, concatenated; None if one block would do."""
-    n, step = len(arrays[0]), max(1, CHUNK_ELEMS // max(1, per_row))
-    if n <= step:
-        return None
-    return np.concatenate([fn(*(a[i : i + step] for a in arrays)) for i in range(0, n, step)])
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:

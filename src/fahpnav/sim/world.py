@@ -1,11 +1,11 @@
 """The static world: bounds (walls) and obstacles, packed for vectorised queries: ray
 casts, clearances of points and of swept segments.
 
-Pure numpy, vectorised over query points / rays / segments. Lengths are in the scenario's
-units (pixels or metres); angles are absolute world-frame radians. Each query runs over
-every obstacle (small scenes) or, above ``geometry.NEAR_MIN_PAIRS`` (query x object) pairs
-and with a finite reach, over only the obstacles within reach (``world_near``), with the
-same result.
+Lengths are in the scenario's units (pixels or metres); angles are absolute world-frame
+radians. Each query runs over every obstacle (small scenes: the compiled loops of
+``fahpnav.core.kernels``) or, above ``geometry.NEAR_MIN_PAIRS`` (query x object) pairs and
+with a finite reach, over only the obstacles within reach (``world_near``: numpy over the
+pairs a k-d tree finds), with the same result.
 """
 
 from __future__ import annotations
@@ -14,20 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.geometry import (
-    _as_points,
-    _blockwise,
-    _directions,
-    _edge_crossings,
-    _polygon_edges,
-    _ray_disks,
-    _ray_segments,
-    _readonly,
-    point_segment_distance,
-    segment_segment_distance,
-)
+from ..core.geometry import _as_points, _directions, _polygon_edges, _readonly
 from .obstacles import Circle, Obstacle, Polygon, Rect
-from .world_near import NearQueries
+from .world_near import NearQueries, _kernels
 
 __all__ = ["World", "Circle", "Rect", "Polygon", "Obstacle"]
 
@@ -50,6 +39,7 @@ class World(NearQueries):
     n_obstacle_segments: int = field(init=False, repr=False, compare=False)
     _poly_starts: np.ndarray = field(init=False, repr=False, compare=False)
     _bboxes: np.ndarray = field(init=False, repr=False, compare=False)
+    _bounds_array: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         b = tuple(float(x) for x in self.bounds)
@@ -77,6 +67,7 @@ class World(NearQueries):
             "n_obstacle_segments": len(obstacle_edges),
             "_poly_starts": np.asarray(starts, dtype=np.intp),
             "_bboxes": _readonly(np.array([o.bbox for o in obs]).reshape(-1, 4)),
+            "_bounds_array": _readonly(np.array(b)),
         }
         for k, v in sets.items():
             object.__setattr__(self, k, v)
@@ -99,11 +90,6 @@ class World(NearQueries):
         lo, hi = np.array(self.bounds[:2]) + margin, np.array(self.bounds[2:]) - margin
         return np.asarray(((p >= lo) & (p <= hi)).all(axis=1))
 
-    def _wall_clearance(self, p: np.ndarray) -> np.ndarray:
-        x0, y0, x1, y1 = self.bounds
-        x, y = p[:, 0], p[:, 1]
-        return np.minimum(np.minimum(x - x0, x1 - x), np.minimum(y - y0, y1 - y))
-
     def clearance(self, points, cap: float = np.inf) -> np.ndarray:
         """(N,) signed distance from points (N, 2) to the nearest obstacle surface or wall.
 
@@ -115,19 +101,9 @@ class World(NearQueries):
         p = _as_points(points)
         if self._go_near(len(p), cap):
             return self._near_clearance(p, float(cap))
-        if (out := _blockwise(self.clearance, (p,), self._n_parts)) is not None:
-            return out
-        d = self._wall_clearance(p)
-        if len(self.circle_radii):
-            dc = np.hypot(*(p[:, None, :] - self.circle_centers[None]).transpose(2, 0, 1))
-            d = np.minimum(d, (dc - self.circle_radii).min(axis=1))
-        if self.n_obstacle_segments:
-            e = self._edges
-            dist = point_segment_distance(p[:, None, :], e[None, :, 0], e[None, :, 1])
-            per_poly = np.minimum.reduceat(dist, self._poly_starts, axis=1)  # (N, P)
-            inside = np.logical_xor.reduceat(_edge_crossings(p, e), self._poly_starts, axis=1)
-            d = np.minimum(d, np.where(inside, -per_poly, per_poly).min(axis=1))
-        return d
+        return _kernels().clearance_all(np.ascontiguousarray(p), self._bounds_array,
+                                        self.circle_centers, self.circle_radii, self._edges,
+                                        self._poly_starts, self._poly_bounds[2])
 
     def segment_clearance(self, p0, p1, cap: float = np.inf, p0_clearance=None
                           ) -> np.ndarray:
@@ -143,36 +119,18 @@ class World(NearQueries):
             raise ValueError(f"p0 and p1 must have the same shape, got {a.shape}, {b.shape}")
         if self._go_near(len(a), cap):
             return self._near_segment_clearance(a, b, float(cap), p0_clearance)
-        if (out := _blockwise(self.segment_clearance, (a, b), self._n_parts)) is not None:
-            return out
+        a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
         # Endpoints carry the sign; walls need nothing more, since distance to the boundary
         # of the (convex) bounds is concave along a segment and so is least at an endpoint.
         ca = self.clearance(a) if p0_clearance is None else np.asarray(p0_clearance, float)
-        d = np.minimum(ca, self.clearance(b))
-        if len(self.circle_radii):
-            c = self.circle_centers[None]
-            dc = point_segment_distance(c, a[:, None], b[:, None]) - self.circle_radii
-            d = np.minimum(d, np.maximum(dc, 0.0).min(axis=1))
-        if self.n_obstacle_segments:
-            e = self._edges
-            ds = segment_segment_distance(a[:, None], b[:, None], e[None, :, 0], e[None, :, 1])
-            d = np.minimum(d, ds.min(axis=1))
-        return d
+        return _kernels().segment_clearance_all(
+            a, b, np.ascontiguousarray(ca, dtype=float), self.clearance(b),
+            self.circle_centers, self.circle_radii, self._edges, self._poly_starts,
+            self._poly_bounds[2])
 
     def swept_free(self, p0, p1, radius: float) -> np.ndarray:
         """(N,) bool: a disk of ``radius`` translating p0 -> p1 touches nothing."""
         return self.segment_clearance(p0, p1) >= radius
-
-    def _wall_rays(self, o: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Slab method for a point inside an axis-aligned box (handles infinite bounds)."""
-        x0, y0, x1, y1 = self.bounds
-        t = np.full(d.shape[:2], np.inf)
-        for k, (lo, hi) in enumerate(((x0, x1), (y0, y1))):
-            dk, ok = d[..., k], o[:, None, k]
-            wall = np.where(dk > 0, hi - ok, lo - ok)
-            tk = np.divide(wall, dk, out=np.full(t.shape, np.inf), where=dk != 0)
-            t = np.minimum(t, tk)
-        return t
 
     def raycast(self, origins, angles, max_range: float = np.inf) -> np.ndarray:
         """(N, R) distance along each ray to the first obstacle or wall hit.
@@ -185,17 +143,10 @@ class World(NearQueries):
         d = _directions(angles, len(o))
         if self._go_near(len(o), max_range):
             return self._near_raycast(o, d, float(max_range))
-        per_row = d.shape[1] * self._n_parts
-        out = _blockwise(lambda o_, a_: self.raycast(o_, a_, max_range), (o, angles), per_row)
-        if out is not None:
-            return out
-        t = self._wall_rays(o, d)
-        if len(self.circle_radii):
-            t = np.minimum(t, _ray_disks(o, d, self.circle_centers, self.circle_radii, None))
-        if self.n_obstacle_segments:
-            t = np.minimum(t, _ray_segments(o, d, self._edges))
-        t = np.where((self.clearance(o) < 0)[:, None], 0.0, np.maximum(t, 0.0))
-        return np.where(t > max_range, np.inf, t)
+        return _kernels().raycast_all(np.ascontiguousarray(o), d, self._bounds_array,
+                                      self.circle_centers, self.circle_radii, self._edges,
+                                      self._poly_starts, self._poly_bounds[2],
+                                      self.clearance(o) < 0, float(max_range))
 
     def nearby(self, center, radius: float) -> World:
         """World with the same bounds and only obstacles whose bbox is within ``radius``."""

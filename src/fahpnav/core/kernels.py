@@ -1,0 +1,293 @@
+"""Compiled loops (numba) for the static world's queries: point clearance, swept-segment
+clearance and ray casts against circles, polygon edges and walls.
+
+They are the one implementation of those queries (``World.clearance``,
+``segment_clearance``, ``raycast``): over every obstacle in small scenes (the ``*_all``
+loops), over the (query, obstacle) pairs a k-d tree finds within reach in large ones (the
+``*_pairs`` loops; ``fahpnav.sim.world_near`` finds the pairs). Both share the per-pair
+functions below, which evaluate the same floating-point expressions in the same order as
+the vectorised numpy formulas they replace (``fahpnav.core.geometry``'s
+``point_segment_distance``, ``segment_segment_distance``, ``_crossings``, ``_ray_disk_t``;
+the ray-edge formula is kept as the reference in tests/test_kernels.py), with no
+fast-math: the results are bit for bit the numpy ones (tests/test_kernels.py checks it on
+random scenes), at a fraction of the cost where numpy's per-call overhead dominated
+(docs/benchmarks.md, "Compiled world queries"). Minima follow numpy's ``minimum``
+(``_mn``), down to the sign of a zero.
+
+Directions (cos, sin of the ray angles) are computed by the caller with numpy: numpy's
+vectorised sine and cosine need not round like the C library's.
+
+Compiled on first use and cached on disk (``cache=True``): a fresh install pays the
+compilation once (seconds), later processes load it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry import EDGE_PARAM_EPS, PARALLEL_EPS
+
+__all__ = ["clearance_all", "segment_clearance_all", "raycast_all", "clearance_pairs",
+           "segment_clearance_pairs", "raycast_pairs"]
+
+_INF = np.inf
+_jit = njit(cache=True, nogil=True)
+
+
+# ---------------------------------------------------------------- one pair
+
+
+@_jit
+def _mn(a, b):  # pragma: no cover - compiled
+    """numpy's ``minimum(a, b)``: b unless a < b (so minimum(-0.0, 0.0) is 0.0), which
+    Python's ``min`` is not (it keeps a)."""
+    return a if a < b else b
+
+
+@_jit
+def _sign(x):  # pragma: no cover - compiled
+    return 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)
+
+
+@_jit
+def _point_segment(apx, apy, abx, aby):  # pragma: no cover - compiled
+    """``geometry._to_segment`` for one pair: ap = p - a, ab = b - a."""
+    den = abx * abx + aby * aby
+    num = apx * abx + apy * aby
+    t = num / den if den > 0 else 0.0
+    if t < 0.0:
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    return math.hypot(apx - t * abx, apy - t * aby)
+
+
+@_jit
+def _segment_segment(a0x, a0y, a1x, a1y, b0x, b0y, b1x, b1y):  # pragma: no cover
+    """``geometry.segment_segment_distance`` for one pair of segments."""
+    eax, eay, ebx, eby = a1x - a0x, a1y - a0y, b1x - b0x, b1y - b0y
+    w1x, w1y, w2x, w2y = b0x - a0x, b0y - a0y, b1x - a0x, b1y - a0y
+    w3x, w3y, w4x, w4y = a0x - b0x, a0y - b0y, a1x - b0x, a1y - b0y
+    s1 = _sign(eax * w1y - eay * w1x)
+    s2 = _sign(eax * w2y - eay * w2x)
+    s3 = _sign(ebx * w3y - eby * w3x)
+    s4 = _sign(ebx * w4y - eby * w4x)
+    if s1 * s2 < 0 and s3 * s4 < 0:
+        return 0.0
+    return _mn(_mn(_point_segment(w3x, w3y, ebx, eby), _point_segment(w4x, w4y, ebx, eby)),
+               _mn(_point_segment(w1x, w1y, eax, eay), _point_segment(w2x, w2y, eax, eay)))
+
+
+@_jit
+def _wall_clear(px, py, bounds):  # pragma: no cover - compiled
+    return _mn(_mn(px - bounds[0], bounds[2] - px), _mn(py - bounds[1], bounds[3] - py))
+
+
+@_jit
+def _disk_clear(px, py, centers, radii, j):  # pragma: no cover - compiled
+    return math.hypot(px - centers[j, 0], py - centers[j, 1]) - radii[j]
+
+
+@_jit
+def _polygon_clear(px, py, edges, lo, hi):  # pragma: no cover - compiled
+    """Signed distance to the polygon of edges lo..hi - 1: negative inside (even-odd)."""
+    per = _INF
+    inside = False
+    for e in range(lo, hi):
+        ax, ay, bx, by = edges[e, 0, 0], edges[e, 0, 1], edges[e, 1, 0], edges[e, 1, 1]
+        de = _point_segment(px - ax, py - ay, bx - ax, by - ay)
+        if de <= per:
+            per = de
+        if (ay > py) != (by > py) and px < ax + (py - ay) * (bx - ax) / (by - ay):
+            inside = not inside
+    return -per if inside else per
+
+
+@_jit
+def _disk_segment(ax, ay, bx, by, centers, radii, j):  # pragma: no cover - compiled
+    dc = _point_segment(centers[j, 0] - ax, centers[j, 1] - ay, bx - ax, by - ay) - radii[j]
+    return 0.0 if dc <= 0.0 else dc  # numpy's maximum(dc, 0.0): -0.0 becomes 0.0
+
+
+@_jit
+def _polygon_segment(ax, ay, bx, by, edges, lo, hi):  # pragma: no cover - compiled
+    d = _INF
+    for e in range(lo, hi):
+        ds = _segment_segment(ax, ay, bx, by, edges[e, 0, 0], edges[e, 0, 1],
+                              edges[e, 1, 0], edges[e, 1, 1])
+        if ds <= d:
+            d = ds
+    return d
+
+
+@_jit
+def _wall_ray(ox, oy, dx, dy, bounds):  # pragma: no cover - compiled
+    """The slab method from inside the bounds (``World._wall_rays``)."""
+    t = _INF
+    for k in range(2):
+        dk = dx if k == 0 else dy
+        ok = ox if k == 0 else oy
+        wall = bounds[k + 2] - ok if dk > 0 else bounds[k] - ok
+        tk = wall / dk if dk != 0 else _INF
+        if tk <= t:
+            t = tk
+    return t
+
+
+@_jit
+def _disk_ray(ox, oy, dx, dy, centers, radii, j):  # pragma: no cover - compiled
+    ocx, ocy = ox - centers[j, 0], oy - centers[j, 1]
+    b = dx * ocx + dy * ocy
+    cc = (ocx * ocx + ocy * ocy) - radii[j] * radii[j]
+    if cc <= 0:
+        return 0.0
+    disc = b * b - cc
+    return cc / (-b + math.sqrt(disc)) if disc >= 0 and b < 0 else _INF
+
+
+@_jit
+def _polygon_ray(ox, oy, dx, dy, edges, lo, hi):  # pragma: no cover - compiled
+    t = _INF
+    for e in range(lo, hi):
+        ax, ay = edges[e, 0, 0], edges[e, 0, 1]
+        ex, ey = edges[e, 1, 0] - ax, edges[e, 1, 1] - ay
+        wx, wy = ax - ox, ay - oy
+        den = dx * ey - dy * ex
+        sign = -1.0 if den < 0 else 1.0
+        tn = (wx * ey - wy * ex) * sign
+        sn = (wx * dy - wy * dx) * sign
+        den = abs(den)
+        if (den > PARALLEL_EPS * math.hypot(ex, ey) and tn >= 0
+                and sn >= -EDGE_PARAM_EPS * den and sn <= (1 + EDGE_PARAM_EPS) * den):
+            te = tn / den
+            if te <= t:
+                t = te
+    return t
+
+
+@_jit
+def _finish_ray(t, inside, max_range):  # pragma: no cover - compiled
+    if inside or t <= 0.0:  # numpy's maximum(t, 0.0): -0.0 becomes 0.0
+        t = 0.0
+    return _INF if t > max_range else t
+
+
+# ---------------------------------------------------------------- every obstacle
+
+
+@_jit
+def clearance_all(p, bounds, centers, radii, edges, starts, ends):  # pragma: no cover
+    """``World.clearance`` over every obstacle: p (N, 2); bounds (4,); circles (C, 2),
+    (C,); polygon q's edges (E, 2, 2) are ``starts[q]`` .. ``ends[q] - 1``."""
+    out = np.empty(p.shape[0])
+    for i in range(p.shape[0]):
+        px, py = p[i, 0], p[i, 1]
+        d = _wall_clear(px, py, bounds)
+        for j in range(radii.shape[0]):
+            d = _mn(d, _disk_clear(px, py, centers, radii, j))
+        for q in range(starts.shape[0]):
+            d = _mn(d, _polygon_clear(px, py, edges, starts[q], ends[q]))
+        out[i] = d
+    return out
+
+
+@_jit
+def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  # pragma: no cover
+    """``World.segment_clearance`` over every obstacle, given the endpoints' clearances
+    ``ca``, ``cb`` (N,): segments a -> b, (N, 2) each."""
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        ax, ay, bx, by = a[i, 0], a[i, 1], b[i, 0], b[i, 1]
+        d = _mn(ca[i], cb[i])
+        for j in range(radii.shape[0]):
+            d = _mn(d, _disk_segment(ax, ay, bx, by, centers, radii, j))
+        for q in range(starts.shape[0]):
+            d = _mn(d, _polygon_segment(ax, ay, bx, by, edges, starts[q], ends[q]))
+        out[i] = d
+    return out
+
+
+@_jit
+def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside,
+                max_range):  # pragma: no cover - compiled
+    """``World.raycast`` over every obstacle: origins o (N, 2), unit directions d (N, R, 2),
+    ``inside`` (N,) bool: the origin is in an obstacle or outside the bounds (reads 0)."""
+    out = np.empty((d.shape[0], d.shape[1]))
+    for i in range(d.shape[0]):
+        ox, oy = o[i, 0], o[i, 1]
+        for r in range(d.shape[1]):
+            dx, dy = d[i, r, 0], d[i, r, 1]
+            t = _wall_ray(ox, oy, dx, dy, bounds)
+            for j in range(radii.shape[0]):
+                t = _mn(t, _disk_ray(ox, oy, dx, dy, centers, radii, j))
+            for q in range(starts.shape[0]):
+                t = _mn(t, _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q]))
+            out[i, r] = _finish_ray(t, inside[i], max_range)
+    return out
+
+
+# ---------------------------------------------------------------- the pairs within reach
+# (ci, cj): query ci[k] against circle cj[k]; (pi, pk): query pi[k] against polygon pk[k].
+
+
+@_jit
+def clearance_pairs(p, bounds, centers, radii, ci, cj, edges, starts, ends, pi,
+                    pk):  # pragma: no cover - compiled
+    """``clearance_all`` over the given pairs only (exact where the nearest obstacle is
+    among them)."""
+    out = np.empty(p.shape[0])
+    for i in range(p.shape[0]):
+        out[i] = _wall_clear(p[i, 0], p[i, 1], bounds)
+    for k in range(ci.shape[0]):
+        i = ci[k]
+        out[i] = _mn(out[i], _disk_clear(p[i, 0], p[i, 1], centers, radii, cj[k]))
+    for k in range(pi.shape[0]):
+        i, q = pi[k], pk[k]
+        out[i] = _mn(out[i], _polygon_clear(p[i, 0], p[i, 1], edges, starts[q], ends[q]))
+    return out
+
+
+@_jit
+def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts, ends, pi,
+                            pk):  # pragma: no cover - compiled
+    """``segment_clearance_all`` over the given pairs only."""
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        out[i] = _mn(ca[i], cb[i])
+    for k in range(ci.shape[0]):
+        i = ci[k]
+        out[i] = _mn(out[i], _disk_segment(a[i, 0], a[i, 1], b[i, 0], b[i, 1], centers,
+                                           radii, cj[k]))
+    for k in range(pi.shape[0]):
+        i, q = pi[k], pk[k]
+        out[i] = _mn(out[i], _polygon_segment(a[i, 0], a[i, 1], b[i, 0], b[i, 1], edges,
+                                              starts[q], ends[q]))
+    return out
+
+
+@_jit
+def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pi, pk, inside,
+                  max_range):  # pragma: no cover - compiled
+    """``raycast_all`` over the given pairs only."""
+    n, nr = d.shape[0], d.shape[1]
+    t = np.empty((n, nr))
+    for i in range(n):
+        for r in range(nr):
+            t[i, r] = _wall_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1], bounds)
+    for k in range(ci.shape[0]):
+        i = ci[k]
+        for r in range(nr):
+            t[i, r] = _mn(t[i, r], _disk_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1],
+                                             centers, radii, cj[k]))
+    for k in range(pi.shape[0]):
+        i, q = pi[k], pk[k]
+        for r in range(nr):
+            t[i, r] = _mn(t[i, r], _polygon_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1],
+                                                edges, starts[q], ends[q]))
+    for i in range(n):
+        for r in range(nr):
+            t[i, r] = _finish_ray(t[i, r], inside[i], max_range)
+    return t

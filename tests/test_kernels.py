@@ -1,0 +1,110 @@
+"""The compiled world queries (fahpnav.core.kernels, through World) against two independent
+computations: the vectorised numpy formulas of fahpnav.core.geometry over every pair (what
+World computed before the kernels), bit for bit, signed zeros included; and World's k-d
+tree queries (world_near), which select the pairs another way."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fahpnav.sim.world import Circle, Polygon, Rect, World
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _reference():
+    """benchmarks/numpy_world.py: the numpy formulas over every pair (what World computed
+    before the kernels); the kernel benchmark times the same functions."""
+    spec = importlib.util.spec_from_file_location("numpy_world",
+                                                  ROOT / "benchmarks" / "numpy_world.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+REF = _reference()
+_ref_clearance, _ref_segment_clearance, _ref_raycast = (REF.clearance, REF.segment_clearance,
+                                                        REF.raycast)
+
+
+def _worlds():
+    rng = np.random.default_rng(7)
+    star = [(50 + r * np.cos(a), 50 + r * np.sin(a))
+            for a, r in zip(np.linspace(0, 2 * np.pi, 10, endpoint=False),
+                            [20, 8] * 5, strict=True)]  # non-convex
+    yield World((0, 0, 100, 100), (Circle((20, 20), 5), Rect((60, 10), (90, 25)),
+                                   Polygon(tuple(star))))
+    yield World((-np.inf, -np.inf, np.inf, np.inf), (Circle((0, 0), 3.0), Rect((5, 5), (8, 9))))
+    yield World((0, 0, 50, 30))  # walls only
+    obs = []
+    for _ in range(12):
+        x, y = rng.uniform(5, 95, 2)
+        obs.append(Circle((x, y), rng.uniform(1, 4)) if rng.random() < 0.5
+                   else Rect((x, y), (x + rng.uniform(1, 8), y + rng.uniform(1, 8))))
+    yield World((0, 0, 110, 110), tuple(obs))
+
+
+def _queries(world, rng, n=40):
+    b = np.array(world.bounds)
+    b = np.where(np.isfinite(b), b, np.array([-20.0, -20.0, 20.0, 20.0]))
+    p = rng.uniform(b[:2] - 2, b[2:] + 2, size=(n, 2))
+    q = p + rng.normal(0, 6, size=(n, 2))
+    if len(world.segments):  # exactly on vertices and edges: where signs of zero arise
+        e = world.segments[rng.integers(0, len(world.segments), size=10)]
+        p[:10], q[10:20] = e[:, 0], (e[:, 0] + e[:, 1]) / 2
+    q[30:] = p[30:]  # zero-length segments
+    return p, q, rng.uniform(-np.pi, np.pi, size=(n, 13))
+
+
+def _same_bits(x, y):
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    assert x.shape == y.shape
+    diff = x.view(np.int64) != y.view(np.int64)
+    assert not diff.any(), f"{diff.sum()} differ, e.g. {x[diff][:3]} vs {y[diff][:3]}"
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_kernels_match_the_numpy_formulas_bit_for_bit(k):
+    world = list(_worlds())[k]
+    rng = np.random.default_rng(k)
+    for _ in range(3):
+        p, q, ang = _queries(world, rng)
+        _same_bits(world.clearance(p), _ref_clearance(world, p))
+        _same_bits(world.segment_clearance(p, q), _ref_segment_clearance(world, p, q))
+        for reach in (np.inf, 7.0):
+            _same_bits(world.raycast(p, ang, reach), _ref_raycast(world, p, ang, reach))
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_kernels_match_the_k_d_tree_queries(k):
+    """Below the cap the k-d tree path (numpy over the pairs within reach) is exact; the
+    kernels must give the same numbers (signed zeros aside: different reduction orders)."""
+    world = list(_worlds())[k]
+    p, q, ang = _queries(world, np.random.default_rng(10 + k))
+    cap = 15.0
+    near = world._near_clearance(p, cap)
+    full = world.clearance(p)
+    below = full < cap
+    np.testing.assert_array_equal(near[below], full[below])
+    assert (near[~below] >= cap).all()
+    seg_near = world._near_segment_clearance(p, q, cap)
+    seg = world.segment_clearance(p, q)
+    np.testing.assert_array_equal(seg_near[seg < cap], seg[seg < cap])
+    dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    np.testing.assert_array_equal(world._near_raycast(p, dirs, cap), world.raycast(p, ang, cap))
+
+
+def test_known_values():
+    """Hand-computed: a unit square obstacle in a 10 x 10 room."""
+    w = World((0, 0, 10, 10), (Rect((4, 4), (5, 5)),))
+    np.testing.assert_allclose(w.clearance(np.array([[2.0, 4.5], [4.5, 4.5], [0.5, 9.0]])),
+                               [2.0, -0.5, 0.5])
+    np.testing.assert_allclose(w.segment_clearance(np.array([[2.0, 4.5], [2.0, 7.0]]),
+                                                   np.array([[8.0, 4.5], [4.5, 7.0]])),
+                               [0.0, 2.0])
+    np.testing.assert_allclose(w.raycast(np.array([[2.0, 4.5]]), np.array([[0.0, np.pi]])),
+                               [[2.0, 2.0]])
