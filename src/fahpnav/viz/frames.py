@@ -7,8 +7,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
 
-from .style import MARK
-from .trajectories import draw_markers, draw_world, robot_colors
+from .trajectories import draw_collisions, draw_markers, draw_world, robot_colors
 
 __all__ = ["render_frame"]
 
@@ -30,9 +29,6 @@ def render_frame(result, size: float = 5.0, dpi: int = 80) -> np.ndarray:
         ax.plot(traj[:, i, 0], traj[:, i, 1], "-", color=c, lw=1)
         ax.add_patch(CirclePatch(traj[-1, i], r.radius, color=c, alpha=0.85))
     draw_markers(ax, s, colors)
-    for ev in result.collisions + result.obstacle_collisions:
-        k = min(int(round(ev["t"] / s.dt)), len(traj) - 1)
-        for i in ev.get("robots", [ev.get("robot")]):
-            ax.plot(*traj[k, i], zorder=6, **MARK["collision"])
+    draw_collisions(ax, result)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()

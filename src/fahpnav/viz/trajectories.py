@@ -12,6 +12,7 @@ Kept at the edge: ``import fahpnav`` never imports matplotlib; this module does.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Patch, Rectangle
@@ -22,7 +23,8 @@ from ..sim.obstacles import Circle, Rect
 from .style import LABEL_MAX, MARK, figure_size, legend_handles, robot_colors, units
 
 __all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "blank_figure",
-           "sim1_figure", "robot_colors", "units", "label_axes", "draw_markers"]
+           "sim1_figure", "robot_colors", "units", "label_axes", "draw_markers",
+           "draw_collisions"]
 
 #: Beyond this many robots lines get thinner and the poses are left out (they would
 #: cover the map); see ``style.robot_colors`` for the colours.
@@ -75,6 +77,20 @@ def draw_markers(ax, scenario, colors) -> None:
                             fontweight="bold")
 
 
+def draw_collisions(ax, result) -> bool:
+    """Every overlap event as a red X where each robot of it was at that cycle, in one
+    artist (a run of the paper's method as printed can have thousands of events: one line
+    per marker took seconds to draw). Returns whether there was any."""
+    traj, dt = result.trajectories, result.scenario.dt
+    points = [traj[min(int(round(ev["t"] / dt)), len(traj) - 1), i]
+              for ev in result.collisions + result.obstacle_collisions
+              for i in ev.get("robots", [ev.get("robot")])]
+    if points:
+        xy = np.asarray(points)
+        ax.plot(xy[:, 0], xy[:, 1], zorder=6, **MARK["collision"])
+    return bool(points)
+
+
 def _not_arrived(result) -> np.ndarray:
     return np.flatnonzero(~np.asarray(result.arrived, dtype=bool))
 
@@ -93,20 +109,19 @@ def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
     kinds = {"path", "start", "goal"}
     times: list[int] = [] if crowd else \
         np.linspace(0, len(traj) - 1, snapshots + 2).astype(int)[1:-1].tolist()
+    poses = []
     for i, r in enumerate(s.robots):
         c = colors[i]
         ax.plot(traj[:, i, 0], traj[:, i, 1], "-", color=c, lw=0.6 if crowd else 1.4,
                 label=label if (label and i == 0) else None)
-        for k in times:
-            ax.add_patch(CirclePatch(traj[k, i], r.radius, fill=False, ec=c, lw=0.8,
-                                     alpha=0.6))
-            kinds.add("pose")
+        poses += [CirclePatch(traj[k, i], r.radius, fill=False, ec=c, lw=0.8, alpha=0.6)
+                  for k in times]
     draw_markers(ax, s, colors)
-    for ev in result.collisions + result.obstacle_collisions:
-        k = min(int(round(ev["t"] / s.dt)), len(traj) - 1)
-        for i in ev.get("robots", [ev.get("robot")]):
-            ax.plot(*traj[k, i], zorder=6, **MARK["collision"])
-            kinds.add("collision")
+    if poses:  # one collection: a patch each cost a third of a 12-robot figure's time
+        ax.add_collection(PatchCollection(poses, match_original=True, zorder=1))
+        kinds.add("pose")
+    if draw_collisions(ax, result):
+        kinds.add("collision")
     late = _not_arrived(result)
     if len(late):
         ax.plot(traj[-1, late, 0], traj[-1, late, 1], zorder=6, **MARK["not_arrived"])
