@@ -152,6 +152,8 @@ def instances(count: int):
         yield f"random {n}", n, [random_crowd(n, s) for s in range(count)]
     yield "all-meet 12", 12, [all_meet(12, s) for s in range(count)]
     yield "all-meet 16", 16, [all_meet(16, s) for s in range(count)]
+    for n in (24, 32):  # issue #14's target: a 24- to 32-robot all-meet game <= 5 ms
+        yield f"all-meet {n}", n, [all_meet(n, s) for s in range(count)]
     yield "jam 4x4", 16, [jam(4, s) for s in range(count)]
     yield "swap 12, horizon 4", 12, [swap_ring(12, s, 4.0) for s in range(count)]
     yield "swap 12, horizon 12", 12, [swap_ring(12, s, 12.0) for s in range(count)]
@@ -295,8 +297,9 @@ search: one per depth visited; cached branch and bound: sub-problems expanded); 
 Instances: robots of radius 20 px, `d_min` = 40 px, 13 candidates at 10 px (heading +
 k pi/12, k = -6..6) plus hold, FAHP-like payoffs normalised per robot. *random n*: n robots
 uniform in a 50 sqrt(n) px square, >= 41 px apart, goals 400 px away in random directions.
-*all-meet n*: n robots on the circle leaving 1.5 px between neighbouring disks (79.6 px for
-12, 102.5 px for 16), all heading to the centre, goals at the antipodes of a 620 px ring.
+*all-meet n*: n robots on the circle leaving 1.5 px between neighbouring disks (its radius
+80.2 px for 12, 106.4 px for 16, 159.0 px for 24, 211.7 px for 32), all heading to the
+centre, goals at the antipodes of a 620 px ring.
 *jam 4x4*: 16 robots on a square grid 41.5 px apart (diagonal neighbours interact too).
 *swap 12, horizon h*: the noise-free swap of Sim II, exactly symmetric (all-meet 12 without
 jitter, one weight vector for all robots, so identical payoffs; the seed draws the weights),

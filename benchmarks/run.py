@@ -35,6 +35,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import bench_game  # noqa: E402
+from bench_kernels import bench_kernels  # noqa: E402
 from common import (  # noqa: E402
     fmt,
     machine,
@@ -65,7 +66,7 @@ WHOLE_COLUMNS = ("scene", "N", "planner", "seeds", "arrived %", "stuck", "collis
                  "us/robot-step", "planner us/robot-step", "ours/ORCA", "peak RSS MB",
                  "note")
 #: The issues' targets (#11, #14), quoted in the summary.
-TARGET_STEP_US, TARGET_GAME_MS, TARGET_REPRODUCE_S = 10.0, 5.0, 10.0
+TARGET_GAME_MS, TARGET_REPRODUCE_S = 5.0, 10.0
 TARGET_RATIO, TARGET_DEMO_S = 6.0, 60.0
 
 
@@ -254,6 +255,15 @@ def render(m: dict, sections: dict, opts: dict) -> str:
                 f"scoring, choice; no game can form), {opts['calls']} calls per repeat, median "
                 f"of {opts['repeats']} repeats; noise sigma 0.03 as in the bundled scenes.", "",
                 sections["fahp"], ""]
+    if "kernels" in sections:
+        out += ["## Compiled world queries", "",
+                "The static world's clearances and ray casts are compiled loops "
+                "(`fahpnav.core.kernels`, numba), bit for bit the numpy formulas they "
+                "replaced (`benchmarks/numpy_world.py`; tests/test_kernels.py). Per call, "
+                "every pair, at the sizes of the paper's scenes (one or four robots: a "
+                "position, 14 candidate moves, 13 rays each), median of "
+                f"{opts['kernel_repeats']} repeats (`python benchmarks/bench_kernels.py`):", "",
+                sections["kernels"], ""]
     if "reproduce" in sections:
         out += ["## Reproduction and demo", "", sections["reproduce"], ""]
     if "profile" in sections:
@@ -297,17 +307,26 @@ def summary_text(whole, game_text, repro, demo) -> str:
                                          + ("never all home" if cm is None else f"{cm:.1f} s"),
                              "met": "yes" if cm is None or o["makespan s"] <= cm else "no"})
             if n >= 1000 and o["ours/ORCA"]:
-                met = "yes" if o["ours/ORCA"] <= TARGET_RATIO else "no"
+                # issue #14: our whole run against ORCA's do_step (its plan calls alone),
+                # the stricter reading; beside it the ratio of the two whole runs
+                core = c["planner us/robot-step"] if c else None
+                strict = o["us/robot-step"] / core if core else None
+                met = "yes" if strict is not None and strict <= TARGET_RATIO else "no"
                 rows.append({"target": f"{kind} N = {n:,}: whole run <= {TARGET_RATIO:g} x "
-                                       f"ORCA per robot-step",
-                             "measured": f"{o['us/robot-step']:,.0f} us vs ORCA "
-                                         f"{c['us/robot-step']:,.1f} us (x{o['ours/ORCA']:.1f})"
+                                       f"ORCA's do_step per robot-step",
+                             "measured": f"{o['us/robot-step']:,.0f} us vs ORCA's do_step "
+                                         + (f"{core:,.1f} us (x{strict:.1f}); whole runs "
+                                            if strict is not None else "unknown; whole runs ")
+                                         + f"x{o['ours/ORCA']:.1f}"
                                          + (" over the cycles run (partial)" if part else ""),
                              "met": f"{met}, partial" if part else met})
-    am = game_median(game_text or "", "all-meet 12")
-    if am is not None:
-        rows.append({"target": f"12-robot all-meet game median <= {TARGET_GAME_MS:g} ms",
-                     "measured": f"{am:.2f} ms", "met": "yes" if am <= TARGET_GAME_MS else "no"})
+    for robots in (12, 24, 32):
+        am = game_median(game_text or "", f"all-meet {robots}")
+        if am is not None:
+            rows.append({"target": f"{robots}-robot all-meet game median <= "
+                                   f"{TARGET_GAME_MS:g} ms",
+                         "measured": f"{am:.2f} ms",
+                         "met": "yes" if am <= TARGET_GAME_MS else "no"})
     for label, r, target in (("`fahpnav reproduce --seeds 1`", repro, TARGET_REPRODUCE_S),
                              ("`make demo` (`fahpnav demo --seeds 3`)", demo, TARGET_DEMO_S)):
         if r:
@@ -320,18 +339,18 @@ def summary_text(whole, game_text, repro, demo) -> str:
 # --------------------------------------------------------------------------- main
 
 
-def parse_sizes(text: str) -> tuple[int, ...]:
+def parse_sizes(text: str, least: int = 1, what: str = "--sizes") -> tuple[int, ...]:
     try:
         sizes = tuple(int(x.replace("_", "")) for x in text.split(",") if x.strip())
     except ValueError:
-        raise SystemExit(f"run.py: error: --sizes: expected integers like 10,100, got "
+        raise SystemExit(f"run.py: error: {what}: expected integers like 10,100, got "
                          f"{text!r}") from None
-    if not sizes or min(sizes) < 1:
-        raise SystemExit(f"run.py: error: --sizes: need integers >= 1, got {text!r}")
+    if not sizes or min(sizes) < least:
+        raise SystemExit(f"run.py: error: {what}: need integers >= {least}, got {text!r}")
     return sizes
 
 
-SECTIONS = ("whole", "fahp", "reproduce", "profile", "game")
+SECTIONS = ("whole", "fahp", "kernels", "reproduce", "profile", "game")
 
 
 def main(argv=None) -> int:
@@ -357,8 +376,9 @@ def main(argv=None) -> int:
                          f"{', '.join(sorted(skip - set(SECTIONS)))}; choose from "
                          f"{', '.join(SECTIONS)}")
     sizes = parse_sizes(args.sizes) if args.sizes else (QUICK_SIZES if args.quick else SIZES)
-    seeds = parse_sizes(args.seeds) if args.seeds else ((0,) if args.quick else SEEDS)
+    seeds = parse_sizes(args.seeds, 0, "--seeds") if args.seeds else ((0,) if args.quick else SEEDS)
     opts = {"calls": 20 if args.quick else 200, "repeats": 3 if args.quick else 7,
+            "kernel_repeats": 3 if args.quick else 5,
             "budget": args.budget, "seeds": seeds}
     m = machine()
     say("machine: " + ", ".join(f"{k} {v}" for k, v in m.items()))
@@ -375,6 +395,8 @@ def main(argv=None) -> int:
     if "fahp" not in skip:
         sec["fahp"] = markdown_table(("scene", "planner", "obstacles", "us/robot-step",
                                       "min us"), bench_fahp(opts["calls"], opts["repeats"]))
+    if "kernels" not in skip:
+        sec["kernels"] = bench_kernels(20 if args.quick else 200, 3 if args.quick else 5)
     if "reproduce" not in skip:
         repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0)
         demo = None if args.quick else bench_command("demo", ["demo", "--seeds", "3"],

@@ -51,8 +51,21 @@ def test_summary_states_each_target_and_whether_it_is_met():
     assert met["random-swap N = 1,000: path increase <= 1.5 x ORCA's"] == "yes"  # 1.33
     assert met["random-swap N = 1,000: makespan <= ORCA's"] == "yes"  # ORCA never all home
     assert met["random-swap N = 200: makespan <= ORCA's"] == "no"  # 50 > 40
-    assert met["random-swap N = 1,000: whole run <= 6 x ORCA per robot-step"] == "no"
+    assert met["random-swap N = 1,000: whole run <= 6 x ORCA's do_step per robot-step"] == "no"
     assert met["`fahpnav reproduce --seeds 1` <= 10 s"] == "yes"
+
+
+def test_speed_target_is_against_orcas_do_step_not_its_whole_run():
+    """Issue #14: our whole run against ORCA's plan calls alone: within 6x of ORCA's whole
+    run (60 / 12 = 5) is not enough when its do_step is 8 us (60 / 8 = 7.5)."""
+    run = harness()
+    orca = _whole("orca", 1000, 98.0, 1.5, None, 12.0)
+    orca["planner us/robot-step"] = 8.0
+    text = run.summary_text([_whole("fahp-cgt", 1000, 99.7, 2.0, 120.0, 60.0, 5.0), orca],
+                            None, None, None)
+    row = next(line for line in text.splitlines() if "do_step" in line)
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2] == "no" and "x7.5" in cells[1] and "whole runs x5.0" in cells[1]
 
 
 def test_game_median_reads_the_solver_table():
