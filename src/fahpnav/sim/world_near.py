@@ -7,7 +7,7 @@ nothing else."""
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cache, cached_property
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -16,9 +16,11 @@ from ..core import geometry
 from ..core.spatial import near_pairs, query_tree
 
 
+@cache
 def _kernels():
     """``fahpnav.core.kernels``, imported on the first query: numba's import (a quarter of
-    a second) is not paid by ``import fahpnav`` or ``fahpnav --help``."""
+    a second) is not paid by ``import fahpnav`` or ``fahpnav --help`` (cached: an import
+    statement run on every query cost microseconds each)."""
     from ..core import kernels
 
     return kernels
