@@ -1,7 +1,8 @@
-"""The compiled world queries (fahpnav.core.kernels, through World) against two independent
-computations: the vectorised numpy formulas of fahpnav.core.geometry over every pair (what
-World computed before the kernels), bit for bit, signed zeros included; and World's k-d
-tree queries (world_near), which select the pairs another way."""
+"""The compiled world queries (fahpnav.core.kernels, through World) against the vectorised
+numpy formulas over every pair (benchmarks/numpy_world.py: what World computed before the
+kernels), bit for bit (a zero's sign aside: numpy's vectorised minimum picks either); and
+World's k-d tree queries (world_near: the same loops over the pairs it selects) against
+the all-pairs ones."""
 
 from __future__ import annotations
 
@@ -61,7 +62,8 @@ def _queries(world, rng, n=40):
 
 
 def _same_bits(x, y):
-    x, y = np.asarray(x, float), np.asarray(y, float)
+    """Bit for bit, but 0.0 == -0.0 (and NaN == NaN)."""
+    x, y = np.asarray(x, float) + 0.0, np.asarray(y, float) + 0.0  # -0.0 + 0.0 is 0.0
     assert x.shape == y.shape
     diff = x.view(np.int64) != y.view(np.int64)
     assert not diff.any(), f"{diff.sum()} differ, e.g. {x[diff][:3]} vs {y[diff][:3]}"
@@ -81,8 +83,8 @@ def test_kernels_match_the_numpy_formulas_bit_for_bit(k):
 
 @pytest.mark.parametrize("k", range(4))
 def test_kernels_match_the_k_d_tree_queries(k):
-    """Below the cap the k-d tree path (numpy over the pairs within reach) is exact; the
-    kernels must give the same numbers (signed zeros aside: different reduction orders)."""
+    """Below the cap the k-d tree path (the loops over the pairs within reach) is exact: it
+    must give the all-pairs numbers; this checks the pairs it selects."""
     world = list(_worlds())[k]
     p, q, ang = _queries(world, np.random.default_rng(10 + k))
     cap = 15.0
@@ -108,3 +110,30 @@ def test_known_values():
                                [0.0, 2.0])
     np.testing.assert_allclose(w.raycast(np.array([[2.0, 4.5]]), np.array([[0.0, np.pi]])),
                                [[2.0, 2.0]])
+
+
+def test_shared_edges_and_nan_follow_numpy():
+    """Points on edges that neighbouring rects share (where numpy's vectorised minimum
+    chooses a zero's sign its own way), and NaN queries: numpy's minimum propagates NaN, so
+    an unknown position is never reported clear."""
+    w = World((0, 0, 200, 100), tuple(Rect((10 + 5 * i, 10), (15 + 5 * i, 20))
+                                      for i in range(9)))
+    p = np.array([[10.0 + 5 * k, 15.0] for k in range(10)])
+    _same_bits(w.clearance(p), _ref_clearance(w, p))
+    nan = np.array([[np.nan, 5.0], [1.0, 1.0]])
+    assert np.isnan(w.clearance(nan)[0]) and np.isnan(_ref_clearance(w, nan)[0])
+    assert not w.swept_free(np.array([[1.0, 1.0]]), np.array([[np.nan, 5.0]]), 0.5)[0]
+    assert np.isnan(w.raycast(np.array([[1.0, 1.0]]), np.array([[np.nan]])))[0, 0]
+
+
+def test_one_start_clearance_is_broadcast_and_a_wrong_length_refused():
+    """``p0_clearance`` of many segments from one start may be one number (the loops do
+    not check bounds: a short array must be refused, not read past its end)."""
+    w = World((0, 0, 10, 10), (Rect((4, 4), (5, 5)),))
+    a = np.full((6, 2), 2.0)
+    b = np.array([[2, 3], [4.5, 3], [6, 8], [8, 2], [1, 9], [2, 2.0]])
+    c = float(w.clearance(a[:1])[0])
+    np.testing.assert_array_equal(w.segment_clearance(a, b, p0_clearance=c),
+                                  w.segment_clearance(a, b))
+    with pytest.raises(ValueError):
+        w.segment_clearance(a, b, p0_clearance=np.ones(3))

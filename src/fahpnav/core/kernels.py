@@ -8,11 +8,14 @@ loops), over the (query, obstacle) pairs a k-d tree finds within reach in large 
 functions below, which evaluate the same floating-point expressions in the same order as
 the vectorised numpy formulas they replace (``fahpnav.core.geometry``'s
 ``point_segment_distance``, ``segment_segment_distance``, ``_crossings``, ``_ray_disk_t``;
-the ray-edge formula is kept as the reference in tests/test_kernels.py), with no
-fast-math: the results are bit for bit the numpy ones (tests/test_kernels.py checks it on
-random scenes), at a fraction of the cost where numpy's per-call overhead dominated
-(docs/benchmarks.md, "Compiled world queries"). Minima follow numpy's ``minimum``
-(``_mn``), down to the sign of a zero.
+all of them, the ray-edge formula included, kept as the reference in
+``benchmarks/numpy_world.py``), with no fast-math, and take minima as numpy's ``minimum``
+does (``_mn``: NaN propagates; of two equal values the second). The values are the numpy
+ones bit for bit (tests/test_kernels.py checks it on random scenes); only the sign of a
+zero may differ, where numpy's vectorised reduction picks -0.0 or 0.0 otherwise (a point
+on an edge two polygons share), which no comparison tells apart. They cost a fraction of
+numpy's time where its per-call overhead dominated (docs/benchmarks.md, "Compiled world
+queries").
 
 Directions (cos, sin of the ray angles) are computed by the caller with numpy: numpy's
 vectorised sine and cosine need not round like the C library's.
@@ -28,13 +31,20 @@ import math
 import numpy as np
 from numba import njit
 
-from .geometry import EDGE_PARAM_EPS, PARALLEL_EPS
-
 __all__ = ["clearance_all", "segment_clearance_all", "raycast_all", "clearance_pairs",
            "segment_clearance_pairs", "raycast_pairs"]
 
 _INF = np.inf
-_jit = njit(cache=True, nogil=True)
+
+
+def _jit(fn):
+    """Compiled, and cached on disk where numba finds a writable place (beside this file,
+    else the user's cache); with none (a read-only install and no home), compiled in
+    memory by every process instead of failing."""
+    try:
+        return njit(cache=True, nogil=True)(fn)
+    except RuntimeError:  # numba: "cannot cache function ...: no locator available"
+        return njit(nogil=True)(fn)
 
 
 # ---------------------------------------------------------------- one pair
@@ -42,9 +52,10 @@ _jit = njit(cache=True, nogil=True)
 
 @_jit
 def _mn(a, b):  # pragma: no cover - compiled
-    """numpy's ``minimum(a, b)``: b unless a < b (so minimum(-0.0, 0.0) is 0.0), which
-    Python's ``min`` is not (it keeps a)."""
-    return a if a < b else b
+    """numpy's ``minimum(a, b)``: NaN if either is (an unknown position stays unknown,
+    never "clear"), else b unless a < b (so minimum(-0.0, 0.0) is 0.0), which Python's
+    ``min`` is not (it keeps a and skips a NaN b)."""
+    return a if (a < b or a != a) else b
 
 
 @_jit
@@ -98,9 +109,7 @@ def _polygon_clear(px, py, edges, lo, hi):  # pragma: no cover - compiled
     inside = False
     for e in range(lo, hi):
         ax, ay, bx, by = edges[e, 0, 0], edges[e, 0, 1], edges[e, 1, 0], edges[e, 1, 1]
-        de = _point_segment(px - ax, py - ay, bx - ax, by - ay)
-        if de <= per:
-            per = de
+        per = _mn(per, _point_segment(px - ax, py - ay, bx - ax, by - ay))
         if (ay > py) != (by > py) and px < ax + (py - ay) * (bx - ax) / (by - ay):
             inside = not inside
     return -per if inside else per
@@ -116,24 +125,20 @@ def _disk_segment(ax, ay, bx, by, centers, radii, j):  # pragma: no cover - comp
 def _polygon_segment(ax, ay, bx, by, edges, lo, hi):  # pragma: no cover - compiled
     d = _INF
     for e in range(lo, hi):
-        ds = _segment_segment(ax, ay, bx, by, edges[e, 0, 0], edges[e, 0, 1],
-                              edges[e, 1, 0], edges[e, 1, 1])
-        if ds <= d:
-            d = ds
+        d = _mn(d, _segment_segment(ax, ay, bx, by, edges[e, 0, 0], edges[e, 0, 1],
+                                    edges[e, 1, 0], edges[e, 1, 1]))
     return d
 
 
 @_jit
 def _wall_ray(ox, oy, dx, dy, bounds):  # pragma: no cover - compiled
-    """The slab method from inside the bounds (``World._wall_rays``)."""
+    """The slab method from inside the bounds (infinite bounds read inf)."""
     t = _INF
     for k in range(2):
         dk = dx if k == 0 else dy
         ok = ox if k == 0 else oy
         wall = bounds[k + 2] - ok if dk > 0 else bounds[k] - ok
-        tk = wall / dk if dk != 0 else _INF
-        if tk <= t:
-            t = tk
+        t = _mn(t, wall / dk if dk != 0 else _INF)
     return t
 
 
@@ -149,7 +154,10 @@ def _disk_ray(ox, oy, dx, dy, centers, radii, j):  # pragma: no cover - compiled
 
 
 @_jit
-def _polygon_ray(ox, oy, dx, dy, edges, lo, hi):  # pragma: no cover - compiled
+def _polygon_ray(ox, oy, dx, dy, edges, lo, hi, eps):  # pragma: no cover - compiled
+    """``eps``: (``geometry.PARALLEL_EPS``, ``geometry.EDGE_PARAM_EPS``), passed in (numba
+    would freeze another module's constants into its disk cache)."""
+    par, slack = eps[0], eps[1]
     t = _INF
     for e in range(lo, hi):
         ax, ay = edges[e, 0, 0], edges[e, 0, 1]
@@ -160,11 +168,9 @@ def _polygon_ray(ox, oy, dx, dy, edges, lo, hi):  # pragma: no cover - compiled
         tn = (wx * ey - wy * ex) * sign
         sn = (wx * dy - wy * dx) * sign
         den = abs(den)
-        if (den > PARALLEL_EPS * math.hypot(ex, ey) and tn >= 0
-                and sn >= -EDGE_PARAM_EPS * den and sn <= (1 + EDGE_PARAM_EPS) * den):
-            te = tn / den
-            if te <= t:
-                t = te
+        if (den > par * math.hypot(ex, ey) and tn >= 0
+                and sn >= -slack * den and sn <= (1 + slack) * den):
+            t = _mn(t, tn / den)
     return t
 
 
@@ -211,8 +217,8 @@ def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  #
 
 
 @_jit
-def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside,
-                max_range):  # pragma: no cover - compiled
+def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside, max_range,
+                eps):  # pragma: no cover - compiled
     """``World.raycast`` over every obstacle: origins o (N, 2), unit directions d (N, R, 2),
     ``inside`` (N,) bool: the origin is in an obstacle or outside the bounds (reads 0)."""
     out = np.empty((d.shape[0], d.shape[1]))
@@ -224,7 +230,7 @@ def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside,
             for j in range(radii.shape[0]):
                 t = _mn(t, _disk_ray(ox, oy, dx, dy, centers, radii, j))
             for q in range(starts.shape[0]):
-                t = _mn(t, _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q]))
+                t = _mn(t, _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q], eps))
             out[i, r] = _finish_ray(t, inside[i], max_range)
     return out
 
@@ -270,7 +276,7 @@ def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts,
 
 @_jit
 def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pi, pk, inside,
-                  max_range):  # pragma: no cover - compiled
+                  max_range, eps):  # pragma: no cover - compiled
     """``raycast_all`` over the given pairs only."""
     n, nr = d.shape[0], d.shape[1]
     t = np.empty((n, nr))
@@ -286,7 +292,7 @@ def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pi,
         i, q = pi[k], pk[k]
         for r in range(nr):
             t[i, r] = _mn(t[i, r], _polygon_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1],
-                                                edges, starts[q], ends[q]))
+                                                edges, starts[q], ends[q], eps))
     for i in range(n):
         for r in range(nr):
             t[i, r] = _finish_ray(t[i, r], inside[i], max_range)

@@ -2,10 +2,10 @@
 casts, clearances of points and of swept segments.
 
 Lengths are in the scenario's units (pixels or metres); angles are absolute world-frame
-radians. Each query runs over every obstacle (small scenes: the compiled loops of
-``fahpnav.core.kernels``) or, above ``geometry.NEAR_MIN_PAIRS`` (query x object) pairs and
-with a finite reach, over only the obstacles within reach (``world_near``: numpy over the
-pairs a k-d tree finds), with the same result.
+radians. Each query is a compiled loop (``fahpnav.core.kernels``) over every obstacle
+(small scenes) or, above ``geometry.NEAR_MIN_PAIRS`` (query x object) pairs and with a
+finite reach, over only the obstacles a k-d tree finds within reach (``world_near``), with
+the same result.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 
 from ..core.geometry import _as_points, _directions, _polygon_edges, _readonly
 from .obstacles import Circle, Obstacle, Polygon, Rect
-from .world_near import NearQueries, _kernels
+from .world_near import RAY_EPS, NearQueries, _kernels, _per_segment
 
 __all__ = ["World", "Circle", "Rect", "Polygon", "Obstacle"]
 
@@ -122,9 +122,9 @@ class World(NearQueries):
         a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
         # Endpoints carry the sign; walls need nothing more, since distance to the boundary
         # of the (convex) bounds is concave along a segment and so is least at an endpoint.
-        ca = self.clearance(a) if p0_clearance is None else np.asarray(p0_clearance, float)
+        ca = self.clearance(a) if p0_clearance is None else _per_segment(p0_clearance, len(a))
         return _kernels().segment_clearance_all(
-            a, b, np.ascontiguousarray(ca, dtype=float), self.clearance(b),
+            a, b, ca, self.clearance(b),
             self.circle_centers, self.circle_radii, self._edges, self._poly_starts,
             self._poly_bounds[2])
 
@@ -146,7 +146,7 @@ class World(NearQueries):
         return _kernels().raycast_all(np.ascontiguousarray(o), d, self._bounds_array,
                                       self.circle_centers, self.circle_radii, self._edges,
                                       self._poly_starts, self._poly_bounds[2],
-                                      self.clearance(o) < 0, float(max_range))
+                                      self.clearance(o) < 0, float(max_range), RAY_EPS)
 
     def nearby(self, center, radius: float) -> World:
         """World with the same bounds and only obstacles whose bbox is within ``radius``."""

@@ -15,6 +15,17 @@ from scipy.spatial import cKDTree
 from ..core import geometry
 from ..core.spatial import near_pairs, query_tree
 
+#: The ray-edge test's tolerances, handed to the kernels (``geometry`` documents them).
+RAY_EPS = np.array([geometry.PARALLEL_EPS, geometry.EDGE_PARAM_EPS])
+RAY_EPS.flags.writeable = False
+
+
+def _per_segment(clearance, n: int) -> np.ndarray:
+    """A caller's start clearance(s) as one contiguous value per segment: a scalar (many
+    segments, one start) is broadcast, a wrong length is an error (the loops do not check
+    bounds)."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, float), (n,)))
+
 
 @cache
 def _kernels():
@@ -108,14 +119,15 @@ class NearQueries:
 
     def _near_segment_clearance(self, a, b, cap: float, a_clearance=None) -> np.ndarray:
         a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
-        ca = self._near_clearance(a, cap) if a_clearance is None else a_clearance
+        ca = self._near_clearance(a, cap) if a_clearance is None else _per_segment(a_clearance,
+                                                                                  len(a))
         cb = self._near_clearance(b, cap)
         mid, half = (a + b) / 2, np.hypot(*(b - a).T) / 2
         ptree = self._query_tree(mid)
         ci, cj = self._near_circles(mid, cap + float(half.max(initial=0.0)), ptree)
         pi, pk = self._near_polygons(mid, cap + half, ptree)
         return _kernels().segment_clearance_pairs(
-            a, b, np.ascontiguousarray(ca, dtype=float), cb, self.circle_centers,
+            a, b, ca, cb, self.circle_centers,
             self.circle_radii, ci, cj, self._edges, self._poly_starts, self._poly_bounds[2],
             pi, pk)
 
@@ -128,4 +140,4 @@ class NearQueries:
         return _kernels().raycast_pairs(o, np.ascontiguousarray(d), self._bounds_array,
                                         self.circle_centers, self.circle_radii, ci, cj,
                                         self._edges, self._poly_starts, self._poly_bounds[2],
-                                        pi, pk, inside, float(max_range))
+                                        pi, pk, inside, float(max_range), RAY_EPS)
