@@ -115,6 +115,9 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
     kins = tuple(kinematics)
     jobs = [(n, label, k, profile, kin) for kin in kins for n in names
             for label in _variants(n) for k in range(1 + seeds)]
+    # the longest first (Sim III also drives each robot alone): the last runs to finish
+    # are short ones, so neither core waits long for the other at the end
+    jobs.sort(key=lambda j: not j[0].startswith("sim3"))
     done = {}
     with make_executor("local", workers) as pool:
         with Bar(len(jobs), "reproduce", progress) as bar:
