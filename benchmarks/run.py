@@ -258,8 +258,9 @@ def render(m: dict, sections: dict, opts: dict) -> str:
     if "kernels" in sections:
         out += ["## Compiled world queries", "",
                 "The static world's clearances and ray casts are compiled loops "
-                "(`fahpnav.core.kernels`, numba), bit for bit the numpy formulas they "
-                "replaced (`benchmarks/numpy_world.py`; tests/test_kernels.py). Per call, "
+                "(`fahpnav.core.kernels`, numba), the values of the numpy formulas they "
+                "replaced bit for bit (`benchmarks/numpy_world.py`; tests/test_kernels.py). "
+                "Per call, "
                 "every pair, at the sizes of the paper's scenes (one or four robots: a "
                 "position, 14 candidate moves, 13 rays each), median of "
                 f"{opts['kernel_repeats']} repeats (`python benchmarks/bench_kernels.py`):", "",
@@ -396,7 +397,7 @@ def main(argv=None) -> int:
         sec["fahp"] = markdown_table(("scene", "planner", "obstacles", "us/robot-step",
                                       "min us"), bench_fahp(opts["calls"], opts["repeats"]))
     if "kernels" not in skip:
-        sec["kernels"] = bench_kernels(20 if args.quick else 200, 3 if args.quick else 5)
+        sec["kernels"] = bench_kernels(opts["calls"], opts["kernel_repeats"])
     if "reproduce" not in skip:
         repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0)
         demo = None if args.quick else bench_command("demo", ["demo", "--seeds", "3"],
