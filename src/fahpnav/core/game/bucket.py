@@ -4,6 +4,7 @@ completion value at every depth, so the search walks straight to an optimal sum.
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 
@@ -56,7 +57,8 @@ def _bucket_search(doms: list[list[int]], cons: dict, qz: _Quantised, bound: int
         nodes += 1
         if nodes > node_limit:
             raise _Budget
-        return acc + sum(t[tuple(pos[v] for v in s)] for s, t in terms[x])
+        # an array: each bucket term indexed at the open level's position is a row
+        return cast(np.ndarray, acc + sum(t[tuple(pos[v] for v in s)] for s, t in terms[x]))
 
     def value(x: int, acc: float) -> None:  # phase 1: strictly better sums only
         nonlocal best_val, best, tied
