@@ -64,9 +64,25 @@ def main(argv=None) -> int:
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
         _trace(debug)
+        if _interrupted(exc):
+            _say("interrupted")
+            return EXIT_INTERRUPTED
         _say(f"internal error (a bug in fahpnav, please report it): {type(exc).__name__}: "
              f"{_one_line(exc)}" + ("" if debug else "; rerun with --debug for the traceback"))
         return EXIT_FAILURE
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """A Ctrl-C that reached us wrapped: numba, interrupted while it compiles or runs,
+    raises another error caused by (or raised while handling) the KeyboardInterrupt."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
 
 
 def _one_line(exc: BaseException) -> str:

@@ -26,6 +26,7 @@ compilation once (seconds), later processes load it.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -37,7 +38,7 @@ __all__ = ["clearance_all", "segment_clearance_all", "raycast_all", "clearance_p
 _INF = np.inf
 
 
-def _jit(fn):
+def jit(fn):
     """Compiled, and cached on disk where numba finds a writable place (beside this file,
     else the user's cache); with none (a read-only install and no home), compiled in
     memory by every process instead of failing."""
@@ -47,10 +48,29 @@ def _jit(fn):
         return njit(nogil=True)(fn)
 
 
+def entry(fn):
+    """``jit`` for a function called from Python, through a wrapper that raises a Ctrl-C
+    that came while it ran as ``KeyboardInterrupt``: numba returns with the interrupt
+    pending, which Python reports as a ``SystemError`` caused by it (the CLI then said
+    "internal error" instead of "interrupted")."""
+    compiled = jit(fn)
+
+    @functools.wraps(fn)
+    def call(*args):
+        try:
+            return compiled(*args)
+        except SystemError as exc:
+            if isinstance(exc.__cause__, KeyboardInterrupt):
+                raise exc.__cause__ from None
+            raise
+
+    return call
+
+
 # ---------------------------------------------------------------- one pair
 
 
-@_jit
+@jit
 def _mn(a, b):  # pragma: no cover - compiled
     """numpy's ``minimum(a, b)``: NaN if either is (an unknown position stays unknown,
     never "clear"), else b unless a < b (so minimum(-0.0, 0.0) is 0.0), which Python's
@@ -58,12 +78,12 @@ def _mn(a, b):  # pragma: no cover - compiled
     return a if (a < b or a != a) else b
 
 
-@_jit
+@jit
 def _sign(x):  # pragma: no cover - compiled
     return 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)
 
 
-@_jit
+@jit
 def _point_segment(apx, apy, abx, aby):  # pragma: no cover - compiled
     """``geometry._to_segment`` for one pair: ap = p - a, ab = b - a."""
     den = abx * abx + aby * aby
@@ -76,7 +96,7 @@ def _point_segment(apx, apy, abx, aby):  # pragma: no cover - compiled
     return math.hypot(apx - t * abx, apy - t * aby)
 
 
-@_jit
+@jit
 def _segment_segment(a0x, a0y, a1x, a1y, b0x, b0y, b1x, b1y):  # pragma: no cover
     """``geometry.segment_segment_distance`` for one pair of segments."""
     eax, eay, ebx, eby = a1x - a0x, a1y - a0y, b1x - b0x, b1y - b0y
@@ -92,17 +112,17 @@ def _segment_segment(a0x, a0y, a1x, a1y, b0x, b0y, b1x, b1y):  # pragma: no cove
                _mn(_point_segment(w1x, w1y, eax, eay), _point_segment(w2x, w2y, eax, eay)))
 
 
-@_jit
+@jit
 def _wall_clear(px, py, bounds):  # pragma: no cover - compiled
     return _mn(_mn(px - bounds[0], bounds[2] - px), _mn(py - bounds[1], bounds[3] - py))
 
 
-@_jit
+@jit
 def _disk_clear(px, py, centers, radii, j):  # pragma: no cover - compiled
     return math.hypot(px - centers[j, 0], py - centers[j, 1]) - radii[j]
 
 
-@_jit
+@jit
 def _polygon_clear(px, py, edges, lo, hi):  # pragma: no cover - compiled
     """Signed distance to the polygon of edges lo..hi - 1: negative inside (even-odd)."""
     per = _INF
@@ -115,13 +135,13 @@ def _polygon_clear(px, py, edges, lo, hi):  # pragma: no cover - compiled
     return -per if inside else per
 
 
-@_jit
+@jit
 def _disk_segment(ax, ay, bx, by, centers, radii, j):  # pragma: no cover - compiled
     dc = _point_segment(centers[j, 0] - ax, centers[j, 1] - ay, bx - ax, by - ay) - radii[j]
     return 0.0 if dc <= 0.0 else dc  # numpy's maximum(dc, 0.0): -0.0 becomes 0.0
 
 
-@_jit
+@jit
 def _polygon_segment(ax, ay, bx, by, edges, lo, hi):  # pragma: no cover - compiled
     d = _INF
     for e in range(lo, hi):
@@ -130,7 +150,7 @@ def _polygon_segment(ax, ay, bx, by, edges, lo, hi):  # pragma: no cover - compi
     return d
 
 
-@_jit
+@jit
 def _wall_ray(ox, oy, dx, dy, bounds):  # pragma: no cover - compiled
     """The slab method from inside the bounds (infinite bounds read inf)."""
     t = _INF
@@ -142,7 +162,7 @@ def _wall_ray(ox, oy, dx, dy, bounds):  # pragma: no cover - compiled
     return t
 
 
-@_jit
+@jit
 def _disk_ray(ox, oy, dx, dy, centers, radii, j):  # pragma: no cover - compiled
     ocx, ocy = ox - centers[j, 0], oy - centers[j, 1]
     b = dx * ocx + dy * ocy
@@ -153,7 +173,7 @@ def _disk_ray(ox, oy, dx, dy, centers, radii, j):  # pragma: no cover - compiled
     return cc / (-b + math.sqrt(disc)) if disc >= 0 and b < 0 else _INF
 
 
-@_jit
+@jit
 def _polygon_ray(ox, oy, dx, dy, edges, lo, hi, eps):  # pragma: no cover - compiled
     """``eps``: (``geometry.PARALLEL_EPS``, ``geometry.EDGE_PARAM_EPS``), passed in (numba
     would freeze another module's constants into its disk cache)."""
@@ -174,7 +194,7 @@ def _polygon_ray(ox, oy, dx, dy, edges, lo, hi, eps):  # pragma: no cover - comp
     return t
 
 
-@_jit
+@jit
 def _finish_ray(t, inside, max_range):  # pragma: no cover - compiled
     if inside or t <= 0.0:  # numpy's maximum(t, 0.0): -0.0 becomes 0.0
         t = 0.0
@@ -184,7 +204,7 @@ def _finish_ray(t, inside, max_range):  # pragma: no cover - compiled
 # ---------------------------------------------------------------- every obstacle
 
 
-@_jit
+@entry
 def clearance_all(p, bounds, centers, radii, edges, starts, ends):  # pragma: no cover
     """``World.clearance`` over every obstacle: p (N, 2); bounds (4,); circles (C, 2),
     (C,); polygon q's edges (E, 2, 2) are ``starts[q]`` .. ``ends[q] - 1``."""
@@ -200,7 +220,7 @@ def clearance_all(p, bounds, centers, radii, edges, starts, ends):  # pragma: no
     return out
 
 
-@_jit
+@entry
 def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  # pragma: no cover
     """``World.segment_clearance`` over every obstacle, given the endpoints' clearances
     ``ca``, ``cb`` (N,): segments a -> b, (N, 2) each."""
@@ -216,7 +236,7 @@ def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  #
     return out
 
 
-@_jit
+@entry
 def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside, max_range,
                 eps):  # pragma: no cover - compiled
     """``World.raycast`` over every obstacle: origins o (N, 2), unit directions d (N, R, 2),
@@ -239,7 +259,7 @@ def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside, max_r
 # (ci, cj): query ci[k] against circle cj[k]; (pi, pk): query pi[k] against polygon pk[k].
 
 
-@_jit
+@entry
 def clearance_pairs(p, bounds, centers, radii, ci, cj, edges, starts, ends, pi,
                     pk):  # pragma: no cover - compiled
     """``clearance_all`` over the given pairs only (exact where the nearest obstacle is
@@ -256,7 +276,7 @@ def clearance_pairs(p, bounds, centers, radii, ci, cj, edges, starts, ends, pi,
     return out
 
 
-@_jit
+@entry
 def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts, ends, pi,
                             pk):  # pragma: no cover - compiled
     """``segment_clearance_all`` over the given pairs only."""
@@ -274,7 +294,7 @@ def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts,
     return out
 
 
-@_jit
+@entry
 def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pi, pk, inside,
                   max_range, eps):  # pragma: no cover - compiled
     """``raycast_all`` over the given pairs only."""
