@@ -4,7 +4,8 @@ Sections: the machine; **whole runs** (start to the last arrival, stuck or time 
 fahp-cgt and ORCA (pyrvo) on the same generated random-swap and warehouse scenes, N = 100,
 200 and 1,000, three seeds each: success rate, path increase over the robots that arrived,
 makespan, and the whole-run cost per robot-step; a scale row at N = 5,000; FAHP's decision
-cost for one robot alone; the reproduction (``fahpnav reproduce --seeds 1``) and ``make
+cost for one robot alone; the compiled world queries; the compiled game search on the games
+of whole runs (``bench_recorded.py``); the reproduction (``fahpnav reproduce --seeds 1``) and ``make
 demo``; the game solver (``bench_game.py``); a profile of a whole run. Costs are medians over
 the seeds, ratios against ORCA measured in the same run; quality figures are means.
 
@@ -35,6 +36,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import bench_game  # noqa: E402
+import bench_recorded  # noqa: E402
 from bench_kernels import bench_kernels  # noqa: E402
 from common import (  # noqa: E402
     fmt,
@@ -265,6 +267,14 @@ def render(m: dict, sections: dict, opts: dict) -> str:
                 "position, 14 candidate moves, 13 rays each), median of "
                 f"{opts['kernel_repeats']} repeats (`python benchmarks/bench_kernels.py`):", "",
                 sections["kernels"], ""]
+    if "recorded" in sections:
+        out += ["## The compiled game search", "",
+                "Every game a whole fahp-cgt run (seed 0) hands to the solver, recorded, then "
+                "solved again twice in one process, alternating: with the default limits "
+                "(the compiled search, `fahpnav.core.game.dfs`) and with `dfs_node_limit=0` "
+                "(reduction and the Python searches, as before it). Times are the whole "
+                "`solve` call, summed over the games (`python benchmarks/bench_recorded.py`):",
+                "", sections["recorded"], ""]
     if "reproduce" in sections:
         out += ["## Reproduction and demo", "", sections["reproduce"], ""]
     if "profile" in sections:
@@ -351,7 +361,7 @@ def parse_sizes(text: str, least: int = 1, what: str = "--sizes") -> tuple[int, 
     return sizes
 
 
-SECTIONS = ("whole", "fahp", "kernels", "reproduce", "profile", "game")
+SECTIONS = ("whole", "fahp", "kernels", "recorded", "reproduce", "profile", "game")
 
 
 def main(argv=None) -> int:
@@ -398,6 +408,8 @@ def main(argv=None) -> int:
                                       "min us"), bench_fahp(opts["calls"], opts["repeats"]))
     if "kernels" not in skip:
         sec["kernels"] = bench_kernels(opts["calls"], opts["kernel_repeats"])
+    if "recorded" not in skip:
+        sec["recorded"] = bench_recorded.section(QUICK_SIZES if args.quick else (200, 1000))
     if "reproduce" not in skip:
         repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0)
         demo = None if args.quick else bench_command("demo", ["demo", "--seeds", "3"],

@@ -67,10 +67,13 @@ def test_node_budget_falls_back_to_a_feasible_choice():
             comp[(i, j)] = c
     g = game.Game(tuple(pays), comp)
     exact = game.solve(g)
-    cheap = game.solve(g, limits=game.Limits(node_limit=1))
-    assert exact.exact and not cheap.exact
-    assert g.feasible(cheap.choice)
-    assert cheap.losses.sum() >= exact.losses.sum() - 1e-12
+    assert exact.exact
+    # the Python searches' budget (the compiled search off), then the compiled search's
+    for limits in (game.Limits(node_limit=1, dfs_node_limit=0),
+                   game.Limits(dfs_node_limit=exact.nodes // 2)):
+        cheap = game.solve(g, limits=limits)
+        assert not cheap.exact and g.feasible(cheap.choice)
+        assert cheap.losses.sum() >= exact.losses.sum() - 1e-12
 
 
 @pytest.mark.parametrize("seed", range(0, 200, 10))

@@ -55,10 +55,16 @@ def outcome(game: Game, rule: str, fn):
     return s.choice, s.objective
 
 
+# The methods solve can use: enumeration (small games), the compiled search (sum searches)
+# and, with it off, reduction and the Python searches.
+METHODS = {"enumerate": Limits(), "compiled": Limits(enumerate_limit=0),
+           "python": Limits(enumerate_limit=0, dfs_node_limit=0)}
+
+
 @pytest.mark.parametrize("rule", RULES)
-@pytest.mark.parametrize("enumerate_limit", [0, LIMITS.enumerate_limit])  # search / enumeration
-def test_solve_equals_brute_force_on_random_games(rule, enumerate_limit):
-    limited = functools.partial(solve, limits=Limits(enumerate_limit=enumerate_limit))
+@pytest.mark.parametrize("method", METHODS)
+def test_solve_equals_brute_force_on_random_games(rule, method):
+    limited = functools.partial(solve, limits=METHODS[method])
     rng = np.random.default_rng(12345)
     infeasible = 0
     for _ in range(250):
@@ -74,7 +80,8 @@ def test_cached_search_stays_exact_without_bucket_elimination(limit):
     # Tiny bucket tables rule bucket elimination out (or leave it to the smallest games):
     # the cached branch and bound, with real backtracking, must give the same answers.
     # (enumerate_limit 0: the searches, not the enumeration)
-    limited = functools.partial(solve, limits=Limits(bucket_limit=limit, enumerate_limit=0))
+    limited = functools.partial(solve, limits=Limits(bucket_limit=limit, enumerate_limit=0,
+                                                     dfs_node_limit=0))
     rng = np.random.default_rng(limit)
     for _ in range(60):
         g = random_game(rng, max_robots=6, max_k=4)
@@ -83,9 +90,9 @@ def test_cached_search_stays_exact_without_bucket_elimination(limit):
 
 
 @pytest.mark.parametrize("make", [bench.all_meet, bench.random_crowd, bench.jam])
-@pytest.mark.parametrize("enumerate_limit", [0, LIMITS.enumerate_limit])
-def test_solve_equals_brute_force_on_geometric_games(make, enumerate_limit):
-    limited = functools.partial(solve, limits=Limits(enumerate_limit=enumerate_limit))
+@pytest.mark.parametrize("method", METHODS)
+def test_solve_equals_brute_force_on_geometric_games(make, method):
+    limited = functools.partial(solve, limits=METHODS[method])
     for seed in range(2):
         g = make(2, seed) if make is bench.jam else make(3, seed)
         assert g.compatible  # the crowd is constrained
@@ -422,8 +429,8 @@ def test_node_budget_returns_a_feasible_choice():
     g = dense_swap()
     exact = solve(g)
     for limit in (1, 20, 200):
-        for rule in RULES:
-            s = solve(g, rule, Limits(node_limit=limit))
+        for rule in RULES:  # the Python searches' budget (the compiled search off)
+            s = solve(g, rule, Limits(node_limit=limit, dfs_node_limit=0))
             assert g.feasible(s.choice) and s.nodes <= (g.n + 2) * (limit + 1)
             if rule == "utilitarian":
                 assert not s.exact and not s.optimal
@@ -436,7 +443,7 @@ def test_budget_in_the_tie_break_keeps_the_optimal_value():
     g = bench.swap_ring(12, 0, 1.0)
     exact = solve(g)
     assert exact.exact and exact.nodes > g.n
-    s = solve(g, limits=Limits(node_limit=g.n + 1))
+    s = solve(g, limits=Limits(node_limit=g.n + 1, dfs_node_limit=0))
     assert not s.exact and s.optimal and g.feasible(s.choice)
     assert s.objective == pytest.approx(exact.objective, abs=1e-15)
 

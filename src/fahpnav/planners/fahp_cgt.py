@@ -154,10 +154,19 @@ class FahpCgtConfig(FahpConfig):
                               "table", "int", lo=0)
     max_exact_robots: int = param(game.LIMITS.max_exact_robots, "larger games go to the "
                                   "anytime method (counted)", "int", lo=1)
+    dfs_node_limit: int = param(
+        game.LIMITS.dfs_node_limit, "search-node budget of the compiled exact search "
+        "(utilitarian; past it: its best choice, counted inexact; 0: off, the Python "
+        "searches instead): 1e6 solves all but 8 of the 20,265 games of a 1,000-robot "
+        "random swap exactly, in 2.6x less time than the Python searches, which left 98 "
+        "inexact (docs/benchmarks.md)", "int", lo=0)
+    dfs_cache_bits: int = param(
+        game.LIMITS.dfs_cache_bits, "the compiled search caches 2 ** this many "
+        "sub-problems (12 / 14 / 16: 7.1 / 6.3 / 7.6 s for those games)", "int", lo=1, hi=24)
 
     def limits(self) -> game.Limits:
         return game.Limits(self.node_limit, self.enumerate_limit, self.bucket_limit,
-                           self.max_exact_robots)
+                           self.max_exact_robots, self.dfs_node_limit, self.dfs_cache_bits)
 
     def resolve(self, scenario) -> FahpCgtConfig:
         rmax = float(scenario.radii().max())

@@ -49,6 +49,12 @@ need no enumeration. Each search: arc consistency and neighbourhood dominance
   every sub-problem met, keyed by the remaining domains (they determine it), holding its
   exact optimum or a proven lower bound.
 
+The sum searches without a bound (the utilitarian rule's one search, nash-bargaining's
+fallback, nash-loss's first) run that branch and bound compiled instead (``dfs``, numba),
+on int64 sums with the tie-breaks compared as vectors: the same optimum, several times
+faster, within ``Limits.dfs_node_limit`` nodes (past them: its best choice so far,
+``exact=False``; if it met none, the Python searches above).
+
 Small games skip the searches: up to ``Limits.enumerate_limit`` joint choices ``solve`` compares
 them all at once in numpy (``_enumerate``, the same keys), and ``solve_batch`` does so for
 many utilitarian games of equal size together (the planner's two- and three-robot games).

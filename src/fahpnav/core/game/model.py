@@ -44,18 +44,34 @@ class Limits:
     could not be searched within a cycle anyway. Such games only arise in dense crowds: a
     game is a connected set of robots whose chosen motions conflict, not every robot within
     range.
+
+    ``dfs_node_limit``: search-node budget of the compiled search (``dfs``), which serves
+    the utilitarian rule (and nash-bargaining's sum search) in place of the searches above;
+    past it, its best choice so far (``exact=False``, ``optimal=False``), or, if it met
+    none, the searches above as they would run without it (their own budget and nodes).
+    0: off. Its nodes cost 0.03-0.7 us each (docs/benchmarks.md, "The compiled game
+    search").
+
+    ``dfs_cache_bits``: the compiled search's sub-problem cache holds 2 ** this many
+    entries (lossy beyond: an entry may be overwritten, never misread).
     """
 
     node_limit: int = 20_000
     enumerate_limit: int = 4096
     bucket_limit: int = 40_000
     max_exact_robots: int = 48
+    dfs_node_limit: int = 1_000_000
+    dfs_cache_bits: int = 14
 
     def __post_init__(self) -> None:
-        for name in ("node_limit", "enumerate_limit", "bucket_limit", "max_exact_robots"):
+        for name in ("node_limit", "enumerate_limit", "bucket_limit", "max_exact_robots",
+                     "dfs_node_limit", "dfs_cache_bits"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"solver limit {name} must be an integer >= 0, got {v!r}")
+        if not 1 <= self.dfs_cache_bits <= 24:
+            raise ValueError(f"solver limit dfs_cache_bits must be in 1..24, got "
+                             f"{self.dfs_cache_bits!r}")
 
 
 #: The default limits (``solve``'s default).

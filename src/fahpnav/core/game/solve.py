@@ -4,6 +4,7 @@ games too large to solve exactly (see the package docstring for the method)."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import replace
@@ -112,6 +113,42 @@ def _enumerate(game: Game, qz: _Quantised, rule: str) -> tuple[int, ...] | None:
 
 
 
+@functools.cache
+def _dfs_module():
+    """``.dfs``, imported on the first search that uses it: numba's import is not paid by
+    ``import fahpnav`` (cached: an import statement run per game costs microseconds)."""
+    from . import dfs
+
+    return dfs
+
+
+def _compiled(game: Game, allowed: list[np.ndarray], qz: _Quantised, limits: Limits):
+    """The compiled search's (choice or None, nodes, status): ``_EXACT``; or, out of
+    nodes, ``_INCUMBENT`` with the best choice it met (better than the Python searches'
+    within their budget on every recorded 1,000-robot game but one, docs/benchmarks.md).
+    None if it met none, or if a robot has more strategies than a 64-bit mask holds."""
+    sizes = [u.size for u in game.payoffs]
+    s = max(sizes)
+    if s > 63:
+        return None
+    n = game.n
+    q = np.zeros((n, s), np.int64)
+    ok = np.zeros((n, s), bool)
+    for r, (k, qr, a) in enumerate(zip(sizes, qz.q, allowed, strict=True)):
+        q[r, :k] = qr
+        ok[r, :k] = a
+    pairs = np.array(list(game.compatible), np.int64).reshape(-1, 2)
+    comp = np.zeros((len(pairs), s, s), bool)
+    for p, ((i, j), c) in enumerate(game.compatible.items()):
+        comp[p, :sizes[i], :sizes[j]] = c
+    choice, status, nodes = _dfs_module().dfs_sum(
+        q, np.asarray(sizes, np.int64), ok, pairs[:, 0].copy(), pairs[:, 1].copy(), comp,
+        limits.dfs_node_limit, limits.dfs_cache_bits)
+    if status == 2:  # out of nodes: its best choice so far, if it met one
+        return (tuple(choice.tolist()), int(nodes), _INCUMBENT) if choice[0] >= 0 else None
+    return (tuple(choice.tolist()) if status == 0 else None), int(nodes), _EXACT
+
+
 def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
             bound: int | None = None, limits: Limits = LIMITS
             ) -> tuple[tuple[int, ...] | None, int, str]:
@@ -122,10 +159,16 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
     (positive losses): (product of losses, then the same); ``"max-prod"`` (positive gains):
     (largest product of gains, then the same). Returns (choice, search nodes, status), the
     status ``_EXACT``, ``_VALUE`` or ``_INCUMBENT`` (see there) after ``limits.node_limit``
-    nodes.
+    nodes. A sum search without ``bound`` is the compiled search's (``dfs``, within
+    ``limits.dfs_node_limit`` of its nodes, its best choice met past them); reduction and
+    the Python searches serve the rest, and a compiled search that met no choice at all.
     """
     if game.n == 0:
         return (), 0, _EXACT
+    if mode == "sum" and bound is None and limits.dfs_node_limit:
+        out = _compiled(game, allowed, qz, limits)
+        if out is not None:
+            return out
     red = _reduced(game, allowed, qz.q)
     if red is None:
         return None, 0, _EXACT

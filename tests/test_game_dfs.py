@@ -1,0 +1,127 @@
+"""The compiled search (fahpnav.core.game.dfs) against brute force and the Python searches:
+exact with every tie-break, with a cache too small to hold anything, past its node budget
+(its best choice, or the Python searches if it met none), and games it cannot hold."""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import threading
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from test_game import dense_swap, outcome, random_game, recorded_ring
+
+from fahpnav.core.game import RULES, Game, InfeasibleGame, Limits, solve, solve_brute_force
+
+COMPILED = Limits(enumerate_limit=0)
+PYTHON = replace(COMPILED, dfs_node_limit=0)
+
+
+def tied_game(rng: np.random.Generator, n: int, k: int) -> Game:
+    """Payoffs from two or three values (most joint choices tie on the sum, many on the loss
+    vector too), every pair constrained, hold always compatible."""
+    vals = rng.choice([1.0, 2.0, 3.0], size=rng.integers(2, 4), replace=False)
+    pay = tuple(rng.choice(vals, k) for _ in range(n))
+    comp = {}
+    for i, j in itertools.combinations(range(n), 2):
+        c = rng.random((k, k)) < 0.5
+        c[-1, :] = c[:, -1] = True
+        comp[(i, j)] = c
+    return Game(pay, comp)
+
+
+@pytest.mark.parametrize("bits", [1, 14])
+def test_compiled_equals_brute_force_on_tied_games(bits):
+    """Ties everywhere: the sum, then the loss vector, then the indices decide; a cache of
+    2 entries (bits 1) overwrites almost everything it stores and must stay exact."""
+    limits = replace(COMPILED, dfs_cache_bits=bits)
+    rng = np.random.default_rng(2024 + bits)
+    for _ in range(40):
+        g = tied_game(rng, int(rng.integers(3, 7)), int(rng.integers(2, 5)))
+        want = solve_brute_force(g)
+        got = solve(g, limits=limits)
+        assert got.choice == want.choice and got.exact and got.nodes > 0
+
+
+def test_compiled_equals_brute_force_on_sparse_random_games():
+    rng = np.random.default_rng(77)
+    for _ in range(150):
+        g = random_game(rng, max_robots=6, max_k=6)
+        assert outcome(g, "utilitarian", lambda g, r: solve(g, r, COMPILED)) == \
+            outcome(g, "utilitarian", solve_brute_force)
+
+
+@pytest.mark.parametrize("make", [recorded_ring, dense_swap])
+def test_compiled_and_python_searches_agree_on_twelve_robots(make):
+    g = make()
+    fast, slow = solve(g, limits=COMPILED), solve(g, limits=PYTHON)
+    assert fast.exact and slow.exact and fast.choice == slow.choice
+    assert solve(g, limits=replace(COMPILED, dfs_cache_bits=1)).choice == fast.choice
+    for rule in RULES:  # nash-bargaining's and nash-loss's sum searches too
+        assert solve(g, rule, COMPILED).choice == solve(g, rule, PYTHON).choice
+
+
+def test_compiled_budget_returns_its_best_choice():
+    g = dense_swap()
+    exact = solve(g)
+    assert exact.exact and exact.nodes > 900  # (1,201 nodes: a first choice after ~300)
+    for limit in (300, 900):
+        s = solve(g, limits=Limits(dfs_node_limit=limit))
+        assert g.feasible(s.choice) and not s.exact and not s.optimal
+        assert s.nodes == limit + 1  # its own nodes: the Python searches did not run
+        assert s.losses.sum() >= exact.losses.sum() - 1e-12
+
+
+def test_compiled_budget_before_any_choice_hands_over_to_python():
+    """One node meets no complete choice: the Python searches run, exact within theirs."""
+    g = dense_swap()
+    s = solve(g, limits=Limits(dfs_node_limit=1))
+    assert s.exact and s.choice == solve(g, limits=PYTHON).choice
+
+
+def test_more_strategies_than_a_mask_holds_go_to_python():
+    rng = np.random.default_rng(5)
+    k = 70  # > 63: no 64-bit mask; 70 x 70 joint choices > the enumeration limit
+    c = rng.random((k, k)) < 0.3
+    c[-1, -1] = True
+    g = Game((rng.random(k), rng.random(k)), {(0, 1): c})
+    assert solve(g, limits=COMPILED).choice == solve_brute_force(g).choice
+
+
+def test_compiled_search_reports_infeasible_games():
+    no = np.zeros((3, 3), bool)
+    g = Game((np.ones(3), np.ones(3), np.ones(3)), {(0, 1): no, (1, 2): no})
+    with pytest.raises(InfeasibleGame):
+        solve(g, limits=COMPILED)
+
+
+@pytest.mark.parametrize("bad", [{"dfs_cache_bits": 0}, {"dfs_cache_bits": 25},
+                                 {"dfs_node_limit": -1}, {"dfs_cache_bits": 2.5}])
+def test_limits_refuse_bad_compiled_settings(bad):
+    with pytest.raises(ValueError, match="dfs_"):
+        Limits(**bad)
+
+
+def test_ctrl_c_inside_the_compiled_search_is_a_keyboard_interrupt():
+    """numba returns with a Ctrl-C pending, which Python reports as a SystemError; the
+    entry point raises it as the KeyboardInterrupt it is (the CLI's exit 130)."""
+    rng = np.random.default_rng(0)
+    n, k = 40, 10
+    pay = tuple(rng.random(k) for _ in range(n))
+    comp = {}
+    for i, j in itertools.combinations(range(n), 2):
+        c = rng.random((k, k)) > 0.2
+        c[-1, :] = c[:, -1] = True
+        comp[(i, j)] = c
+    g = Game(pay, comp)  # about 1.3 million compiled nodes, most of a second
+    solve(dense_swap())  # compiled and loaded before the clock starts
+    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            solve(g, limits=Limits(dfs_node_limit=10**9))
+    finally:
+        timer.cancel()
