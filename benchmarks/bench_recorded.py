@@ -65,6 +65,8 @@ def bench_recorded(kind: str, n: int, seed: int = 0) -> dict:
     games: list = []
     with recording(games):
         simulate(s, planner_for(s), seed=seed)
+    if not games:
+        raise SystemExit(f"bench_recorded: the {kind} run of {n} robots played no game")
     fg.solve(*games[0])  # load the compiled code before timing
     say(f"  {len(games)} games; solving each with both methods ...")
     t_fast = t_slow = 0.0

@@ -76,6 +76,16 @@ def test_node_budget_falls_back_to_a_feasible_choice():
         assert cheap.losses.sum() >= exact.losses.sum() - 1e-12
 
 
+def test_compiled_search_settings_reach_the_solver_and_change_no_run():
+    limits = make_planner("fahp-cgt", {"dfs_node_limit": 7, "dfs_cache_bits": 3}).config.limits()
+    assert (limits.dfs_node_limit, limits.dfs_cache_bits) == (7, 3)
+    # sim2-8 exact: the compiled search and the Python searches settle every game alike
+    runs = [simulate(load_scenario("sim2-8"), make_planner("fahp-cgt", cfg), noise=0.0)
+            for cfg in ({}, {"dfs_node_limit": 0})]
+    assert np.array_equal(runs[0].trajectories, runs[1].trajectories)
+    assert runs[0].success
+
+
 @pytest.mark.parametrize("seed", range(0, 200, 10))
 def test_anytime_games_never_overlap(seed):
     """With every game of 3+ robots sent to the anytime method, random scenes still never

@@ -53,6 +53,29 @@ def test_a_plain_value_error_is_a_bug_too(monkeypatch, capsys):
     assert "a bug" in capsys.readouterr().err
 
 
+def _wrapped_interrupt(how: str) -> BaseException:
+    """What numba leaves when Ctrl-C comes while it runs (a SystemError caused by the
+    interrupt) or while it compiles (another error raised during its handling)."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as ki:
+        if how == "cause":
+            err = SystemError("returned a result with an exception set")
+            err.__cause__ = ki
+            return err
+        try:
+            raise RuntimeError("no compiled object yet")
+        except RuntimeError as err:
+            return err
+
+
+@pytest.mark.parametrize("how", ["cause", "context"])
+def test_a_wrapped_ctrl_c_is_an_interrupt_not_a_bug(monkeypatch, capsys, how):
+    _patch(monkeypatch, _wrapped_interrupt(how))
+    assert cli.main(["scenarios"]) == 130
+    assert capsys.readouterr().err.strip() == "fahpnav: interrupted"
+
+
 def test_debug_shows_the_traceback(monkeypatch, capsys):
     _patch(monkeypatch, RuntimeError("boom"))
     assert cli.main(["--debug", "scenarios"]) == 1

@@ -98,7 +98,7 @@ def test_compiled_search_reports_infeasible_games():
         solve(g, limits=COMPILED)
 
 
-@pytest.mark.parametrize("bad", [{"dfs_cache_bits": 0}, {"dfs_cache_bits": 25},
+@pytest.mark.parametrize("bad", [{"dfs_cache_bits": 0}, {"dfs_cache_bits": 21},
                                  {"dfs_node_limit": -1}, {"dfs_cache_bits": 2.5}])
 def test_limits_refuse_bad_compiled_settings(bad):
     with pytest.raises(ValueError, match="dfs_"):
@@ -109,19 +109,32 @@ def test_ctrl_c_inside_the_compiled_search_is_a_keyboard_interrupt():
     """numba returns with a Ctrl-C pending, which Python reports as a SystemError; the
     entry point raises it as the KeyboardInterrupt it is (the CLI's exit 130)."""
     rng = np.random.default_rng(0)
-    n, k = 40, 10
+    n, k = 48, 12
     pay = tuple(rng.random(k) for _ in range(n))
     comp = {}
     for i, j in itertools.combinations(range(n), 2):
         c = rng.random((k, k)) > 0.2
         c[-1, :] = c[:, -1] = True
         comp[(i, j)] = c
-    g = Game(pay, comp)  # about 1.3 million compiled nodes, most of a second
+    g = Game(pay, comp)  # 2e7 compiled nodes: about 9 s here, so the signal lands inside
     solve(dense_swap())  # compiled and loaded before the clock starts
-    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            solve(g, limits=Limits(dfs_node_limit=10**9))
+            solve(g, limits=Limits(dfs_node_limit=2 * 10**7))
     finally:
         timer.cancel()
+
+
+def test_sixty_three_strategies_fit_a_mask():
+    """63 strategies, the most a 64-bit mask holds, the optimum only the highest bit
+    allows; and a one-robot game."""
+    k = 63
+    pay = np.linspace(1.0, 0.0, k)  # robot 0's worst strategy, the highest bit by loss ...
+    c = np.ones((k, 3), bool)
+    c[:-1, 0] = False  # ... is the only one compatible with robot 1's best, worth more
+    g = Game((pay, np.array([2.0, 0.0, 0.0])), {(0, 1): c})
+    assert solve(g, limits=COMPILED).choice == solve_brute_force(g).choice == (k - 1, 0)
+    one = Game((np.array([0.3, 0.7, 0.7, 0.1]),))
+    assert solve(one, limits=COMPILED).choice == (1,)  # the tie goes to the lower index

@@ -162,7 +162,7 @@ class FahpCgtConfig(FahpConfig):
         "inexact (docs/benchmarks.md)", "int", lo=0)
     dfs_cache_bits: int = param(
         game.LIMITS.dfs_cache_bits, "the compiled search caches 2 ** this many "
-        "sub-problems (12 / 14 / 16: 7.1 / 6.3 / 7.6 s for those games)", "int", lo=1, hi=24)
+        "sub-problems (12 / 14 / 16: 7.1 / 6.3 / 7.6 s for those games)", "int", lo=1, hi=20)
 
     def limits(self) -> game.Limits:
         return game.Limits(self.node_limit, self.enumerate_limit, self.bucket_limit,

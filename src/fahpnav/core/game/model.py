@@ -69,8 +69,8 @@ class Limits:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"solver limit {name} must be an integer >= 0, got {v!r}")
-        if not 1 <= self.dfs_cache_bits <= 24:
-            raise ValueError(f"solver limit dfs_cache_bits must be in 1..24, got "
+        if not 1 <= self.dfs_cache_bits <= 20:  # 2 ** 20 keys: 8 MB per robot, for each game
+            raise ValueError(f"solver limit dfs_cache_bits must be in 1..20, got "
                              f"{self.dfs_cache_bits!r}")
 
 

@@ -264,7 +264,9 @@ def solve(game: Game, rule: str = "utilitarian", limits: Limits = LIMITS) -> Gam
     Raises ``InfeasibleGame`` if no compatible joint choice exists (for
     ``nash-bargaining``: no compatible individually rational one). Past ``limits.node_limit``
     nodes in one search it returns the best choice known (``greedy`` if none), with
-    ``exact=False`` (and ``optimal=True`` if only the tie-break was left). Games of more
+    ``exact=False`` (and ``optimal=True`` if only the tie-break was left); likewise past
+    ``limits.dfs_node_limit`` nodes of the compiled sum search (``optimal=False``; if it
+    met no choice, the Python searches run instead). Games of more
     than ``limits.max_exact_robots`` robots get ``anytime`` (``exact=False``, ``optimal=False``).
     """
     if game.n > limits.max_exact_robots:
