@@ -409,7 +409,9 @@ def main(argv=None) -> int:
     if "kernels" not in skip:
         sec["kernels"] = bench_kernels(opts["calls"], opts["kernel_repeats"])
     if "recorded" not in skip:
-        sec["recorded"] = bench_recorded.section(QUICK_SIZES if args.quick else (200, 1000))
+        # the whole runs' sizes if given, else two (a crowd, and the issue's 1,000 robots)
+        sec["recorded"] = bench_recorded.section(
+            parse_sizes(args.sizes) if args.sizes else QUICK_SIZES if args.quick else (200, 1000))
     if "reproduce" not in skip:
         repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0)
         demo = None if args.quick else bench_command("demo", ["demo", "--seeds", "3"],
