@@ -193,17 +193,21 @@ def _pair_bound(dom, qs, fmask, start, n):  # pragma: no cover - compiled
 
 
 @jit
+def _cmp(a, b):  # pragma: no cover - compiled
+    """-1, 0 or 1: vector a before, equal to or after b, lexicographically."""
+    for r in range(len(a)):
+        if a[r] != b[r]:
+            return -1 if a[r] < b[r] else 1
+    return 0
+
+
+@jit
 def _better(sm, loss, idx, bsm, bloss, bidx):  # pragma: no cover - compiled
     """The key (sum, loss vector, indices) of one choice below another's."""
     if sm != bsm:
         return sm < bsm
-    for r in range(len(loss)):
-        if loss[r] != bloss[r]:
-            return loss[r] < bloss[r]
-    for r in range(len(idx)):
-        if idx[r] != bidx[r]:
-            return idx[r] < bidx[r]
-    return False
+    c = _cmp(loss, bloss)
+    return c < 0 if c else _cmp(idx, bidx) < 0
 
 
 @entry
@@ -329,12 +333,7 @@ def dfs_sum(q, size, allowed, pi, pj, comp, node_limit, cache_bits):  # pragma: 
                     bloss[:] = loss
                     bidx[:] = idx
                 continue
-            worse = False
-            for r in range(n):
-                if loss[r] != bloss[r]:
-                    worse = loss[r] > bloss[r]
-                    break
-            if worse:
+            if _cmp(loss, bloss) > 0:
                 continue
         if x + 1 < n:
             i = _slot(tkey, tdep, x + 1, dom[x + 1], False)
