@@ -340,3 +340,21 @@ def test_a_goal_beside_a_parked_robot_keeps_its_route(gap):
     path = follow(rt, world, s, g, check=reachable(world, rt.need))
     assert not rt.blind[0] and np.allclose(path[-1], g)
     assert length(path) >= 2 * math.hypot(10, 15 + rm.rho) - 1e-6  # round the wall's end
+
+
+def test_shared_roadmaps_are_kept_per_equal_world_and_read_only():
+    """``Roadmap.shared``: every planner reset built a roadmap; an equal world (here parsed
+    twice from the same file) gets the one already built, which nothing can change."""
+    from fahpnav.io.scenarios import load_scenario
+
+    a, b = load_scenario("sim3-1").world, load_scenario("sim3-1").world
+    assert a is not b and a == b
+    rm = route.Roadmap.shared(a, 1.1, 0.5)
+    assert route.Roadmap.shared(b, 1.1, 0.5) is rm
+    assert route.Roadmap.shared(a, 1.1, 0.25) is not rm  # another margin, another roadmap
+    fresh = route.Roadmap.build(b, 1.1, 0.5)
+    assert np.array_equal(fresh.points, rm.points)
+    assert (fresh.graph != rm.graph).nnz == 0
+    for arr in (rm.points, rm.dirs, rm.graph.data, rm.raster.lb, rm.raster.ub):
+        with pytest.raises(ValueError):
+            arr[...] = 0

@@ -93,7 +93,7 @@ class RouteMixin:
         self.routes = None
         self._routed = np.full(scenario.n, cfg.route == "geodesic")
         if cfg.route in ("geodesic", "auto"):
-            rm = Roadmap.build(scenario.world, float(scenario.radii().max()),
+            rm = Roadmap.shared(scenario.world, float(scenario.radii().max()),
                                cfg.route_margin)
             self.routes = Routes(rm, scenario.goals(), scenario.starts())
         self._route_after = int(getattr(cfg, "route_after", 0))

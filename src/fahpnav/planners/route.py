@@ -19,6 +19,7 @@ else a re-plan (appended: storage grows with re-plans, ~0.1 % of robot-cycles).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -57,6 +58,7 @@ TUBE_CAP = 2.0  # tubes measured by exact tests: at most this many radii of slac
 #: Route search budget |s - g| + L, L = DETOUR0 |s - g| + DETOUR_MIN R at first (warehouse
 #: detours average ~5 %), x DETOUR_GROW until found or the ellipse holds all.
 DETOUR0, DETOUR_MIN, DETOUR_GROW = 0.1, 10.0, 3.0
+SHARED = 4  # roadmaps ``Roadmap.shared`` keeps (worlds x radii x margins in use)
 
 
 class Raster:
@@ -226,7 +228,17 @@ class Roadmap:
         graph = csr_matrix((np.r_[w, w], (np.r_[pairs[:, 0], pairs[:, 1]],
                                           np.r_[pairs[:, 1], pairs[:, 0]])), shape=(n, n))
         stats["edges"] = len(pairs)
+        for a in (pts, dirs, graph.data, graph.indices, graph.indptr, raster.lb, raster.ub):
+            a.flags.writeable = False  # shared between runs (``shared``): read-only
         return cls(world, float(radius), rho, pts, dirs, graph, tree, raster, stats)
+
+    @staticmethod
+    @functools.lru_cache(maxsize=SHARED)
+    def shared(world, radius: float, margin: float = 1.0, nearest: int = NEAREST):
+        """``build``, kept for the next run on an equal world (``World`` compares by
+        value): every reset of a planner built one, and ``reproduce`` resets hundreds of
+        times on Sim III's one warehouse (each robot alone, every column and seed)."""
+        return Roadmap.build(world, radius, margin, nearest)
 
     def connect(self, points, need, k=NEAREST):
         """(row, vertex, length), sorted by row: the vertices among the nearest a disk of
