@@ -121,10 +121,9 @@ class SafetyMonitor:
         np.minimum.at(self.min_sep, i, dmin)
         np.minimum.at(self.min_sep, j, dmin)
         depth = radii[i] + radii[j] - dmin
-        for a, b, dep, tt in zip(i, j, depth, tmin, strict=True):
-            if dep > COLLISION_TOL * max(radii[a], radii[b]):
-                self.collisions.append({"t": (k + tt / m) * s.dt, "robots": [int(a), int(b)],
-                                        "depth": float(dep)})
+        for e in np.flatnonzero(depth > COLLISION_TOL * np.maximum(radii[i], radii[j])):
+            self.collisions.append({"t": (k + tmin[e] / m) * s.dt,
+                                    "robots": [int(i[e]), int(j[e])], "depth": float(depth[e])})
 
     def safety(self) -> np.ndarray:
         """Each robot's mean safety score over its driving cycles (100 if it never drove)."""
