@@ -81,8 +81,9 @@ def jam():
 def test_figure_has_units_legend_and_marks_who_did_not_arrive(swap, jam):
     assert not jam.arrived.all()
     fig = plot_results([swap, jam], titles=["ours", "fahp"], ncols=2)
-    for ax in fig.axes:
-        assert ax.get_xlabel() == "x (px)" and ax.get_ylabel() == "y (px)"
+    # the same world in each panel: x labelled under both, y on the left one only
+    assert [(ax.get_xlabel(), ax.get_ylabel()) for ax in fig.axes] == \
+        [("x (px)", "y (px)"), ("x (px)", "")]
     labels = _legend_labels(fig)
     assert {"path", "start", "goal", "did not arrive (stuck or timed out)"} <= set(labels)
     assert any("to scale" in t for t in labels)
@@ -137,6 +138,20 @@ def test_figure_keeps_the_worlds_aspect_ratio(tmp_path, name):
     for blank in ((img > 250).all(axis=1), (img > 250).all(axis=0)):
         runs = np.diff(np.flatnonzero(np.diff(np.r_[0, blank.astype(int), 0])))[::2]
         assert runs.max(initial=0) < 0.06 * len(blank), (name, runs)
+
+
+def test_only_the_outer_panels_carry_tick_labels(swap):
+    """Seven panels in rows of four (the report's): y tick labels on the left column, x
+    tick labels under each panel with none below it (the fourth column's top one too)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = plot_results([swap] * 7, ncols=4)
+    FigureCanvasAgg(fig).draw()
+    shown = [(any(t.get_visible() and t.get_text() for t in ax.get_xticklabels()),
+              any(t.get_visible() and t.get_text() for t in ax.get_yticklabels()))
+             for ax in fig.axes[:7]]
+    assert shown == [(False, True), (False, False), (False, False), (True, False),
+                     (True, True), (True, False), (True, False)]
 
 
 def test_titles_never_overlap_the_panel_above():

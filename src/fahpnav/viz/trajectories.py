@@ -11,6 +11,8 @@ Kept at the edge: ``import fahpnav`` never imports matplotlib; this module does.
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
@@ -22,7 +24,8 @@ from ..io.files import atomic_write
 from ..sim.obstacles import Circle, Rect
 from .style import LABEL_MAX, MARK, figure_size, legend_handles, robot_colors, units
 
-__all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "blank_figure",
+__all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "figure_png",
+           "blank_figure",
            "sim1_figure", "robot_colors", "units", "label_axes", "draw_markers",
            "draw_collisions"]
 
@@ -130,6 +133,18 @@ def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
     return kinds
 
 
+def _outer_labels(ax, left: bool, bottom: bool) -> None:
+    """Tick labels and axis labels on the outer panels only (every panel shows the same
+    world): the left column's y, the x of a panel with none below it. Half the text of a
+    7-panel figure: a tenth less drawing time (farm-bench, 4 draws of sim2-12's figure)."""
+    if not left:
+        ax.set_ylabel("")
+        ax.tick_params(labelleft=False)
+    if not bottom:
+        ax.set_xlabel("")
+        ax.tick_params(labelbottom=False)
+
+
 def _legend(fig, kinds, ncol: int = 6) -> None:
     handles = legend_handles(kinds)
     fig.legend(*zip(*handles, strict=True), loc="outside lower center", ncol=min(ncol,
@@ -150,6 +165,7 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     for k, ax in enumerate(axes.flat):
         if k < n:
             kinds |= plot_result(ax, results[k], title=titles[k] if titles else None)
+            _outer_labels(ax, k % ncols == 0, k + ncols >= n)
         else:
             ax.axis("off")
     if suptitle:
@@ -158,11 +174,18 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     return fig
 
 
+def figure_png(fig) -> bytes:
+    """The figure as PNG bytes, cropped to what is drawn (no white bands whatever the
+    figure size)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight", pad_inches=0.08)
+    return buf.getvalue()
+
+
 def save_figure(fig, path) -> None:
-    """Save as PNG atomically (temporary file, then rename), cropped to what is drawn (no
-    white bands whatever the figure size)."""
+    """Save as PNG (``figure_png``) atomically: temporary file, then rename."""
     with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110, bbox_inches="tight", pad_inches=0.08)
+        fh.write(figure_png(fig))
 
 
 def blank_figure(text: str) -> Figure:
