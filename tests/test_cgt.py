@@ -11,6 +11,7 @@ from fahpnav.planners import fahp_cgt as cgt
 from fahpnav.planners import make_planner, planner_for
 from fahpnav.planners.game_round import pass_sides as _pass_sides
 from fahpnav.sim import simulate
+from fahpnav.sim.engine import Simulation
 from fahpnav.sim.scenario import from_dict
 
 
@@ -229,3 +230,25 @@ def test_batched_games_do_not_depend_on_the_block_size():
     split = simulate(s, make_planner("fahp-cgt", {"batch_elems": 1}), seed=3)
     np.testing.assert_array_equal(whole.trajectories, split.trajectories)
     assert whole.extras["games"] > 10
+
+
+def test_a_robot_alone_does_not_depend_on_the_games_settings():
+    """``FahpCgtConfig.GAME_ONLY``: a robot driving alone plays no game, so changing any
+    of those fields leaves its run as it is (reproduce shares alone runs on this)."""
+    from fahpnav.planners.fahp_cgt import FahpCgtConfig
+    from fahpnav.planners.registry import planner_for, solo_params
+
+    s = load_scenario("sim3-1")
+    solo = s.with_(robots=s.robots[:1])
+    changed = {"rule": "nash-loss", "batch_robots": 1, "batch_elems": 7, "node_limit": 3,
+               "enumerate_limit": 0, "bucket_limit": 0, "max_exact_robots": 1,
+               "dfs_node_limit": 0, "dfs_cache_bits": 1}
+    assert set(changed) == FahpCgtConfig.GAME_ONLY
+    base = Simulation(solo, planner_for(solo, "fahp-cgt")).run(0)
+    for key, value in changed.items():
+        sim = Simulation(solo, planner_for(solo, "fahp-cgt", **{key: value}))
+        res = sim.run(0)
+        assert np.array_equal(res.trajectories, base.trajectories), key
+        assert sim.planner.stats["games"] == 0
+    assert solo_params("fahp-cgt", changed | {"horizon": 3}) == {"horizon": 3}
+    assert solo_params("orca", {"rule": 1}) == {"rule": 1}  # ORCA has no game fields

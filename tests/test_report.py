@@ -86,3 +86,56 @@ def test_the_paper_profile_column_is_in_the_report_and_shows_its_collisions(tmp_
     assert paper["status"] == "ok" and paper["collisions"] > 0  # eq. 23 on end points
     ours = data["sim2-4"]["planners"]["fahp-cgt (ours)"]
     assert ours["collisions"] == 0 and ours["exact"]["metric_620"] > ours["exact"]["metric"]
+
+
+def test_columns_that_differ_only_in_the_game_share_their_alone_runs(tmp_path):
+    """Sim III's alone paths (Table 8's baseline) run once per distinct planner set-up: our
+    rule columns differ only in the game's rule, which a robot alone never plays, so they
+    share ours; each shared path equals the one computed for that column directly."""
+    from fahpnav.experiments import reproduce as rp
+    from fahpnav.experiments.run import alone_paths
+
+    jobs = rp._jobs(["sim3-1"], 1, None, ("holonomic",))
+    alone = [j for j in jobs if j[0] == "alone"]
+    labels = {j[2] for j in alone}
+    assert labels == set(VARIANTS) - {"nash-bargaining", "nash-loss (eq. 21)"}
+    assert len(alone) == 2 * len(labels)  # the exact run and one noise run each
+    assert jobs[:len(alone)] == alone  # handed out first: the longest jobs
+    reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim3-1"], workers=1)
+    data = json.loads((tmp_path / "results.json").read_text())["sim3-1"]["planners"]
+    s = load_scenario("sim3-1").with_(noise=0.0)
+    for label in ("nash-bargaining", "nash-loss (eq. 21)"):
+        planner, params = VARIANTS[label]
+        direct = alone_paths(s, 0, planner, params)
+        assert data[label]["alone_path_length_exact"] == direct.tolist()
+        assert data[label]["alone_path_length_exact"] == \
+            data["fahp-cgt (ours)"]["alone_path_length_exact"]
+
+
+def test_figure_jobs_wait_for_every_scenario_they_show():
+    """A figure is drawn as soon as its scenarios' cells are in (``reproduce`` draws them
+    while the other runs go on): a scenario without cells has none yet, and Sim I's map
+    depends on both preferences."""
+    from fahpnav.experiments.report import figure_jobs
+
+    res = {"status": "ok", "result": object()}
+    cells = {("sim1-dist", label, "holonomic"): res for label in
+             ("fahp-cgt (ours)", "paper as printed", "orca", "hrvo")}
+    names = ["sim1-dist", "sim1-safety", "sim2-2"]
+    jobs = {j[0]: j for j in figure_jobs(names, cells, "holonomic")}
+    assert set(jobs) == {"sim1", "sim1-dist"}  # nothing of sim2-2 or sim1-safety yet
+    assert jobs["sim1"][1] == {"sim1-dist", "sim1-safety"}  # waits for both
+    assert jobs["sim1-dist"][1] == {"sim1-dist"} and len(jobs["sim1-dist"][2]) == 4
+    assert jobs["sim1"][3] is None and [t for t, _ in jobs["sim1"][2]] == ["RM_dist"]
+
+
+def test_the_report_embeds_the_figures_it_writes(tmp_path):
+    """The figures drawn while the runs go on are the files written and the pictures in
+    report.html, each once."""
+    import base64
+    import re
+
+    reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim2-2"], workers=2)
+    html = (tmp_path / "report.html").read_text()
+    embedded = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", html)
+    assert [base64.b64decode(e) for e in embedded] == [(tmp_path / "sim2-2.png").read_bytes()]

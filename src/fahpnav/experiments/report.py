@@ -13,7 +13,7 @@ import numpy as np
 from ..io.files import atomic_write, jsonable, write_json
 from .paper import PAPER, PAPER_UNIT, SIM1_VARIANTS, VARIANTS
 
-__all__ = ["write_report", "cell_text", "paper_text"]
+__all__ = ["write_report", "cell_text", "paper_text", "draw_figure", "figure_jobs"]
 
 
 def _ms(values, fmt=".2f") -> str:
@@ -117,33 +117,56 @@ def _tag(kin: str) -> str:
     return "" if kin == "holonomic" else f"-{kin}"
 
 
-def draw_figure(job) -> None:
-    """One figure of the report, ``(path, results, titles)`` (a scenario's columns) or
-    ``(path, sim1, None)`` (Sim I's two preferences), drawn and saved: a job for a pool."""
-    from ..viz.trajectories import plot_results, save_figure, sim1_figure
+def draw_figure(job) -> tuple[str, bytes]:
+    """One figure of the report, ``(stem, scenarios, results, titles)`` (a ``figure_jobs``
+    entry; ``titles`` None for Sim I's two preferences on one map), as ``(stem, PNG
+    bytes)``. A job for a pool: it touches no file."""
+    from ..viz.trajectories import figure_png, plot_results, sim1_figure
 
-    path, results, titles = job
+    stem, _, results, titles = job
     if titles is None:
-        save_figure(sim1_figure(results), path)
-    else:
-        save_figure(plot_results(results, ncols=min(4, len(results)), titles=titles,
-                                 size=4.0), path)
+        return stem, figure_png(sim1_figure(results))
+    return stem, figure_png(plot_results(results, ncols=min(4, len(results)),
+                                         titles=titles, size=4.0))
+
+
+def figure_jobs(names, cells: dict, kin: str) -> list[tuple[str, frozenset, list, list | None]]:
+    """The figures of one kinematics' table, in the report's order: ``(file stem, the
+    scenarios whose cells it shows, results, titles)`` (``draw_figure``'s jobs). A scenario's
+    figure holds each column that ran; Sim I's map, first, both preferences of ours. Cells
+    not yet in ``cells`` are left out (``reproduce`` draws a figure once its scenarios are
+    all in)."""
+    jobs: list[tuple[str, frozenset, list, list | None]] = []
+    sim1 = []
+    for name in names:
+        variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
+        ran = [(label, cells[name, label, kin]["result"]) for label in variants
+               if (name, label, kin) in cells and cells[name, label, kin]["status"] == "ok"]
+        if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
+            sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
+        if ran:
+            jobs.append((f"{name}{_tag(kin)}", frozenset([name]), [r for _, r in ran],
+                         [label for label, _ in ran]))
+    if sim1:
+        jobs.insert(0, (f"sim1{_tag(kin)}", frozenset(n for n in names if
+                                                       n.startswith("sim1")), sim1, None))
+    return jobs
 
 
 def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
-                 kinematics=("holonomic",), pool=None) -> str:
+                 kinematics=("holonomic",), pool=None, drawn: dict | None = None) -> str:
     """report.md, report.html, results.json and the figures; returns the table(s): one per
     kinematics (``cells`` keyed by (scenario, column, kinematics)); results.json holds the
     first one's under each scenario's ``planners`` and every one's under ``kinematics``.
-    ``pool``: an executor (``executors.make_executor``) to draw the figures in, else this
-    process."""
+    ``drawn``: figures already drawn (file stem -> PNG bytes, ``draw_figure``'s); the others
+    are drawn in ``pool`` (an executor, ``executors.make_executor``), else this process."""
     data: dict = {}
-    jobs: list[tuple[Path, list, list[str] | None]] = []  # draw_figure's
     tables: list = []
-    figures: list[tuple[str, str, str]] = []
+    figures: list[tuple[str, str, str]] = []  # (file stem, scenario or sim1, kinematics)
+    jobs: list = []
     cols = list(VARIANTS)
     for kin in kinematics:
-        rows, sim1, first = [], [], len(figures)
+        rows = []
         for name in names:
             variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
             mine = {label: cells[name, label, kin] for label in variants}
@@ -152,22 +175,18 @@ def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
             entry = data.setdefault(name, {"paper": PAPER[name], "planners": planners,
                                            "kinematics": {}})
             entry["kinematics"][kin] = {"planners": planners}
-            best = _best(name, mine)
             rows.append((name, paper_text(name),
-                         {k: cell_text(name, v) for k, v in mine.items()}, best))
-            ran = [(k, v["result"]) for k, v in mine.items() if v["status"] == "ok"]
-            if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
-                sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
-            if ran:
-                jobs.append((out / f"{name}{_tag(kin)}.png", [r for _, r in ran],
-                             [k for k, _ in ran]))
-                figures.append((f"{name}{_tag(kin)}", name, kin))
-        if sim1:
-            jobs.append((out / f"sim1{_tag(kin)}.png", sim1, None))
-            figures.insert(first, (f"sim1{_tag(kin)}", "sim1", kin))
+                         {k: cell_text(name, v) for k, v in mine.items()}, _best(name, mine)))
         tables.append((kin, rows))
-    for _ in (map if pool is None else pool.map_unordered)(draw_figure, jobs):
-        pass  # the files are the figures
+        for job in figure_jobs(names, cells, kin):
+            jobs.append(job)
+            figures.append((job[0], job[0].removesuffix(_tag(kin)), kin))
+    pngs = dict(drawn or {})
+    todo = [j for j in jobs if j[0] not in pngs]
+    pngs.update((map if pool is None else pool.map_unordered)(draw_figure, todo))
+    for stem, _, _ in figures:
+        with atomic_write(out / f"{stem}.png", "wb") as fh:
+            fh.write(pngs[stem])
     legend = _legend(seeds, profile)
     text = []
     for kin, rows in tables:
@@ -185,12 +204,12 @@ def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
     with atomic_write(out / "report.md") as fh:
         fh.write(md)
     with atomic_write(out / "report.html") as fh:
-        fh.write(_html(legend, tables, cols, figures, out))
+        fh.write(_html(legend, tables, cols, figures, pngs))
     write_json(out / "results.json", jsonable(data))
     return table
 
 
-def _html(legend, tables, cols, figures, out) -> str:
+def _html(legend, tables, cols, figures, pngs) -> str:
     th = "".join(f"<th>{html.escape(c)}</th>" for c in ["scenario", "paper (quoted)", *cols])
     parts = []
     for kin, rows in tables:
@@ -203,7 +222,7 @@ def _html(legend, tables, cols, figures, out) -> str:
         parts.append(f"{title}<table><tr>{th}</tr>{trs}</table>")
     imgs = "".join(
         f"<figure><img alt='{f}' src='data:image/png;base64,"
-        f"{base64.b64encode((out / f'{f}.png').read_bytes()).decode()}'/>"
+        f"{base64.b64encode(pngs[f]).decode()}'/>"
         f"<figcaption>{html.escape(_caption(n, k))}</figcaption></figure>"
         for f, n, k in figures)
     return ("<!doctype html><html><head><meta charset='utf-8'><title>fahpnav reproduction"

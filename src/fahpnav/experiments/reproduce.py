@@ -11,12 +11,14 @@ results.json); it returns the summary table.
 
 from __future__ import annotations
 
+import collections
+import functools
 from pathlib import Path
 
 import numpy as np
 
 from ..io.scenarios import load_scenario
-from ..planners.registry import planner_for
+from ..planners.registry import planner_for, solo_params
 from .executors import make_executor
 from .paper import PAPER, PAPER_UNIT, SIM1_VARIANTS, VARIANTS
 from .progress import Bar
@@ -28,28 +30,59 @@ def _variants(name: str) -> dict:
     return SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
 
 
+@functools.lru_cache(maxsize=64)
 def _scenario(name: str, profile: str | None = None, kinematics: str = "holonomic"):
+    """A bundled scenario (frozen) read once per process: every job of it parsed it anew."""
     s = load_scenario(name).with_kinematics(kinematics)
     return s if profile is None else s.with_planner(profile=profile)
 
 
+def _solo(name: str, label: str) -> tuple:
+    """What a column's alone runs depend on beyond the scenario: its planner and the
+    parameters that matter to a robot alone (``registry.solo_params``). Columns that differ
+    only in the game's settings (our rule columns) share their alone runs."""
+    planner, params = _variants(name)[label]
+    return planner, tuple(sorted(solo_params(planner, params).items()))
+
+
 def _one_run(job):
-    """One run: ``(scenario, column label, k, profile, kinematics)`` with k = 0 the exact
-    run and
-    k >= 1 noise seed k - 1. Returns ``(job, result, alone, None)`` or ``(job, None, None,
-    error)`` (a planner that fails is a cell, not a crash); ``alone``: Sim III's paths of
-    each robot driving alone, same planner, parameters and noise seed (Table 8)."""
-    name, label, k, profile, kin = job
+    """One job: ``(kind, scenario, column label, k, profile, kinematics)`` with k = 0 the
+    exact run and k >= 1 noise seed k - 1. ``kind`` ``run``: the run, a ``SimResult``;
+    ``alone``: Sim III's paths of each robot driving alone, same planner, parameters and
+    noise (Table 8), an array. Returns ``(job, output, None)`` or ``(job, None, error)``
+    (a planner that fails is a cell, not a crash)."""
+    kind, name, label, k, profile, kin = job
     planner, params = _variants(name)[label]
     try:
         s = _scenario(name, profile, kin)
         seed, noise = (0, 0.0) if k == 0 else (k - 1, None)
-        res = run_scenario(s, seed=seed, noise=noise, planner=planner_for(s, planner, **params))
-        alone = (alone_paths(s.with_(noise=res.noise), seed, planner, params)
-                 if name.startswith("sim3") else None)
+        if kind == "alone":  # the run's own noise: none for the exact run
+            return job, alone_paths(s.with_(noise=0.0) if k == 0 else s, seed, planner,
+                                    params), None
+        return job, run_scenario(s, seed=seed, noise=noise,
+                                 planner=planner_for(s, planner, **params)), None
     except Exception as exc:  # noqa: BLE001 - reported, the others still run
-        return job, None, None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    return job, res, alone, None
+        return job, None, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+def _alone_job(job: tuple) -> tuple | None:
+    """A Sim III run's alone job: the same scenario, noise run, profile and kinematics, for
+    the first column with the run's ``_solo`` (its label stands for them all)."""
+    _, name, label, k, profile, kin = job
+    if not name.startswith("sim3"):
+        return None
+    first = next(c for c in _variants(name) if _solo(name, c) == _solo(name, label))
+    return ("alone", name, first, k, profile, kin)
+
+
+def _jobs(names, seeds: int, profile, kins) -> list[tuple]:
+    """Every run and every distinct alone job; the longest first (the alone jobs, then
+    Sim III's runs), so the last to finish are short and neither core waits long at the
+    end."""
+    runs = [("run", n, label, k, profile, kin) for kin in kins for n in names
+            for label in _variants(n) for k in range(1 + seeds)]
+    alone = dict.fromkeys(a for a in map(_alone_job, runs) if a is not None)
+    return sorted([*alone, *runs], key=lambda j: (j[0] != "alone", not j[1].startswith("sim3")))
 
 
 def metric(name: str, res, alone=None) -> float | None:
@@ -113,19 +146,83 @@ def reproduce(out, seeds: int = 5, progress: bool = True, scenarios=None,
     out = Path(out)
     names = list(scenarios or PAPER)
     kins = tuple(kinematics)
-    jobs = [(n, label, k, profile, kin) for kin in kins for n in names
-            for label in _variants(n) for k in range(1 + seeds)]
-    # the longest first (Sim III also drives each robot alone): the last runs to finish
-    # are short ones, so neither core waits long for the other at the end
-    jobs.sort(key=lambda j: not j[0].startswith("sim3"))
-    done = {}
+    jobs = _jobs(names, seeds, profile, kins)
+    book = _Book(names, seeds, profile, jobs)
     with make_executor("local", workers) as pool:
         with Bar(len(jobs), "reproduce", progress) as bar:
-            for job, res, alone, err in pool.map_unordered(_one_run, jobs):
-                done[job] = (res, alone, err)
-                bar.step(f"{job[0]} {job[1].split(' ')[0]}")
-        cells = {(name, label, kin): _cell(name, [done[(name, label, k, profile, kin)]
-                                                  for k in range(1 + seeds)])
-                 for kin in kins for name in names for label in _variants(name)}
+            for job, output, err in pool.map_unordered(_task, book.feed(jobs)):
+                if book.take(job, output, err):
+                    bar.step(f"{job[1]} {job[2].split(' ')[0]}" + (" alone" if job[0] ==
+                                                                    "alone" else ""))
+        # the figures that became ready after the last run was handed out
+        for job, output, err in pool.map_unordered(_task, list(book.ready)):
+            book.take(job, output, err)
         out.mkdir(parents=True, exist_ok=True)  # only now: a failed or stopped run leaves none
-        return write_report(out, names, cells, seeds, profile, kins, pool)  # figures too
+        return write_report(out, names, book.cells, seeds, profile, kins, pool, book.drawn)
+
+
+def _task(item):
+    """A pool's job: a run or alone job (``_one_run``), or ``("figure", figure job)``
+    (``report.draw_figure``: the PNG bytes, drawn while other runs go on)."""
+    if item[0] == "figure":
+        from .report import draw_figure
+
+        return item, draw_figure(item[1])[1], None
+    return _one_run(item)
+
+
+class _Book:
+    """What ``reproduce`` has: the jobs' outputs, the cells of every scenario whose jobs
+    have all come in, the figures drawn, and ``ready``, the figure jobs whose scenarios are
+    all complete and that are not yet handed out (``feed`` hands them out first)."""
+
+    def __init__(self, names, seeds: int, profile, jobs):
+        self.names, self.seeds, self.profile = names, seeds, profile
+        self.done: dict = {}
+        self.cells: dict = {}
+        self.drawn: dict[str, bytes] = {}
+        self.left = collections.Counter((j[1], j[5]) for j in jobs)  # (scenario, kin)
+        self.ready: collections.deque = collections.deque()
+        self.queued: set[str] = set()
+
+    def feed(self, jobs):
+        runs = iter(jobs)
+        while True:
+            if self.ready:
+                yield self.ready.popleft()
+            elif (job := next(runs, None)) is not None:
+                yield job
+            else:
+                return
+
+    def take(self, job, output, err) -> bool:
+        """Store one job's output; True for a run or alone job (a figure: False)."""
+        if job[0] == "figure":
+            self.drawn[job[1][0]] = output
+            return False
+        self.done[job] = (output, err)
+        key = (job[1], job[5])
+        self.left[key] -= 1
+        if not self.left[key]:
+            self._complete(*key)
+        return True
+
+    def runs(self, name, label, kin):
+        """A cell's ``[(result, alone, error)]``, exact run first."""
+        out = []
+        for k in range(1 + self.seeds):
+            job = ("run", name, label, k, self.profile, kin)
+            res, err = self.done[job]
+            alone, alone_err = self.done.get(_alone_job(job), (None, None))
+            out.append((res, alone, err or alone_err))
+        return out
+
+    def _complete(self, name, kin) -> None:
+        from .report import figure_jobs
+
+        for label in _variants(name):
+            self.cells[name, label, kin] = _cell(name, self.runs(name, label, kin))
+        for fig in figure_jobs(self.names, self.cells, kin):
+            if fig[0] not in self.queued and all(not self.left[n, kin] for n in fig[1]):
+                self.queued.add(fig[0])
+                self.ready.append(("figure", fig))

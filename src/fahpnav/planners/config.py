@@ -95,6 +95,10 @@ class Config:
     field values that differ from the field defaults)."""
 
     PROFILES: ClassVar[dict[str, dict[str, Any]]] = {"fahpnav": {}}
+    #: Fields that only matter when robots meet (the game's rule and its solver): a robot
+    #: driving alone never plays a game, so its path cannot depend on them. ``reproduce``
+    #: runs Sim III's alone paths once for columns that differ only in these (tested).
+    GAME_ONLY: ClassVar[frozenset[str]] = frozenset()
 
     profile: str = param("fahpnav", "a set of defaults: 'fahpnav' (ours, every addition on) "
                          "or 'paper' (the method as printed, docs/paper-profile.md)", "any")

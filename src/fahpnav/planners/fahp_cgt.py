@@ -63,6 +63,9 @@ class FahpCgtConfig(FahpConfig):
     exclusion of colliding pairs, the arbitration rule, and the solver's limits."""
 
     PROFILES = {"fahpnav": {}, "paper": PAPER_CGT}
+    GAME_ONLY = frozenset({"rule", "batch_robots", "batch_elems", "node_limit",
+                           "enumerate_limit", "bucket_limit", "max_exact_robots",
+                           "dfs_node_limit", "dfs_cache_bits"})
 
     safety: str = param(
         "static", "what the safety objective keeps clear of: 'all' the LiDAR sees (the "
