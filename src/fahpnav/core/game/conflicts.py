@@ -9,6 +9,58 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ..kernels import entry, jit
+
+
+@jit
+def _below(rx, ry, vx, vy, d2):  # pragma: no cover - compiled
+    """Does r + t v come within sqrt(d2) for some t in [0, 1]? The expressions of the numpy
+    formula this replaced, in its order (``t = -(v.r) / v.v`` clipped to [0, 1], 0 where
+    v = 0), with no fast-math: the same answers bit for bit (tests/test_conflicts.py)."""
+    vv = vx * vx + vy * vy
+    t = -(vx * rx + vy * ry) / vv if vv > 0 else 0.0
+    if t < 0.0:
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    cx, cy = rx + t * vx, ry + t * vy
+    return cx * cx + cy * cy < d2
+
+
+@entry
+def _pair_kernel(r0, di, dj, d2, out):  # pragma: no cover - compiled
+    for p in range(out.shape[0]):
+        rx, ry = r0[p, 0], r0[p, 1]
+        for a in range(out.shape[1]):
+            for b in range(out.shape[2]):
+                out[p, a, b] = _below(rx, ry, di[p, a, 0] - dj[p, b, 0],
+                                      di[p, a, 1] - dj[p, b, 1], d2[p])
+
+
+@entry
+def _clipped_kernel(r0, di, dj, hi, hj, d2, out):  # pragma: no cover - compiled
+    for p in range(out.shape[0]):
+        rx, ry = r0[p, 0], r0[p, 1]
+        for a in range(out.shape[1]):
+            dix, diy, ha = di[p, a, 0], di[p, a, 1], hi[p, a]
+            for b in range(out.shape[2]):
+                djx, djy, hb = dj[p, b, 0], dj[p, b, 1], hj[p, b]
+                m = ha if ha < hb else hb
+                vx, vy = m * (dix - djx), m * (diy - djy)
+                if _below(rx, ry, vx, vy, d2[p]):
+                    out[p, a, b] = True
+                else:  # then the one that goes on longer, alone
+                    out[p, a, b] = _below(rx + vx, ry + vy, (ha - m) * dix - (hb - m) * djx,
+                                          (ha - m) * diy - (hb - m) * djy, d2[p])
+
+
+def _prepared(r0, d_min, *arrays):
+    """Contiguous float64 copies (one compiled signature) and d_min squared per pair."""
+    r0 = np.ascontiguousarray(r0, float).reshape(-1, 2)
+    d2 = np.asarray(d_min, float).reshape(-1) ** 2
+    d2 = np.ascontiguousarray(np.broadcast_to(d2, (len(r0),)))
+    return (r0, *(np.ascontiguousarray(x, float) for x in arrays), d2)
+
 
 def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
     """Batched ``motion_conflicts``: ``(P, A, B)`` bool for P pairs at once.
@@ -16,30 +68,12 @@ def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
     ``r0`` (P, 2) is p_i - p_j, ``di`` (P, A, 2) and ``dj`` (P, B, 2) the displacements of
     each pair's two robots, ``d_min`` a scalar or (P,). True where the two come closer than
     ``d_min`` at some t in [0, 1] of the simultaneous linear motion. Closed form in relative
-    motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``.
+    motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``. Compiled (``_below``).
     """
-    r0 = np.asarray(r0, float).reshape(-1, 2)
-    di, dj = np.asarray(di, float), np.asarray(dj, float)
-    rx, ry = r0[:, 0, None, None], r0[:, 1, None, None]
-    vx = di[:, :, None, 0] - dj[:, None, :, 0]  # (P, A, B), component by component:
-    vy = di[:, :, None, 1] - dj[:, None, :, 1]  # several times faster than einsum here
-    vv = vx * vx + vy * vy
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(vv > 0, -(vx * rx + vy * ry) / vv, 0.0)
-    np.clip(t, 0.0, 1.0, out=t)
-    cx, cy = rx + t * vx, ry + t * vy
-    d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
-    return cx * cx + cy * cy < d2
-
-
-def _closest_below(rx, ry, vx, vy, d2) -> np.ndarray:
-    """Elementwise: does r + t v come within sqrt(d2) for some t in [0, 1]?"""
-    vv = vx * vx + vy * vy
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(vv > 0, -(vx * rx + vy * ry) / vv, 0.0)
-    np.clip(t, 0.0, 1.0, out=t)
-    cx, cy = rx + t * vx, ry + t * vy
-    return cx * cx + cy * cy < d2
+    r0, di, dj, d2 = _prepared(r0, d_min, di, dj)
+    out = np.empty((len(r0), di.shape[1], dj.shape[1]), dtype=bool)
+    _pair_kernel(r0, di, dj, d2, out)
+    return out
 
 
 def clipped_conflicts(r0, di, dj, hi, hj, d_min) -> np.ndarray:
@@ -47,19 +81,14 @@ def clipped_conflicts(r0, di, dj, hi, hj, d_min) -> np.ndarray:
     ``hi[a]`` cycles, robot j with ``dj[b]`` for ``hj[b]``, then each stands. ``r0`` (P, 2),
     ``di`` (P, A, 2), ``dj`` (P, B, 2), ``hi`` (P, A), ``hj`` (P, B), ``d_min`` a scalar or
     (P,). True where the disks come closer than ``d_min`` at some instant: both moving for
-    min(hi, hj) cycles, then the one that goes on longer alone."""
-    r0 = np.asarray(r0, float).reshape(-1, 2)
-    di, dj = np.asarray(di, float), np.asarray(dj, float)
-    hi, hj = np.asarray(hi, float)[:, :, None], np.asarray(hj, float)[:, None, :]
-    m = np.minimum(hi, hj)
-    rx, ry = r0[:, 0, None, None], r0[:, 1, None, None]
-    dix, diy = di[:, :, None, 0], di[:, :, None, 1]
-    djx, djy = dj[:, None, :, 0], dj[:, None, :, 1]
-    d2 = np.asarray(d_min, float).reshape(-1, 1, 1) ** 2
-    vx, vy = m * (dix - djx), m * (diy - djy)
-    out = _closest_below(rx, ry, vx, vy, d2)
-    wx, wy = (hi - m) * dix - (hj - m) * djx, (hi - m) * diy - (hj - m) * djy
-    return out | _closest_below(rx + vx, ry + vy, wx, wy, d2)
+    m = min(hi, hj) cycles, then the one that goes on longer alone. Compiled: numpy's
+    two dozen (P, A, B) temporaries were 7% of a 200-robot crowd's run."""
+    r0, di, dj, hi, hj, d2 = _prepared(r0, d_min, di, dj, hi, hj)
+    hi = np.ascontiguousarray(np.broadcast_to(hi, di.shape[:2]))
+    hj = np.ascontiguousarray(np.broadcast_to(hj, dj.shape[:2]))
+    out = np.empty((len(r0), di.shape[1], dj.shape[1]), dtype=bool)
+    _clipped_kernel(r0, di, dj, hi, hj, d2, out)
+    return out
 
 
 def endpoint_conflicts(r0, di, dj, d_min) -> np.ndarray:
