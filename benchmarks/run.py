@@ -162,20 +162,27 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
     return rows
 
 
-def bench_command(label: str, args: list[str], budget: float) -> dict:
-    """``fahpnav ARGS --out TMP`` once, wall time (``make demo`` runs ``demo --seeds 3``)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        say(f"{label}: fahpnav {' '.join(args)} ...")
-        t = time.perf_counter()
-        try:
-            p = subprocess.run([sys.executable, "-m", "fahpnav.cli", *args, "--out",
-                                tmp + "/out"], capture_output=True, text=True, timeout=budget)
-            ok = p.returncode == 0
-        except subprocess.TimeoutExpired:
-            ok = False
-        wall = time.perf_counter() - t
-    say(f"  {wall:.1f} s" + ("" if ok else " (failed or stopped)"))
-    return {"wall_s": wall, "ok": ok}
+def bench_command(label: str, args: list[str], budget: float, runs: int = 3) -> dict:
+    """``fahpnav ARGS --out TMP`` ``runs`` times, each in a fresh process: the median wall
+    time (``wall_s``) and every run's (``walls``); ``ok`` if every run exited 0 within the
+    ``budget`` (s, per run). ``make demo`` runs ``demo --seeds 3``."""
+    walls, ok = [], True
+    for k in range(runs):
+        with tempfile.TemporaryDirectory() as tmp:
+            say(f"{label} ({k + 1}/{runs}): fahpnav {' '.join(args)} ...")
+            t = time.perf_counter()
+            try:
+                p = subprocess.run([sys.executable, "-m", "fahpnav.cli", *args, "--out",
+                                    tmp + "/out"], capture_output=True, text=True,
+                                   timeout=budget)
+                ok &= p.returncode == 0
+            except subprocess.TimeoutExpired:
+                ok = False
+            walls.append(time.perf_counter() - t)
+        say(f"  {walls[-1]:.1f} s" + ("" if ok else " (failed or stopped)"))
+        if not ok:
+            break
+    return {"wall_s": float(np.median(walls)), "walls": walls, "ok": ok}
 
 
 def bench_games(count: int, alternatives: bool) -> str:
@@ -413,16 +420,21 @@ def main(argv=None) -> int:
         sec["recorded"] = bench_recorded.section(
             parse_sizes(args.sizes) if args.sizes else QUICK_SIZES if args.quick else (200, 1000))
     if "reproduce" not in skip:
-        repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0)
+        repro = bench_command("reproduce", ["reproduce", "--seeds", "1"], 1200.0,
+                              1 if args.quick else 3)
         demo = None if args.quick else bench_command("demo", ["demo", "--seeds", "3"],
                                                           1200.0)
+        def spread(r):
+            w = r["walls"]
+            return "one run" if len(w) == 1 else \
+                f"median of {len(w)} runs, {min(w):.1f}-{max(w):.1f} s"
         sec["reproduce"] = (f"`fahpnav reproduce --seeds 1` (every paper scenario, every "
-                            f"column; the exact run and one noise seed each), one run, wall "
-                            f"time: **{repro['wall_s']:.1f} s**"
+                            f"column; the exact run and one noise seed each), wall time: "
+                            f"**{repro['wall_s']:.1f} s** ({spread(repro)})"
                             + ("" if repro["ok"] else " (failed or stopped)") + "."
                             + ("" if demo is None else
                                f" `fahpnav demo --seeds 3` (what `make demo` runs, the install "
-                               f"aside): **{demo['wall_s']:.1f} s**."))
+                               f"aside): **{demo['wall_s']:.1f} s** ({spread(demo)})."))
     if "profile" not in skip:
         n = 50 if args.quick else 200
         sec["profile"] = (f"cProfile of a whole fahp-cgt run on the generated {n}-robot "
