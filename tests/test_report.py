@@ -139,3 +139,68 @@ def test_the_report_embeds_the_figures_it_writes(tmp_path):
     html = (tmp_path / "report.html").read_text()
     embedded = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", html)
     assert [base64.b64decode(e) for e in embedded] == [(tmp_path / "sim2-2.png").read_bytes()]
+
+
+def test_shared_alone_runs_carry_each_runs_own_noise(tmp_path):
+    """A noise run's alone paths are driven with the scenario's noise and seed (the exact
+    run's without): the seed metric of a column that shares ours equals the one computed
+    from that column's own run and alone paths."""
+    from fahpnav.experiments.reproduce import metric
+    from fahpnav.experiments.run import alone_paths, run_scenario
+    from fahpnav.planners.registry import planner_for
+
+    reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim3-1"], workers=1)
+    cell = json.loads((tmp_path / "results.json").read_text())["sim3-1"]["planners"][
+        "nash-loss (eq. 21)"]
+    s = load_scenario("sim3-1")
+    planner, params = VARIANTS["nash-loss (eq. 21)"]
+    res = run_scenario(s, seed=0, planner=planner_for(s, planner, **params))
+    assert res.noise > 0
+    assert cell["seeds"][0]["metric"] == metric("sim3-1", res, alone_paths(s, 0, planner,
+                                                                              params))
+
+
+def test_sim1_map_is_drawn_once_both_preferences_are_in(tmp_path):
+    """The pool draws a figure as soon as the runs it shows are in: Sim I's map shows both
+    preferences, so it must wait for the second (the same picture as drawn from the two
+    exact runs directly)."""
+    from fahpnav.experiments.report import draw_figure
+    from fahpnav.experiments.run import run_scenario
+    from fahpnav.planners.registry import planner_for
+
+    reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim1-dist", "sim1-safety"],
+              workers=2)
+    runs = []
+    for name in ("sim1-dist", "sim1-safety"):
+        s = load_scenario(name)
+        runs.append((f"RM_{name.split('-')[1]}",
+                     run_scenario(s, seed=0, noise=0.0, planner=planner_for(s, "fahp"))))
+    _, png = draw_figure(("sim1", frozenset(), runs, None))
+    assert (tmp_path / "sim1.png").read_bytes() == png
+
+
+def test_a_failed_alone_run_fails_the_cells_that_share_it():
+    """An alone job's error is the cell's, for every column that shares it; the other
+    columns stay, and the scenario's figure shows them."""
+    import fahpnav
+    from fahpnav.experiments import reproduce as rp
+
+    res = fahpnav.run("sim3-1", noise=0.0)  # stands for every run: a cell only reads it
+    jobs = rp._jobs(["sim3-1"], 0, None, ("holonomic",))
+    book = rp._Book(["sim3-1"], 0, None, jobs)
+    for job in jobs:
+        if job[0] == "run":
+            book.take(job, res, None)
+        elif job[2] == "fahp-cgt (ours)":
+            book.take(job, None, "alone run failed")
+        else:
+            book.take(job, np.full(res.scenario.n, 10.0), None)
+    shared = ("fahp-cgt (ours)", "nash-bargaining", "nash-loss (eq. 21)")
+    for label in VARIANTS:
+        cell = book.cells["sim3-1", label, "holonomic"]
+        assert cell["status"] == ("failed" if label in shared else "ok"), label
+        if label in shared:
+            assert cell["reason"] == "alone run failed"
+    (kind, fig), = book.ready
+    assert kind == "figure" and fig[0] == "sim3-1"
+    assert fig[3] == [c for c in VARIANTS if c not in shared]

@@ -358,3 +358,22 @@ def test_shared_roadmaps_are_kept_per_equal_world_and_read_only():
     for arr in (rm.points, rm.dirs, rm.graph.data, rm.raster.lb, rm.raster.ub):
         with pytest.raises(ValueError):
             arr[...] = 0
+
+
+def test_a_planner_reset_uses_the_shared_roadmap_and_drives_the_same():
+    """A second run in the same process takes the roadmap the first built (no rebuild),
+    and drives exactly as the first, whose roadmap was built fresh."""
+    from fahpnav.io.scenarios import load_scenario
+    from fahpnav.planners.registry import planner_for
+    from fahpnav.sim.engine import Simulation
+
+    s = load_scenario("sim3-1")
+    route.Roadmap.shared.cache_clear()
+    first = Simulation(s, planner_for(s))
+    a = first.run(0)
+    misses = route.Roadmap.shared.cache_info().misses
+    second = Simulation(s, planner_for(s))
+    b = second.run(0)
+    assert route.Roadmap.shared.cache_info().misses == misses  # nothing built again
+    assert second.planner.routes.rm is first.planner.routes.rm
+    assert np.array_equal(a.trajectories, b.trajectories)

@@ -45,7 +45,7 @@ def _clipped_kernel(r0, di, dj, hi, hj, d2, out):  # pragma: no cover - compiled
             dix, diy, ha = di[p, a, 0], di[p, a, 1], hi[p, a]
             for b in range(out.shape[2]):
                 djx, djy, hb = dj[p, b, 0], dj[p, b, 1], hj[p, b]
-                m = ha if ha < hb else hb
+                m = ha if (ha < hb or ha != ha) else hb  # np.minimum: NaN propagates
                 vx, vy = m * (dix - djx), m * (diy - djy)
                 if _below(rx, ry, vx, vy, d2[p]):
                     out[p, a, b] = True
@@ -54,12 +54,21 @@ def _clipped_kernel(r0, di, dj, hi, hj, d2, out):  # pragma: no cover - compiled
                                           (ha - m) * diy - (hb - m) * djy, d2[p])
 
 
-def _prepared(r0, d_min, *arrays):
-    """Contiguous float64 copies (one compiled signature) and d_min squared per pair."""
-    r0 = np.ascontiguousarray(r0, float).reshape(-1, 2)
+def _prepared(r0, di, dj, d_min, hi=None, hj=None):
+    """The inputs broadcast to their full shapes, (P, 2), (P, A, 2), (P, B, 2), (P,) and
+    (P, A), (P, B) (numpy's rules: a shape that does not broadcast raises ``ValueError``), as
+    contiguous float64 (one compiled signature), with d_min squared."""
+    r0 = np.asarray(r0, float).reshape(-1, 2)
+    di, dj = np.asarray(di, float), np.asarray(dj, float)
+    p = np.broadcast_shapes(r0.shape[:1], di.shape[:1], dj.shape[:1])[0]
+    a, b = di.shape[1], dj.shape[1]
     d2 = np.asarray(d_min, float).reshape(-1) ** 2
-    d2 = np.ascontiguousarray(np.broadcast_to(d2, (len(r0),)))
-    return (r0, *(np.ascontiguousarray(x, float) for x in arrays), d2)
+    out = [np.broadcast_to(x, shape) for x, shape in
+           ((r0, (p, 2)), (di, (p, a, 2)), (dj, (p, b, 2)), (d2, (p,)))]
+    if hi is not None:
+        out += [np.broadcast_to(np.asarray(hi, float), (p, a)),
+                np.broadcast_to(np.asarray(hj, float), (p, b))]
+    return [np.ascontiguousarray(x) for x in out]
 
 
 def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
@@ -70,7 +79,7 @@ def pair_conflicts(r0, di, dj, d_min) -> np.ndarray:
     ``d_min`` at some t in [0, 1] of the simultaneous linear motion. Closed form in relative
     motion: ``r(t) = r0 + t v``, ``t* = clip(-r0.v / v.v, 0, 1)``. Compiled (``_below``).
     """
-    r0, di, dj, d2 = _prepared(r0, d_min, di, dj)
+    r0, di, dj, d2 = _prepared(r0, di, dj, d_min)
     out = np.empty((len(r0), di.shape[1], dj.shape[1]), dtype=bool)
     _pair_kernel(r0, di, dj, d2, out)
     return out
@@ -83,9 +92,7 @@ def clipped_conflicts(r0, di, dj, hi, hj, d_min) -> np.ndarray:
     (P,). True where the disks come closer than ``d_min`` at some instant: both moving for
     m = min(hi, hj) cycles, then the one that goes on longer alone. Compiled: numpy's
     two dozen (P, A, B) temporaries were 7% of a 200-robot crowd's run."""
-    r0, di, dj, hi, hj, d2 = _prepared(r0, d_min, di, dj, hi, hj)
-    hi = np.ascontiguousarray(np.broadcast_to(hi, di.shape[:2]))
-    hj = np.ascontiguousarray(np.broadcast_to(hj, dj.shape[:2]))
+    r0, di, dj, d2, hi, hj = _prepared(r0, di, dj, d_min, hi, hj)
     out = np.empty((len(r0), di.shape[1], dj.shape[1]), dtype=bool)
     _clipped_kernel(r0, di, dj, hi, hj, d2, out)
     return out
