@@ -236,7 +236,8 @@ def test_a_robot_alone_does_not_depend_on_the_games_settings():
     """``FahpCgtConfig.GAME_ONLY``: a robot driving alone plays no game, so changing any
     of those fields leaves its run as it is (reproduce shares alone runs on this)."""
     from fahpnav.planners.fahp_cgt import FahpCgtConfig
-    from fahpnav.planners.registry import planner_for, solo_params
+    from fahpnav.planners.orca import OrcaConfig
+    from fahpnav.planners.registry import planner_for
 
     s = load_scenario("sim3-1")
     solo = s.with_(robots=s.robots[:1])
@@ -250,5 +251,9 @@ def test_a_robot_alone_does_not_depend_on_the_games_settings():
         res = sim.run(0)
         assert np.array_equal(res.trajectories, base.trajectories), key
         assert sim.planner.stats["games"] == 0
-    assert solo_params("fahp-cgt", changed | {"horizon": 3}) == {"horizon": 3}
-    assert solo_params("orca", {"rule": 1}) == {"rule": 1}  # ORCA has no game fields
+    base_key = FahpCgtConfig().solo_key()
+    assert FahpCgtConfig.from_params(changed).solo_key() == base_key
+    assert FahpCgtConfig.from_params({"horizon": 3}).solo_key() != base_key
+    assert FahpCgtConfig.from_params({"profile": "paper"}).solo_key() != base_key
+    assert OrcaConfig().solo_key() == tuple((k, repr(v)) for k, v in
+                                            OrcaConfig().to_dict().items())  # no game fields

@@ -101,6 +101,10 @@ def test_columns_that_differ_only_in_the_game_share_their_alone_runs(tmp_path):
     assert labels == set(VARIANTS) - {"nash-bargaining", "nash-loss (eq. 21)"}
     assert len(alone) == 2 * len(labels)  # the exact run and one noise run each
     assert jobs[:len(alone)] == alone  # handed out first: the longest jobs
+    # under the paper profile ours is the paper's set-up: one alone job for both
+    paper = {j[2] for j in rp._jobs(["sim3-1"], 0, "paper", ("holonomic",))
+             if j[0] == "alone"}
+    assert paper == labels - {"paper as printed"}
     reproduce(tmp_path, seeds=1, progress=False, scenarios=["sim3-1"], workers=1)
     data = json.loads((tmp_path / "results.json").read_text())["sim3-1"]["planners"]
     s = load_scenario("sim3-1").with_(noise=0.0)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.scenarios import load_scenario
-from ..planners.registry import planner_for, solo_params
+from ..planners.registry import planner_for
 from .executors import make_executor
 from .paper import PAPER, PAPER_UNIT, SIM1_VARIANTS, VARIANTS
 from .progress import Bar
@@ -37,12 +37,15 @@ def _scenario(name: str, profile: str | None = None, kinematics: str = "holonomi
     return s if profile is None else s.with_planner(profile=profile)
 
 
-def _solo(name: str, label: str) -> tuple:
-    """What a column's alone runs depend on beyond the scenario: its planner and the
-    parameters that matter to a robot alone (``registry.solo_params``). Columns that differ
-    only in the game's settings (our rule columns) share their alone runs."""
+@functools.lru_cache(maxsize=256)
+def _solo(name: str, label: str, profile: str | None, kin: str) -> tuple:
+    """What a column's alone runs depend on beyond the scenario: its planner and its
+    resolved config but the fields a robot alone never uses (``Config.solo_key``). Columns
+    that differ only in the game's settings (our rule columns; under ``--profile paper``
+    also ours and the paper's) share their alone runs."""
     planner, params = _variants(name)[label]
-    return planner, tuple(sorted(solo_params(planner, params).items()))
+    base = getattr(planner_for(_scenario(name, profile, kin), planner, **params), "base", None)
+    return planner, () if base is None else base.solo_key()  # None: a planner without a config
 
 
 def _one_run(job):
@@ -71,7 +74,8 @@ def _alone_job(job: tuple) -> tuple | None:
     _, name, label, k, profile, kin = job
     if not name.startswith("sim3"):
         return None
-    first = next(c for c in _variants(name) if _solo(name, c) == _solo(name, label))
+    mine = _solo(name, label, profile, kin)
+    first = next(c for c in _variants(name) if _solo(name, c, profile, kin) == mine)
     return ("alone", name, first, k, profile, kin)
 
 

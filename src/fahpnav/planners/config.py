@@ -146,6 +146,13 @@ class Config:
         """This config with every AUTO field filled from ``scenario`` (subclasses)."""
         return self
 
+    def solo_key(self) -> tuple:
+        """What a robot driving alone depends on in this config: every field but the
+        ``GAME_ONLY`` ones, as (name, repr(value)) pairs (repr: AUTO is a NaN, which equals
+        nothing, not even itself). Equal keys of one planner drive a lone robot alike."""
+        return tuple((k, repr(v)) for k, v in self.to_dict().items()
+                     if k not in self.GAME_ONLY)
+
     def to_dict(self) -> dict:
         return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
                 for f in dataclasses.fields(self)}

@@ -27,7 +27,7 @@ from .navground import NAVGROUND_PLANNERS
 from .orca import OrcaPlanner
 
 __all__ = ["PLANNERS", "SUMMARY", "make_planner", "planner_names", "planner_for",
-           "check_scenario", "planner_keys", "solo_params"]
+           "check_scenario", "planner_keys"]
 
 #: Name -> a planner class (or factory); ``.Config`` is its config class.
 PLANNERS: dict[str, Callable[..., Planner]] = {
@@ -57,15 +57,6 @@ def planner_keys(name: str) -> tuple[str, ...]:
     """The parameters planner ``name`` takes."""
     cfg = getattr(PLANNERS[name], "Config", None)
     return cfg.keys() if cfg is not None else ()
-
-
-def solo_params(name: str, params: Mapping[str, Any]) -> dict[str, Any]:
-    """``params`` without those of planner ``name`` that only matter when robots meet
-    (``Config.GAME_ONLY``): two parameter sets with equal ``solo_params`` drive a robot
-    alone the same way."""
-    cfg = getattr(PLANNERS[name], "Config", None)
-    drop: frozenset[str] = getattr(cfg, "GAME_ONLY", frozenset())
-    return {k: v for k, v in params.items() if k not in drop}
 
 
 def make_planner(name: str, params: Mapping[str, Any] | None = None,
