@@ -10,7 +10,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["near_pairs", "min_by_row", "query_tree"]
+from .kernels import entry
+
+__all__ = ["near_pairs", "min_by_row", "query_tree", "component_labels"]
 
 
 def query_tree(points) -> cKDTree:
@@ -55,4 +57,46 @@ def min_by_row(rows, values, n: int, fill=np.inf) -> np.ndarray:
         starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
         out[rows[starts]] = np.minimum(np.minimum.reduceat(values, starts, axis=0),
                                        out[rows[starts]])
+    return out
+
+
+def component_labels(n: int, edges) -> np.ndarray:
+    """(n,) the connected component of each of ``n`` nodes joined by the undirected
+    ``edges`` (E, 2): numbered from 0 in the order of each component's smallest node, as
+    ``scipy.sparse.csgraph.connected_components(directed=False)`` numbers them (its labels
+    exactly: tests/test_spatial.py). A compiled union-find: scipy's own search is fast, but
+    building the sparse matrix it takes cost ~60 us a call, 4% of ``fahpnav reproduce``
+    (docs/benchmarks.md, "Connected components")."""
+    e = np.asarray(edges, np.intp).reshape(-1, 2)
+    if len(e) and (e.min() < 0 or e.max() >= n):
+        raise ValueError(f"an edge names a node outside 0..{n - 1}")
+    return _labels(int(n), np.ascontiguousarray(e))
+
+
+@entry
+def _labels(n, e):  # pragma: no cover - compiled
+    root = np.arange(n)
+    for k in range(e.shape[0]):
+        a, b = e[k, 0], e[k, 1]
+        while root[a] != a:  # path halving
+            root[a] = root[root[a]]
+            a = root[a]
+        while root[b] != b:
+            root[b] = root[root[b]]
+            b = root[b]
+        if a != b:
+            if a < b:
+                root[b] = a
+            else:
+                root[a] = b
+    out = np.full(n, -1)
+    label = 0
+    for v in range(n):
+        r = v
+        while root[r] != r:
+            r = root[r]
+        if out[r] < 0:
+            out[r] = label
+            label += 1
+        out[v] = out[r]
     return out

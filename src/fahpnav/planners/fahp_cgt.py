@@ -35,12 +35,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..core import game
 from ..core.geometry import wrap_angle
+from ..core.spatial import component_labels
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
@@ -235,8 +234,7 @@ class FahpCgtPlanner(FahpPlanner):
         near = tree.query_pairs(cfg.interaction_range, output_type="ndarray")
         if cfg.interaction == "sensing":
             near = near[self._sensed(origin, idx, near)]
-        graph = coo_matrix((np.ones(len(near)), (near[:, 0], near[:, 1])), shape=(n, n))
-        group = connected_components(graph, directed=False)[1]
+        group = component_labels(n, near)
         return pairs[group[pairs[:, 0]] == group[pairs[:, 1]]], group
 
     def _sensed(self, origin, idx, pairs) -> np.ndarray:
@@ -353,8 +351,7 @@ class FahpCgtPlanner(FahpPlanner):
             if not clash.any():
                 break
             edges = np.vstack([pairs[ps[clash]], pairs[inside]])
-            graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-            lab = connected_components(graph, directed=False)[1]
+            lab = component_labels(n, edges)
             in_game = np.zeros(n, bool)
             in_game[edges.ravel()] = True
             label = np.where(in_game, lab, -1)

@@ -5,11 +5,10 @@ range groups of the paper's section 4.2."""
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..kernels import entry, jit
+from ..spatial import component_labels
 
 
 @jit
@@ -158,8 +157,7 @@ def components(positions, interaction_range: float) -> list[list[int]]:
     if n == 0:
         return []
     pairs = cKDTree(pts).query_pairs(float(interaction_range), output_type="ndarray")
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    labels = component_labels(n, pairs)
     groups: dict[int, list[int]] = {}
     for i, lab in enumerate(labels.tolist()):
         groups.setdefault(lab, []).append(i)
