@@ -2,25 +2,13 @@
 they replaced, bit for bit: the same booleans on random pairs, on grazing contacts and on
 the degenerate cases (no relative motion, zero continuation, equal horizons)."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from benchmark_module import load
 
 from fahpnav.core import game
 
-
-def _numpy():
-    """benchmarks/numpy_conflicts.py: the numpy formulas the compiled loops replaced."""
-    spec = importlib.util.spec_from_file_location(
-        "numpy_conflicts", Path(__file__).parents[1] / "benchmarks" / "numpy_conflicts.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-REF = _numpy()
+REF = load("numpy_conflicts")  # the numpy formulas the compiled loops replaced
 numpy_pair, numpy_clipped = REF.numpy_pair, REF.numpy_clipped
 
 

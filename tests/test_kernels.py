@@ -6,28 +6,15 @@ the all-pairs ones."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from benchmark_module import load
 
 from fahpnav.sim.world import Circle, Polygon, Rect, World
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _reference():
-    """benchmarks/numpy_world.py: the numpy formulas over every pair (what World computed
-    before the kernels); the kernel benchmark times the same functions."""
-    spec = importlib.util.spec_from_file_location("numpy_world",
-                                                  ROOT / "benchmarks" / "numpy_world.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-REF = _reference()
+# the numpy formulas over every pair (what World computed before the kernels); the kernel
+# benchmark times the same functions
+REF = load("numpy_world")
 _ref_clearance, _ref_segment_clearance, _ref_raycast = (REF.clearance, REF.segment_clearance,
                                                         REF.raycast)
 

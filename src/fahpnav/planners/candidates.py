@@ -34,9 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import point_segment_distance, wrap_angle
+from ..core.geometry import wrap_angle
 from ..core.spatial import near_pairs
 from ..sim.world import World
+from . import scoring
 
 __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_clear",
            "swept_clear",
@@ -46,6 +47,12 @@ __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_
 #: localisation noise (3% of a step of R/2 is 0.015 R per axis, so 0.1 R is ~6 sigma) and
 #: float rounding.
 SWEEP_MARGIN = 0.1
+
+#: ``disks_clear`` tests every (robot, disk) pair up to this many pairs, and finds the near
+#: ones with k-d trees beyond: the trees cost 35-40 us, the compiled test 0.1-0.17 us a pair
+#: of 14 moves (docs/benchmarks.md, "Compiled FAHP scoring"). It changes no result, only
+#: the cost, so it is not planner configuration.
+ALL_PAIRS = 256
 
 
 @dataclass(frozen=True)
@@ -92,22 +99,19 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
     if not len(centers) or not n:
         return ok
     disk_radii = np.asarray(disk_radii, float)
+    radii = np.asarray(radii, float)
     scale = 1.0 + margin / 2
+    skip = np.full(n, -1, np.intp) if exclude is None else np.asarray(exclude, np.intp)
+    if n * len(centers) <= ALL_PAIRS:
+        # every pair: one that near_pairs would leave out is farther than any move plus the
+        # largest clearance needed, so it blocks nothing
+        return scoring.disks_blocked_all(origin, points, radii, centers, disk_radii, scale,
+                                         skip) == 0
     move = float(np.linalg.norm(points - origin[:, None, :], axis=-1).max(initial=0.0))
     i, j = near_pairs(origin, centers, move + scale * float(radii.max() + disk_radii.max()))
-    if exclude is not None:
-        keep = j != np.asarray(exclude)[i]
-        i, j = i[keep], j[keep]
-    if not len(i):
-        return ok
-    d = point_segment_distance(centers[j][:, None, :], origin[i][:, None, :], points[i])
-    touch = radii[i] + disk_radii[j]
-    now = np.hypot(*(centers[j] - origin[i]).T)
-    need = np.minimum(scale * touch, np.maximum(now * (1 - 1e-9), touch))
-    blocked = d < need[:, None]  # (P, K)
-    hit = np.zeros((n, k), dtype=np.intp)
-    np.add.at(hit, i, blocked)
-    return hit == 0
+    keep = j != skip[i]
+    return scoring.disks_blocked_pairs(origin, points, radii, centers, disk_radii, scale,
+                                       i[keep], j[keep]) == 0
 
 
 def swept_clear(world: World, est, pts, radii, static_disks=None,
@@ -158,36 +162,18 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     if not goalward:
         feas[:, 0] &= reach
 
-    # LiDAR hit points (N, R, 2); misses are far away
-    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-    hits = est[:, None, :] + np.where(np.isfinite(readings), readings, 0.0)[..., None] * dirs
+    # the benefits and W_candi, compiled (``fahpnav.planners.scoring``); the arc tangents
+    # are numpy's, which need not round as the C library's
     all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
-    dx = all_pts[:, :, None, 0] - hits[:, None, :, 0]
-    dy = all_pts[:, :, None, 1] - hits[:, None, :, 1]
-    gap2 = np.where(np.isfinite(readings)[:, None, :], dx * dx + dy * dy, np.inf)
-    gap = np.sqrt(gap2.min(axis=2))  # sqrt is monotone: the nearest hit's distance
-    span = np.maximum(ranges - radii, 1e-12)
-    safety = np.clip((gap - radii[:, None]) / span[:, None], 0.0, 1.0)
-
-    d0 = np.hypot(*(goals - est).T)
-    dc = np.linalg.norm(goals[:, None, :] - all_pts, axis=-1)
-    distance = np.clip((d0[:, None] - dc + steps[:, None]) / (2 * steps[:, None]), 0.0, 1.0)
-
     move = all_pts - est[:, None, :]
-    move_heading = np.arctan2(move[..., 1], move[..., 0])
-    move_heading[:, -1] = headings  # hold keeps its heading
     face = goals[:, None, :] - all_pts
-    at_goal = np.hypot(face[..., 0], face[..., 1]) <= goal_tol
-    turn = np.abs(wrap_angle(np.arctan2(face[..., 1], face[..., 0]) - move_heading))
-    rotation = np.where(at_goal, 1.0, (np.pi - turn) / np.pi)
-
-    b = np.stack([distance, safety, rotation], axis=-1)  # (N, K+1, 3)
-    bm = np.where(feas[..., None], b[:, :k], 0.0)
-    tot = bm.sum(axis=1, keepdims=True)                   # (N, 1, 3)
-    wc = ahp.candidate_weights(bm)                       # s / sum(s), eqs. 16-19
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    b, wc, hold_w = scoring.benefits(
+        est, pts, np.asarray(goals, float), np.asarray(headings, float),
+        np.asarray(readings, float), dirs, np.asarray(radii, float),
+        np.asarray(ranges, float), np.asarray(steps, float), feas, float(goal_tol),
+        np.arctan2(move[..., 1], move[..., 0]), np.arctan2(face[..., 1], face[..., 0]))
     scores = np.where(feas, wc @ np.asarray(w_obj, float), 0.0)
-    hold_w = np.where(tot[:, 0] > 0, b[:, k] / np.where(tot[:, 0] > 0, tot[:, 0], 1.0),
-                      1.0 / k)
     hold = hold_w @ np.asarray(w_obj, float)
     # the paper: "when the goal is within one step it goes to the goal" -- the goal-ward
     # candidate then carries the best score, and the lowest-index tie-break picks it.

@@ -1,0 +1,118 @@
+"""The compiled FAHP scoring (``fahpnav.planners.scoring``) against the numpy formulas it
+replaced (benchmarks/numpy_scoring.py), bit for bit: random robots, misses and unknown
+readings, rows with no feasible move, goals within tolerance, degenerate ranges; and the
+swept test against disks, grazing contacts included, through both of ``disks_clear``'s
+paths (every pair, and the near pairs a k-d tree finds)."""
+
+import numpy as np
+import pytest
+from benchmark_module import load
+
+from fahpnav.planners import candidates, scoring
+
+REF = load("numpy_scoring")
+
+
+def _robots(rng, n, rays=13):
+    est = rng.uniform(0, 20, (n, 2))
+    goals = est + rng.normal(0, 3, (n, 2))
+    goals[: n // 4] = est[: n // 4]                         # standing on the goal
+    headings = rng.uniform(-np.pi, np.pi, n)
+    steps = rng.uniform(0.1, 1.0, n)
+    angles = headings[:, None] + np.linspace(-np.pi / 2, np.pi / 2, rays)
+    pts, _ = candidates.candidate_points(est, headings, goals, steps, angles, 0.05)
+    readings = rng.uniform(0.05, 4.0, (n, rays))
+    readings[rng.random((n, rays)) < 0.3] = np.inf          # misses
+    readings[rng.random((n, rays)) < 0.05] = np.nan         # unknown
+    readings[n // 3: n // 2] = np.inf                       # nothing sensed at all
+    radii = rng.uniform(0.2, 0.6, n)
+    ranges = rng.uniform(1.0, 5.0, n)
+    ranges[:3] = radii[:3]                                  # range no larger than R
+    feas = rng.random(pts.shape[:2]) < 0.7
+    feas[-3:] = False                                       # no feasible move
+    return est, pts, goals, headings, readings, angles, radii, ranges, steps, feas
+
+
+def _compiled(est, pts, goals, headings, readings, angles, radii, ranges, steps, feas, tol):
+    all_pts = np.concatenate([pts, est[:, None, :]], axis=1)
+    move, face = all_pts - est[:, None, :], goals[:, None, :] - all_pts
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    return scoring.benefits(est, pts, goals, headings, readings, dirs, radii, ranges, steps,
+                            feas, tol, np.arctan2(move[..., 1], move[..., 0]),
+                            np.arctan2(face[..., 1], face[..., 0]))
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 40])
+def test_benefits_and_weights_are_the_numpy_values(n):
+    rng = np.random.default_rng(n)
+    for _ in range(20):
+        args = _robots(rng, n)
+        for tol in (0.05, 0.5):
+            got = _compiled(*args, tol)
+            want = REF.numpy_benefits(*args, tol)
+            for g, w in zip(got, want, strict=True):
+                np.testing.assert_array_equal(g, w)
+
+
+def test_a_row_with_no_feasible_move_weighs_every_candidate_equally():
+    # eqs. 16-19 are undefined on an all-zero column: equal weights 1/K (ahp.candidate_weights)
+    args = _robots(np.random.default_rng(3), 4)
+    b, wc, hold_w = _compiled(*args, 0.05)
+    k = args[1].shape[1]
+    np.testing.assert_array_equal(wc[-1], np.full((k, 3), 1.0 / k))
+    np.testing.assert_array_equal(hold_w[-1], np.full(3, 1.0 / k))
+
+
+def _disks(rng, n, m, k=14):
+    origin = rng.uniform(0, 15, (n, 2))
+    ang = rng.uniform(-np.pi, np.pi, (n, k))
+    points = origin[:, None, :] + 0.5 * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    points[:, 0] = origin                                   # a move of length zero
+    centers = rng.uniform(0, 15, (m, 2))
+    radii, disk_radii = rng.uniform(0.2, 0.5, n), rng.uniform(0.2, 0.5, m)
+    # grazing: disk 0 at exactly robot 0's clearance from its move's end, and the floats
+    # either side of it
+    scale = 1.05
+    need = scale * (radii[0] + disk_radii[0])
+    direction = (points[0, 1] - origin[0]) / 0.5
+    centers[0] = points[0, 1] + need * direction
+    # noise put disk 1 closer than robot 1's margin (within scale (R_i + R_j)): a move that
+    # turns away from it by a hair gets no closer than now, and is allowed
+    touch = radii[1] + disk_radii[1]
+    centers[1] = origin[1] + [1.02 * touch, 0.0]
+    points[1, 1] = origin[1] + [1e-6, 0.5]
+    return origin, points, radii, centers, disk_radii, scale
+
+
+def test_blocked_counts_are_the_numpy_counts_grazing_included():
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        origin, points, radii, centers, disk_radii, scale = _disks(rng, 9, 12)
+        for c0 in (np.nextafter(centers[0], -np.inf), centers[0],
+                   np.nextafter(centers[0], np.inf)):
+            centers[0] = c0
+            i, j = np.divmod(np.arange(9 * 12), 12)
+            want = REF.numpy_blocked(origin, points, radii, centers, disk_radii, scale, i, j)
+            got = scoring.disks_blocked_pairs(origin, points, radii, centers, disk_radii,
+                                              scale, i, j)
+            np.testing.assert_array_equal(got, want)
+            every = scoring.disks_blocked_all(origin, points, radii, centers, disk_radii,
+                                              scale, np.full(9, -1))
+            np.testing.assert_array_equal(every, want)
+
+
+@pytest.mark.parametrize("n,m", [(5, 6), (30, 40)])  # below and above ALL_PAIRS
+def test_disks_clear_is_the_all_pairs_numpy_test_on_either_path(n, m):
+    # the k-d tree only leaves out pairs too far to block: the answer is the all-pairs one
+    assert (n * m <= candidates.ALL_PAIRS) == (n == 5)
+    rng = np.random.default_rng(n)
+    origin, points, radii, centers, disk_radii, _ = _disks(rng, n, m)
+    exclude = rng.integers(-1, m, n)
+    i, j = np.divmod(np.arange(n * m), m)
+    keep = j != exclude[i]
+    margin = 0.1
+    want = REF.numpy_blocked(origin, points, radii, centers, disk_radii, 1 + margin / 2,
+                             i[keep], j[keep]) == 0
+    got = candidates.disks_clear(origin, points, radii, centers, disk_radii, exclude, margin)
+    np.testing.assert_array_equal(got, want)
+    assert not got.all() and got.any()  # the scene tests something
