@@ -12,12 +12,35 @@ from fahpnav.core.geometry import (
     EDGE_PARAM_EPS,
     PARALLEL_EPS,
     _crossings,
-    _ray_disk_t,
     point_segment_distance,
     segment_segment_distance,
 )
 
-__all__ = ["clearance", "segment_clearance", "raycast"]
+__all__ = ["clearance", "segment_clearance", "raycast", "raycast_disks"]
+
+
+def _ray_disk_t(oc: np.ndarray, d: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Distance along unit rays d (..., R, 2) from origins at offset oc = o - c (..., 1, 2) to
+    disks of radius r (..., 1): inf on a miss, 0 from inside (``fahpnav.core.geometry``'s
+    until the ray casts on robots' disks were compiled, after 03e2d34)."""
+    b = (d * oc).sum(-1)  # d . (o - c)
+    cc = (oc * oc).sum(-1) - r * r  # > 0 when outside the disk
+    disc = b * b - cc
+    hit = (disc >= 0) & (b < 0) & (cc > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # near root -b - sqrt(disc), in the cancellation-free form cc / (-b + sqrt(disc))
+        t = np.where(hit, cc / (-b + np.sqrt(np.maximum(disc, 0.0))), np.inf)
+    return np.where(cc <= 0, 0.0, t)
+
+
+def raycast_disks(o, d, c, r, skip, max_range=np.inf):
+    """``geometry.raycast_disks`` as numpy computed it over every pair: (N, R) first hit of
+    rays o (N, 2), d (N, R, 2) on disks c (M, 2), r (M,) but where ``skip`` (N, M)."""
+    oc = o[:, None, :] - c[None]
+    t = _ray_disk_t(oc[:, None, :, :], d[:, :, None, :], r)  # (N, R, M)
+    t = np.where(np.asarray(skip, dtype=bool)[:, None, :], np.inf, t)
+    t = t.min(axis=-1, initial=np.inf)
+    return np.where(t > max_range, np.inf, t)
 
 
 def _ray_segment_t(wx, wy, dx, dy, ex, ey):

@@ -124,3 +124,30 @@ def test_one_start_clearance_is_broadcast_and_a_wrong_length_refused():
                                   w.segment_clearance(a, b))
     with pytest.raises(ValueError):
         w.segment_clearance(a, b, p0_clearance=np.ones(3))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_ray_casts_on_robots_disks_match_the_numpy_formula_bit_for_bit(seed):
+    # origins inside disks (0), on their rims, rays grazing them; every exclusion form; and
+    # both paths of raycast_disks (every pair below NEAR_MIN_PAIRS, k-d tree pairs above)
+    from fahpnav.core.geometry import _directions, raycast_disks
+
+    rng = np.random.default_rng(seed)
+    for n, m in ((3, 4), (70, 80)):
+        c = rng.uniform(0, 30, (m, 2))
+        r = rng.uniform(0.3, 2.0, m)
+        o = rng.uniform(0, 30, (n, 2))
+        o[0] = c[0]                                    # inside
+        o[1] = c[1] + [r[1], 0.0]                      # on the rim
+        ang = rng.uniform(-np.pi, np.pi, (n, 13))
+        ang[2, 0] = np.arctan2(c[2, 1] + r[2] - o[2, 1], c[2, 0] - o[2, 0])  # near tangent
+        d = _directions(ang, n)
+        own = rng.integers(-1, m, n)
+        skip = rng.random((n, m)) < 0.2
+        for reach in (np.inf, 6.0):
+            _same_bits(raycast_disks(o, ang, c, r, max_range=reach),
+                       REF.raycast_disks(o, d, c, r, np.zeros((n, m), bool), reach))
+            _same_bits(raycast_disks(o, ang, c, r, skip, max_range=reach),
+                       REF.raycast_disks(o, d, c, r, skip, reach))
+            _same_bits(raycast_disks(o, ang, c, r, own, max_range=reach),
+                       REF.raycast_disks(o, d, c, r, own[:, None] == np.arange(m), reach))

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .spatial import min_by_row, near_pairs
+from . import kernels
+from .spatial import near_pairs
 
 __all__ = ["wrap_angle", "raycast_disks", "point_segment_distance", "segment_segment_distance",
            "points_in_polygon", "PARALLEL_EPS", "EDGE_PARAM_EPS",
@@ -125,36 +126,13 @@ def _directions(angles, n: int) -> np.ndarray:
     return np.stack([np.cos(a), np.sin(a)], axis=-1)
 
 
-def _ray_disk_t(oc: np.ndarray, d: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Distance along unit rays d (..., R, 2) from origins at offset oc = o - c (..., 1, 2) to
-    disks of radius r (..., 1): inf on a miss, 0 from inside."""
-    b = (d * oc).sum(-1)  # d . (o - c)
-    cc = (oc * oc).sum(-1) - r * r  # > 0 when outside the disk
-    disc = b * b - cc
-    hit = (disc >= 0) & (b < 0) & (cc > 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # near root -b - sqrt(disc), in the cancellation-free form cc / (-b + sqrt(disc))
-        t = np.where(hit, cc / (-b + np.sqrt(np.maximum(disc, 0.0))), np.inf)
-    return np.where(cc <= 0, 0.0, t)
-
-
-def _ray_disks(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray, exclude) -> np.ndarray:
-    """(N, R) first-hit distance of unit rays o (N,2), d (N,R,2) against disks c (M,2), r (M,)."""
-    oc = o[:, None, :] - c[None]  # (N, M, 2)
-    t = _ray_disk_t(oc[:, None, :, :], d[:, :, None, :], r)  # (N, R, M)
-    if exclude is not None:
-        t = np.where(np.asarray(exclude, dtype=bool)[:, None, :], np.inf, t)
-    return t.min(axis=-1, initial=np.inf)
-
-
 def _ray_disks_near(o, d, c, r, exclude, max_range: float) -> np.ndarray:
-    """``_ray_disks`` over only the disks that can be hit within ``max_range``."""
+    """``raycast_disks`` over only the disks that can be hit within ``max_range``."""
     i, j = near_pairs(o, c, max_range + float(r.max()))
     if exclude is not None:
         keep = j != exclude[i] if exclude.ndim == 1 else ~exclude[i, j]
         i, j = i[keep], j[keep]
-    t = _ray_disk_t((o[i] - c[j])[:, None, :], d[i], r[j][:, None])  # (P, R)
-    return min_by_row(i, t, len(o))
+    return kernels.ray_disks_pairs(o, d, c, r, i, j)
 
 
 def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.inf) -> np.ndarray:
@@ -182,9 +160,11 @@ def raycast_disks(origins, angles, centers, radii, exclude=None, max_range=np.in
     if np.isfinite(max_range) and len(c) and len(o) * len(c) > NEAR_MIN_PAIRS:
         t = _ray_disks_near(o, d, c, r, ex, float(max_range))
     else:
-        if ex is not None and ex.ndim == 1:
+        if ex is None:
+            ex = np.zeros((len(o), len(c)), dtype=bool)
+        elif ex.ndim == 1:
             ex = ex[:, None] == np.arange(len(c))[None, :]
-        t = _ray_disks(o, d, c, r, ex)
+        t = kernels.ray_disks_all(o, np.ascontiguousarray(d), c, r, ex)
     return np.where(t > max_range, np.inf, t)
 
 

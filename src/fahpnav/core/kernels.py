@@ -1,5 +1,6 @@
 """Compiled loops (numba) for the static world's queries: point clearance, swept-segment
-clearance and ray casts against circles, polygon edges and walls.
+clearance and ray casts against circles, polygon edges and walls; and the LiDAR's ray casts
+against other robots' disks (``geometry.raycast_disks``: ``ray_disks_all``, ``_pairs``).
 
 They are the one implementation of those queries (``World.clearance``,
 ``segment_clearance``, ``raycast``): over every obstacle in small scenes (the ``*_all``
@@ -7,9 +8,9 @@ loops), over the (query, obstacle) pairs a k-d tree finds within reach in large 
 ``*_pairs`` loops; ``fahpnav.sim.world_near`` finds the pairs). Both share the per-pair
 functions below, which evaluate the same floating-point expressions in the same order as
 the vectorised numpy formulas they replace (``fahpnav.core.geometry``'s
-``point_segment_distance``, ``segment_segment_distance``, ``_crossings``, ``_ray_disk_t``;
-all of them, the ray-edge formula included, kept as the reference in
-``benchmarks/numpy_world.py``), with no fast-math, and take minima as numpy's ``minimum``
+``point_segment_distance``, ``segment_segment_distance``, ``_crossings``, and the ray-disk
+formula ``_ray_disk_t``; all of them, the ray-edge formula included, kept as the reference
+in ``benchmarks/numpy_world.py``), with no fast-math, and take minima as numpy's ``minimum``
 does (``_mn``: NaN propagates; of two equal values the second). The values are the numpy
 ones bit for bit (tests/test_kernels.py checks it on random scenes); only the sign of a
 zero may differ, where numpy's vectorised reduction picks -0.0 or 0.0 otherwise (a point
@@ -316,4 +317,35 @@ def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pi,
     for i in range(n):
         for r in range(nr):
             t[i, r] = _finish_ray(t[i, r], inside[i], max_range)
+    return t
+
+
+# ---------------------------------------------------------------- rays against robots' disks
+
+
+@entry
+def ray_disks_all(o, d, centers, radii, skip):  # pragma: no cover - compiled
+    """``geometry.raycast_disks`` before its range cut: (N, R) first hit of rays o (N, 2),
+    d (N, R, 2) on every disk j with ``skip[i, j]`` False; inf on a miss, 0 from inside."""
+    n, nr = d.shape[0], d.shape[1]
+    t = np.full((n, nr), _INF)
+    for i in range(n):
+        for j in range(radii.shape[0]):
+            if not skip[i, j]:
+                for r in range(nr):
+                    t[i, r] = _mn(t[i, r], _disk_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1],
+                                                     centers, radii, j))
+    return t
+
+
+@entry
+def ray_disks_pairs(o, d, centers, radii, pi, pj):  # pragma: no cover - compiled
+    """``ray_disks_all`` over the (origin pi[k], disk pj[k]) pairs only."""
+    n, nr = d.shape[0], d.shape[1]
+    t = np.full((n, nr), _INF)
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        for r in range(nr):
+            t[i, r] = _mn(t[i, r], _disk_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1],
+                                             centers, radii, pj[k]))
     return t

@@ -12,7 +12,7 @@ from scipy.spatial import cKDTree
 
 from .kernels import entry
 
-__all__ = ["near_pairs", "min_by_row", "query_tree", "component_labels"]
+__all__ = ["near_pairs", "query_tree", "component_labels"]
 
 
 def query_tree(points) -> cKDTree:
@@ -44,20 +44,6 @@ def near_pairs(points, centers, radius, tree=None, ptree=None
     m = ptree.sparse_distance_matrix(tree, float(radius), output_type="ndarray")
     order = np.argsort(m["i"], kind="stable")
     return m["i"][order].astype(np.intp), m["j"][order].astype(np.intp)
-
-
-def min_by_row(rows, values, n: int, fill=np.inf) -> np.ndarray:
-    """``out[r] = min(values[rows == r])`` (``fill`` where no value); ``rows`` sorted.
-
-    ``values`` is (P, ...): the minimum is taken over the first axis only.
-    """
-    values = np.asarray(values, float)
-    out = np.full((n, *values.shape[1:]), fill, dtype=float)
-    if len(rows):
-        starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
-        out[rows[starts]] = np.minimum(np.minimum.reduceat(values, starts, axis=0),
-                                       out[rows[starts]])
-    return out
 
 
 def component_labels(n: int, edges) -> np.ndarray:
