@@ -110,6 +110,10 @@ def test_starts_and_goals_in_the_robots_colours_and_numbered(swap):
     assert starts.get_sizes()[0] < goals.get_sizes()[0]  # starts smaller than goals
     numbers = [t for t in _texts(fig) if t.isdigit()]
     assert sorted(numbers) == sorted([str(i + 1) for i in range(swap.scenario.n)] * 2)
+    # the numbers are clipped to their panel, which is why the layout may leave them out
+    labels = [t for t in ax.texts if t.get_text().isdigit()]
+    assert labels and all(t.get_clip_on() and t.get_clip_box() is not None for t in labels)
+    assert not any(t.get_in_layout() for t in labels)
 
 
 def test_collisions_are_in_the_legend_when_there_are_some(swap):

@@ -41,19 +41,24 @@ def label_axes(ax, scenario) -> None:
     ax.tick_params(labelsize=8)
 
 
+#: Obstacles: grey, darker rims.
+WORLD = {"facecolor": "0.55", "edgecolor": "0.25"}
+
+
 def draw_world(ax, world) -> None:
     x0, y0, x1, y1 = world.bounds
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.5, color="0.2"))
     for o in world.obstacles:
+        # colours given to the constructor by name (fc and ec are applied after it): a patch
+        # made without resolves matplotlib's default face colour "C0" through the property
+        # cycle, uncached (60 us each; 540 patches in sim2-12's figure)
         p: Patch
         if isinstance(o, Circle):
-            p = CirclePatch(o.center, o.radius)
+            p = CirclePatch(o.center, o.radius, **WORLD)
         elif isinstance(o, Rect):
-            p = Rectangle(o.min, o.max[0] - o.min[0], o.max[1] - o.min[1])
+            p = Rectangle(o.min, o.max[0] - o.min[0], o.max[1] - o.min[1], **WORLD)
         else:
-            p = PolygonPatch(np.array(o.vertices), closed=True)
-        p.set_facecolor("0.55")
-        p.set_edgecolor("0.25")
+            p = PolygonPatch(np.array(o.vertices), closed=True, **WORLD)
         ax.add_patch(p)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
@@ -73,11 +78,13 @@ def draw_markers(ax, scenario, colors) -> None:
                facecolors="none", edgecolors=colors, marker="^", zorder=4,
                linewidths=MARK["goal"]["mew"] * scale)
     if few:
+        # clipped to the panel, so the layout need not make room for them: left out of
+        # it, they cut a 7-panel figure's drawing time by a tenth (docs/benchmarks.md)
         for i in range(n):
             for (x, y), dy in ((starts[i], -1.0), (goals[i], 1.0)):
                 ax.annotate(str(i + 1), (x, y), xytext=(5, 5 * dy), textcoords="offset points",
                             fontsize=7, color=colors[i], ha="left", va="center", zorder=5,
-                            fontweight="bold")
+                            fontweight="bold", clip_on=True).set_in_layout(False)
 
 
 def draw_collisions(ax, result) -> bool:
@@ -117,7 +124,8 @@ def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
         c = colors[i]
         ax.plot(traj[:, i, 0], traj[:, i, 1], "-", color=c, lw=0.6 if crowd else 1.4,
                 label=label if (label and i == 0) else None)
-        poses += [CirclePatch(traj[k, i], r.radius, fill=False, ec=c, lw=0.8, alpha=0.6)
+        poses += [CirclePatch(traj[k, i], r.radius, fill=False, facecolor="none",
+                              edgecolor=c, lw=0.8, alpha=0.6)
                   for k in times]
     draw_markers(ax, s, colors)
     if poses:  # one collection: a patch each cost a third of a 12-robot figure's time
