@@ -15,7 +15,6 @@ node count); ``_sum_search`` and ``_product_search`` are the two recursions.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from typing import Any
 
 from .model import _EXACT, _INCUMBENT, _Budget, _Quantised
@@ -177,36 +176,50 @@ def _sum_search(t: _Tree, bound: int | None):
 
 
 def _product_search(t: _Tree, qz: _Quantised, mode: str):
-    """Run a product mode (``min-prod``: losses; ``max-prod``: gains); as ``_sum_search``."""
+    """Run a product mode (``min-prod``: losses; ``max-prod``: gains); as ``_sum_search``.
+
+    A product is an exact integer; a sub-problem's budget is the parent's divided by the
+    value taken, an exact rational. Rationals are kept as (numerator, denominator) pairs
+    and compared by cross-multiplying, never normalised (``fractions.Fraction`` did that,
+    and its gcds and operator dispatch were two thirds of a Nash column's run: 0.8 s for
+    one sim2-12 run, docs/benchmarks.md). The infinite budget of the root is a float
+    numerator over 1. Values are positive (the caller's masks keep positive losses or
+    gains only), so denominators stay positive and the order of a comparison holds."""
     n, ys, memo, pick = t.n, t.ys, t.memo, t.pick
     children, expand = t.children, t.expand
     sign = 1 if mode == "min-prod" else -1
     ps = [[qz.q[r][k] if sign > 0 else qz.hold[r] - qz.q[r][k] for k in t.doms[r]]
           for r in t.order]
-    inc: list[Any] = [(sign * math.inf, 0), None]
+    inc: list[Any] = [(sign * math.inf, 0), None]  # incumbent: (product, code), path
     acc: list[Any] = [(1, 0)] * (n + 1)
 
-    def better(p, y, bp, by) -> bool:
+    def ahead(p, y, bp, by) -> bool:  # plain numbers: the incumbent's products
         return sign * p < sign * bp or (p == bp and y < by)
 
-    def f(dom: tuple[int, ...], bp, by) -> tuple:
-        """Like the sum mode's, values and budget being (product, code) pairs."""
+    def better(pn, pd, y, bn, bd, by) -> bool:  # pn / pd better than bn / bd, exactly
+        if pd != bd and not (isinstance(pn, float) or isinstance(bn, float)):
+            pn, bn = pn * bd, bn * pd
+        return sign * pn < sign * bn or (pn == bn and y < by)
+
+    def f(dom: tuple[int, ...], bn, bd, by) -> tuple:
+        """Like the sum mode's, values and budget being (product, code) pairs; a value or
+        budget p / d as (p, d, code)."""
         m = n - len(dom)
         if len(dom) == 1:
             a = _low(dom[0])
             p, y = ps[m][a], ys[m][a]
-            if better(acc[m][0] * p, acc[m][1] + y, *inc[0]):
+            if ahead(acc[m][0] * p, acc[m][1] + y, *inc[0]):
                 inc[:] = (acc[m][0] * p, acc[m][1] + y), [*pick[:m], a]
-            return p, y, better(p, y, bp, by)
+            return p, 1, y, better(p, 1, y, bn, bd, by)
         hit = memo.get(dom)
-        if hit is not None and (hit[2] or not better(hit[0], hit[1], bp, by)):
+        if hit is not None and (hit[3] or not better(*hit[:3], bn, bd, by)):
             return hit
         first = [_low(d) for d in dom]
         rp = math.prod(ps[m + k][a] for k, a in enumerate(first) if k)
         ry = sum(ys[m + k][a] for k, a in enumerate(first) if k)
         p0, y0 = ps[m][first[0]] * rp, ys[m][first[0]] + ry
-        if not better(p0, y0, bp, by):
-            memo[dom] = res = (p0, y0, False, -1)
+        if not better(p0, 1, y0, bn, bd, by):
+            memo[dom] = res = (p0, 1, y0, False, -1)
             return res
         expand()
         best, arg, d, tail = None, -1, dom[0], list(dom[1:])
@@ -214,24 +227,23 @@ def _product_search(t: _Tree, qz: _Quantised, mode: str):
             a = _low(d)
             d &= d - 1
             p, y = ps[m][a], ys[m][a]
-            cp, cy = best if best is not None and better(*best, bp, by) else (bp, by)
-            if not better(p * rp, y + ry, cp, cy):
+            cn, cd, cy = best if best is not None and better(*best, bn, bd, by) else (bn, bd, by)
+            if not better(p * rp, 1, y + ry, cn, cd, cy):
                 break  # values come in increasing order
             nd = children(m, a, tail)
             if nd is not None:
                 pick[m], acc[m + 1] = a, (acc[m][0] * p, acc[m][1] + y)
-                sub = cp / p if isinstance(cp, float) else Fraction(cp) / p
-                vp, vy, ex = f(nd, sub, cy - y)[:3]
-                if ex and (best is None or better(p * vp, y + vy, *best)):
-                    best, arg = (p * vp, y + vy), a
-        if best is not None and better(*best, bp, by):
+                vn, vd, vy, ex = f(nd, cn, cd if isinstance(cn, float) else cd * p, cy - y)[:4]
+                if ex and (best is None or better(p * vn, vd, y + vy, *best)):
+                    best, arg = (p * vn, vd, y + vy), a
+        if best is not None and better(*best, bn, bd, by):
             memo[dom] = res = (*best, True, arg)
         else:
-            memo[dom] = res = (bp, by, False, -1)
+            memo[dom] = res = (bn, bd, by, False, -1)
         return res
 
     try:
-        return f(t.full, *inc[0])[2], inc
+        return f(t.full, inc[0][0], 1, inc[0][1])[3], inc
     except _Budget:
         return None, inc
 
