@@ -42,23 +42,25 @@ def label_axes(ax, scenario) -> None:
 
 
 #: Obstacles: grey, darker rims.
-WORLD = {"facecolor": "0.55", "edgecolor": "0.25"}
+WORLD_FACE, WORLD_EDGE = "0.55", "0.25"
 
 
 def draw_world(ax, world) -> None:
     x0, y0, x1, y1 = world.bounds
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.5, color="0.2"))
+    fc, ec = WORLD_FACE, WORLD_EDGE
     for o in world.obstacles:
         # colours given to the constructor by name (fc and ec are applied after it): a patch
         # made without resolves matplotlib's default face colour "C0" through the property
         # cycle, uncached (60 us each; 540 patches in sim2-12's figure)
         p: Patch
         if isinstance(o, Circle):
-            p = CirclePatch(o.center, o.radius, **WORLD)
+            p = CirclePatch(o.center, o.radius, facecolor=fc, edgecolor=ec)
         elif isinstance(o, Rect):
-            p = Rectangle(o.min, o.max[0] - o.min[0], o.max[1] - o.min[1], **WORLD)
+            p = Rectangle(o.min, o.max[0] - o.min[0], o.max[1] - o.min[1], facecolor=fc,
+                          edgecolor=ec)
         else:
-            p = PolygonPatch(np.array(o.vertices), closed=True, **WORLD)
+            p = PolygonPatch(np.array(o.vertices), closed=True, facecolor=fc, edgecolor=ec)
         ax.add_patch(p)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)

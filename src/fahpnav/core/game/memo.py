@@ -212,17 +212,19 @@ def _product_search(t: _Tree, qz: _Quantised, mode: str):
                 inc[:] = (acc[m][0] * p, acc[m][1] + y), [*pick[:m], a]
             return p, 1, y, better(p, 1, y, bn, bd, by)
         hit = memo.get(dom)
-        if hit is not None and (hit[3] or not better(*hit[:3], bn, bd, by)):
+        if hit is not None and (hit[3] or not better(hit[0], hit[1], hit[2], bn, bd, by)):
             return hit
         first = [_low(d) for d in dom]
         rp = math.prod(ps[m + k][a] for k, a in enumerate(first) if k)
         ry = sum(ys[m + k][a] for k, a in enumerate(first) if k)
         p0, y0 = ps[m][first[0]] * rp, ys[m][first[0]] + ry
+        res: tuple
         if not better(p0, 1, y0, bn, bd, by):
             memo[dom] = res = (p0, 1, y0, False, -1)
             return res
         expand()
-        best, arg, d, tail = None, -1, dom[0], list(dom[1:])
+        best: tuple[Any, int, int] | None = None
+        arg, d, tail = -1, dom[0], list(dom[1:])
         while d:
             a = _low(d)
             d &= d - 1
