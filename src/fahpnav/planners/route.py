@@ -445,6 +445,8 @@ class Routes:
         pulling): take the next vertex if certified. Reachable: certified by raster and
         tube (``_slack``), else an exact test (one batched call a round). The vertex taken
         gets the robot as anchor and that slack as tube (the robot drives straight at it)."""
+        if not len(robots):  # nothing to do (most cycles): skip the array calls
+            return
         e = self.cur[robots] + int(optional)
         sl = _slack(self.rm.raster, p[robots], self.P[e], self.need, self.A[e], self.P[e],
                     self.tube[e])
