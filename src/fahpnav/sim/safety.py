@@ -84,8 +84,9 @@ class SafetyMonitor:
         one event, at its deepest."""
         s, radii = self.s, self.radii
         m, pos = len(path) - 1, path[0]
-        edge = np.min([s.world.segment_clearance(path[q], path[q + 1], self.reach_obstacles)
-                       for q in range(m)], axis=0) - radii
+        chords = [s.world.segment_clearance(path[q], path[q + 1], self.reach_obstacles)
+                  for q in range(m)]
+        edge = (chords[0] if m == 1 else np.min(chords, axis=0)) - radii
         self.min_clear = np.minimum(self.min_clear, edge)
         for i in np.flatnonzero(edge < -COLLISION_TOL * radii):
             self.obstacle_collisions.append({"t": (k + 1) * s.dt, "robot": int(i),
