@@ -49,10 +49,11 @@ __all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_
 SWEEP_MARGIN = 0.1
 
 #: ``disks_clear`` tests every (robot, disk) pair up to this many pairs, and finds the near
-#: ones with k-d trees beyond: the trees cost 35-40 us, the compiled test 0.1-0.17 us a pair
-#: of 14 moves (docs/benchmarks.md, "Compiled FAHP scoring"). It changes no result, only
+#: ones with k-d trees beyond: the trees cost 35-70 us, the compiled test about 0.19 us a
+#: pair of 14 moves, so the two break even near 200 pairs (``python
+#: benchmarks/bench_scoring.py``; docs/benchmarks.md). It changes no result (tested), only
 #: the cost, so it is not planner configuration.
-ALL_PAIRS = 256
+ALL_PAIRS = 200
 
 
 @dataclass(frozen=True)
