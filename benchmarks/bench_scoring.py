@@ -27,16 +27,6 @@ def _best_us(fn, *args, number: int = 300, repeat: int = 5) -> float:
     return 1e6 * min(timeit.repeat(lambda: fn(*args), number=number, repeat=repeat)) / number
 
 
-def _compiled(est, pts, goals, headings, readings, angles, radii, ranges, steps, feas, tol):
-    """``evaluate``'s part around ``scoring.benefits``: the arc tangents and directions."""
-    all_pts = np.concatenate([pts, est[:, None, :]], axis=1)
-    move, face = all_pts - est[:, None, :], goals[:, None, :] - all_pts
-    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-    return scoring.benefits(est, pts, goals, headings, readings, dirs, radii, ranges, steps,
-                            feas, tol, np.arctan2(move[..., 1], move[..., 0]),
-                            np.arctan2(face[..., 1], face[..., 0]))
-
-
 def _near(origin, points, r, centers, dr, reach):
     i, j = near_pairs(origin, centers, reach)
     return scoring.disks_blocked_pairs(origin, points, r, centers, dr, 1.05, i, j)
@@ -56,10 +46,12 @@ def bench_benefits() -> list[dict]:
         radii, ranges = np.full(n, 0.3), np.full(n, 3.0)
         feas = rng.random(pts.shape[:2]) < 0.8
         args = (est, pts, goals, headings, readings, angles, radii, ranges, steps, feas, 0.05)
-        for got, want in zip(_compiled(*args), numpy_scoring.numpy_benefits(*args), strict=True):
+        got_want = zip(candidates.benefits(*args), numpy_scoring.numpy_benefits(*args),
+                       strict=True)
+        for got, want in got_want:
             if not np.array_equal(got, want):
                 raise SystemExit("bench_scoring.py: the compiled benefits differ from numpy's")
-        a, b = _best_us(numpy_scoring.numpy_benefits, *args), _best_us(_compiled, *args)
+        a, b = _best_us(numpy_scoring.numpy_benefits, *args), _best_us(candidates.benefits, *args)
         rows.append({"robots": n, "numpy us": a, "compiled us": b, "ratio": f"x{a / b:.1f}"})
     return rows
 

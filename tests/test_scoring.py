@@ -33,22 +33,13 @@ def _robots(rng, n, rays=13):
     return est, pts, goals, headings, readings, angles, radii, ranges, steps, feas
 
 
-def _compiled(est, pts, goals, headings, readings, angles, radii, ranges, steps, feas, tol):
-    all_pts = np.concatenate([pts, est[:, None, :]], axis=1)
-    move, face = all_pts - est[:, None, :], goals[:, None, :] - all_pts
-    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-    return scoring.benefits(est, pts, goals, headings, readings, dirs, radii, ranges, steps,
-                            feas, tol, np.arctan2(move[..., 1], move[..., 0]),
-                            np.arctan2(face[..., 1], face[..., 0]))
-
-
 @pytest.mark.parametrize("n", [1, 2, 7, 40])
 def test_benefits_and_weights_are_the_numpy_values(n):
     rng = np.random.default_rng(n)
     for _ in range(20):
         args = _robots(rng, n)
         for tol in (0.05, 0.5):
-            got = _compiled(*args, tol)
+            got = candidates.benefits(*args, tol)
             want = REF.numpy_benefits(*args, tol)
             for g, w in zip(got, want, strict=True):
                 np.testing.assert_array_equal(g, w)
@@ -57,7 +48,7 @@ def test_benefits_and_weights_are_the_numpy_values(n):
 def test_a_row_with_no_feasible_move_weighs_every_candidate_equally():
     # eqs. 16-19 are undefined on an all-zero column: equal weights 1/K (ahp.candidate_weights)
     args = _robots(np.random.default_rng(3), 4)
-    b, wc, hold_w = _compiled(*args, 0.05)
+    b, wc, hold_w = candidates.benefits(*args, 0.05)
     k = args[1].shape[1]
     np.testing.assert_array_equal(wc[-1], np.full((k, 3), 1.0 / k))
     np.testing.assert_array_equal(hold_w[-1], np.full(3, 1.0 / k))

@@ -39,7 +39,8 @@ from ..core.spatial import near_pairs
 from ..sim.world import World
 from . import scoring
 
-__all__ = ["Candidates", "candidate_points", "evaluate", "choose_moves", "disks_clear",
+__all__ = ["Candidates", "candidate_points", "evaluate", "benefits", "choose_moves",
+           "disks_clear",
            "swept_clear",
            "turn_in_place", "SWEEP_MARGIN"]
 
@@ -163,17 +164,8 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     if not goalward:
         feas[:, 0] &= reach
 
-    # the benefits and W_candi, compiled (``fahpnav.planners.scoring``); the arc tangents
-    # are numpy's, which need not round as the C library's
-    all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
-    move = all_pts - est[:, None, :]
-    face = goals[:, None, :] - all_pts
-    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-    b, wc, hold_w = scoring.benefits(
-        est, pts, np.asarray(goals, float), np.asarray(headings, float),
-        np.asarray(readings, float), dirs, np.asarray(radii, float),
-        np.asarray(ranges, float), np.asarray(steps, float), feas, float(goal_tol),
-        np.arctan2(move[..., 1], move[..., 0]), np.arctan2(face[..., 1], face[..., 0]))
+    b, wc, hold_w = benefits(est, pts, goals, headings, readings, angles, radii, ranges,
+                             steps, feas, goal_tol)
     scores = np.where(feas, wc @ np.asarray(w_obj, float), 0.0)
     hold = hold_w @ np.asarray(w_obj, float)
     # the paper: "when the goal is within one step it goes to the goal" -- the goal-ward
@@ -181,6 +173,24 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     go = reach & feas[:, 0]
     scores[go, 0] = scores[go].max(axis=1)
     return Candidates(est, pts, feas, b[:, :k], scores, hold, reach)
+
+
+def benefits(est, pts, goals, headings, readings, angles, radii, ranges, steps, feas,
+             goal_tol):
+    """``evaluate``'s benefits (N, K + 1, 3) of the moves ``pts`` and of holding (last),
+    W_candi of the feasible moves (N, K, 3) and the hold's weights (N, 3): the compiled
+    ``scoring.benefits``, with numpy's arc tangents (which need not round as the C
+    library's) and ray directions."""
+    est, goals = np.asarray(est, float), np.asarray(goals, float)
+    all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
+    move = all_pts - est[:, None, :]
+    face = goals[:, None, :] - all_pts
+    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    return scoring.benefits(
+        est, pts, goals, np.asarray(headings, float), np.asarray(readings, float), dirs,
+        np.asarray(radii, float), np.asarray(ranges, float), np.asarray(steps, float), feas,
+        float(goal_tol), np.arctan2(move[..., 1], move[..., 0]),
+        np.arctan2(face[..., 1], face[..., 0]))
 
 
 def turn_in_place(est, headings, goals, fov):
