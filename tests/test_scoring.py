@@ -30,6 +30,8 @@ def _robots(rng, n, rays=13):
     ranges[:3] = radii[:3]                                  # range no larger than R
     feas = rng.random(pts.shape[:2]) < 0.7
     feas[-3:] = False                                       # no feasible move
+    if n > 4:  # an unknown position: NaN wherever numpy made it NaN
+        est[4], pts[4] = np.nan, np.nan
     return est, pts, goals, headings, readings, angles, radii, ranges, steps, feas
 
 
@@ -107,3 +109,59 @@ def test_disks_clear_is_the_all_pairs_numpy_test_on_either_path(n, m):
     got = candidates.disks_clear(origin, points, radii, centers, disk_radii, exclude, margin)
     np.testing.assert_array_equal(got, want)
     assert not got.all() and got.any()  # the scene tests something
+
+
+def test_a_disk_a_few_ulps_beyond_the_reach_is_judged_alike_on_both_paths():
+    # the review's case: the exact test counts this disk as blocking, and the k-d tree once
+    # left it out (its centre a few ulps beyond the reach); 250 far disks force that path
+    o = np.array([[-0.5722848026932663, 7.434047950370498]])
+    p = np.array([[[0.31704874316254694, 7.349471035328771]]])
+    c = np.array([[1.1225882331666408, 7.272863056999033]])
+    r, dr = np.array([0.46668258647179384]), np.array([0.3039593712681933])
+    exact = scoring.disks_blocked_all(o, p, r, c, dr, 1 + candidates.SWEEP_MARGIN / 2,
+                                      np.full(1, -1)) == 0
+    assert not exact.any()  # blocked by the exact test
+    far = np.vstack([c, 1000.0 + np.arange(250)[:, None] * [1.0, 0.0]])
+    assert len(far) > candidates.ALL_PAIRS
+    np.testing.assert_array_equal(candidates.disks_clear(o, p, r, c, dr), exact)
+    np.testing.assert_array_equal(
+        candidates.disks_clear(o, p, r, far, np.full(len(far), dr[0])), exact)
+
+
+@pytest.mark.parametrize("extra", [0, 300])  # every pair, and the k-d tree
+def test_a_robot_ignores_its_own_disk_and_only_it(extra):
+    # robots standing on their own disks (FahpPlanner._disks: exclude = own index): every
+    # move is blocked by it unless excluded; a second robot's disk still blocks
+    origin = np.array([[0.0, 0.0], [10.0, 0.0]])
+    ang = np.linspace(-np.pi, np.pi, 8, endpoint=False)
+    points = origin[:, None, :] + 0.5 * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    centers = np.vstack([origin, [[10.7, 0.0]], 1000.0 + np.arange(extra)[:, None] * [1.0, 0]])
+    radii, disk_radii = np.full(2, 0.3), np.full(len(centers), 0.3)
+    blind = candidates.disks_clear(origin, points, radii, centers, disk_radii)
+    assert not blind.any()  # its own disk blocks every move
+    own = candidates.disks_clear(origin, points, radii, centers, disk_radii, np.array([0, 1]))
+    assert own[0].all()  # robot 0: nothing else near
+    toward = np.cos(ang) > 1e-9  # robot 1: the disk at x = 10.7 blocks what nears it
+    assert not own[1, toward].any() and own[1, ~toward].all()
+
+
+def test_wrong_shapes_and_unknown_disks_are_refused_not_read_past():
+    origin = np.zeros((2, 2))
+    points = origin[:, None, :] + [[[1.0, 0.0]]]
+    centers, dr = np.array([[3.0, 0.0], [0.0, 3.0]]), np.full(2, 0.5)
+    with pytest.raises(ValueError, match="radii"):
+        candidates.disks_clear(origin, points, np.full(1, 0.3), centers, dr)
+    with pytest.raises(ValueError, match="exclude"):
+        candidates.disks_clear(origin, points, np.full(2, 0.3), centers, dr, np.array([1]))
+    with pytest.raises(ValueError, match="indices"):
+        candidates.disks_clear(origin, points, np.full(2, 0.3), centers, dr,
+                               np.array([0.5, 1.5]))
+    with pytest.raises(ValueError, match="finite"):
+        candidates.disks_clear(origin, points, np.full(2, 0.3), [[np.nan, 0.0], [0, 3]], dr)
+
+
+def test_benefits_refuse_inconsistent_shapes():
+    args = list(_robots(np.random.default_rng(0), 3))
+    args[6] = args[6][:2]  # radii of two robots for three
+    with pytest.raises(ValueError, match="shapes"):
+        candidates.benefits(*args, 0.05)

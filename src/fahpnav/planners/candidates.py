@@ -94,23 +94,35 @@ def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
     test and of the game: otherwise it has no feasible move at all and freezes next to a
     parked robot (docs/crowds.md: a noisy 100-robot swap, 98 -> 100 arrived).
 
-    Only disks within reach of a move are tested (``fahpnav.core.spatial.near_pairs``)."""
+    Up to ``ALL_PAIRS`` (robot, disk) pairs every pair is tested; beyond, only the disks
+    within reach of a move (``fahpnav.core.spatial.near_pairs``), the reach widened by a
+    relative 1e-9 so that no pair the exact test would count is left out by rounding (a
+    disk a few ulps beyond the reach: the two ways then always agree, tested)."""
     n, k = points.shape[:2]
     ok = np.ones((n, k), dtype=bool)
     centers = np.asarray(centers, float).reshape(-1, 2)
     if not len(centers) or not n:
         return ok
+    m = len(centers)
     disk_radii = np.asarray(disk_radii, float)
     radii = np.asarray(radii, float)
+    skip = np.full(n, -1, np.intp) if exclude is None else np.asarray(exclude)
+    # the compiled loops index without bounds checks: wrong shapes must not reach them
+    if radii.shape != (n,) or disk_radii.shape != (m,) or skip.shape != (n,):
+        raise ValueError(f"disks_clear: radii {radii.shape}, disk_radii {disk_radii.shape} "
+                         f"and exclude {skip.shape} must be ({n},), ({m},) and ({n},)")
+    if skip.dtype.kind not in "iu":
+        raise ValueError(f"disks_clear: exclude must hold disk indices, got {skip.dtype}")
+    if not np.isfinite(centers).all():  # as cKDTree refused them: an unknown disk
+        raise ValueError("disks_clear: disk centres must be finite")
+    skip = skip.astype(np.intp, copy=False)
     scale = 1.0 + margin / 2
-    skip = np.full(n, -1, np.intp) if exclude is None else np.asarray(exclude, np.intp)
-    if n * len(centers) <= ALL_PAIRS:
-        # every pair: one that near_pairs would leave out is farther than any move plus the
-        # largest clearance needed, so it blocks nothing
+    if n * m <= ALL_PAIRS:
         return scoring.disks_blocked_all(origin, points, radii, centers, disk_radii, scale,
                                          skip) == 0
     move = float(np.linalg.norm(points - origin[:, None, :], axis=-1).max(initial=0.0))
-    i, j = near_pairs(origin, centers, move + scale * float(radii.max() + disk_radii.max()))
+    reach = (move + scale * float(radii.max() + disk_radii.max())) * (1 + 1e-9)
+    i, j = near_pairs(origin, centers, reach)
     keep = j != skip[i]
     return scoring.disks_blocked_pairs(origin, points, radii, centers, disk_radii, scale,
                                        i[keep], j[keep]) == 0
@@ -182,12 +194,21 @@ def benefits(est, pts, goals, headings, readings, angles, radii, ranges, steps, 
     ``scoring.benefits``, with numpy's arc tangents (which need not round as the C
     library's) and ray directions."""
     est, goals = np.asarray(est, float), np.asarray(goals, float)
+    readings, feas = np.asarray(readings, float), np.asarray(feas, bool)
+    n, k = np.shape(pts)[:2]
+    vectors = [np.shape(x) for x in (headings, radii, ranges, steps)]
+    # the compiled loop indexes without bounds checks: wrong shapes must not reach it
+    if (est.shape != (n, 2) or goals.shape != (n, 2) or np.shape(pts) != (n, k, 2)
+            or feas.shape != (n, k) or readings.shape != np.shape(angles)
+            or readings.shape[:1] != (n,) or any(v != (n,) for v in vectors)):
+        raise ValueError("benefits: inconsistent shapes: est, goals (N, 2), pts (N, K, 2), "
+                         "feas (N, K), readings and angles (N, R), the rest (N,)")
     all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
     move = all_pts - est[:, None, :]
     face = goals[:, None, :] - all_pts
     dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
     return scoring.benefits(
-        est, pts, goals, np.asarray(headings, float), np.asarray(readings, float), dirs,
+        est, pts, goals, np.asarray(headings, float), readings, dirs,
         np.asarray(radii, float), np.asarray(ranges, float), np.asarray(steps, float), feas,
         float(goal_tol), np.arctan2(move[..., 1], move[..., 0]),
         np.arctan2(face[..., 1], face[..., 0]))
