@@ -3,6 +3,7 @@ goal markers, numbers), robots that did not arrive marked, the world's aspect ra
 animation's frames."""
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -110,10 +111,6 @@ def test_starts_and_goals_in_the_robots_colours_and_numbered(swap):
     assert starts.get_sizes()[0] < goals.get_sizes()[0]  # starts smaller than goals
     numbers = [t for t in _texts(fig) if t.isdigit()]
     assert sorted(numbers) == sorted([str(i + 1) for i in range(swap.scenario.n)] * 2)
-    # the numbers are clipped to their panel, which is why the layout may leave them out
-    labels = [t for t in ax.texts if t.get_text().isdigit()]
-    assert labels and all(t.get_clip_on() and t.get_clip_box() is not None for t in labels)
-    assert not any(t.get_in_layout() for t in labels)
 
 
 def test_collisions_are_in_the_legend_when_there_are_some(swap):
@@ -210,3 +207,24 @@ def test_animation_frames_and_formats(jam, tmp_path):
     assert path.stat().st_size > 0 and calls[-1] == (len(frames.idx), len(frames.idx))
     mp4 = save_animation(jam, tmp_path / "a.mp4", dpi=60)
     assert mp4.read_bytes()[4:8] == b"ftyp"
+
+
+def test_a_robot_number_at_the_worlds_edge_is_drawn_whole(swap):
+    # a start on the right wall puts its number outside the panel: the layout makes room
+    # for it and the saved picture holds it (not clipped to the panel)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    s = swap.scenario
+    x1 = s.world.bounds[2]
+    r0 = s.robots[0]
+    edge = replace(r0, start=(x1 - r0.radius, r0.start[1]))
+    moved = replace(swap, scenario=s.with_(robots=(edge, *s.robots[1:])))
+    fig = plot_results([moved], ncols=1)
+    FigureCanvasAgg(fig)
+    fig.canvas.draw()
+    label = next(t for t in fig.axes[0].texts if t.get_text() == "1"
+                 and t.xy[0] == x1 - r0.radius)
+    box, panel = label.get_window_extent(), fig.axes[0].get_window_extent()
+    assert box.x1 > panel.x1  # it sticks out of the panel ...
+    assert box.x1 <= fig.bbox.x1 and label.get_in_layout()  # ... inside the figure
+    assert label.get_clip_box() is None and label.get_clip_path() is None  # and whole

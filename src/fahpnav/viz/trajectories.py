@@ -80,13 +80,14 @@ def draw_markers(ax, scenario, colors) -> None:
                facecolors="none", edgecolors=colors, marker="^", zorder=4,
                linewidths=MARK["goal"]["mew"] * scale)
     if few:
-        # clipped to the panel, so the layout need not make room for them: left out of
-        # it, they cut a 7-panel figure's drawing time by a tenth (docs/benchmarks.md)
+        # in the layout: a robot at the world's edge has its number outside the panel, and
+        # the layout makes room for it (left out, and clipped, it was cut off: review of
+        # 947b53e)
         for i in range(n):
             for (x, y), dy in ((starts[i], -1.0), (goals[i], 1.0)):
                 ax.annotate(str(i + 1), (x, y), xytext=(5, 5 * dy), textcoords="offset points",
                             fontsize=7, color=colors[i], ha="left", va="center", zorder=5,
-                            fontweight="bold", clip_on=True).set_in_layout(False)
+                            fontweight="bold")
 
 
 def draw_collisions(ax, result) -> bool:
