@@ -208,3 +208,12 @@ def test_a_failed_alone_run_fails_the_cells_that_share_it():
     (kind, fig), = book.ready
     assert kind == "figure" and fig[0] == "sim3-1"
     assert fig[3] == [c for c in VARIANTS if c not in shared]
+
+
+def test_the_largest_scenes_run_first_so_their_figures_are_not_drawn_last():
+    # sim2-12 (12 robots, the largest figure) before sim2-2 whatever order they are named in
+    import fahpnav.experiments.reproduce as rp
+
+    jobs = rp._jobs(["sim2-2", "sim1-dist", "sim2-12"], 0, None, ("holonomic",))
+    order = list(dict.fromkeys(j[1] for j in jobs))
+    assert order == ["sim2-12", "sim2-2", "sim1-dist"]

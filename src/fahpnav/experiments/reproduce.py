@@ -81,12 +81,15 @@ def _alone_job(job: tuple) -> tuple | None:
 
 def _jobs(names, seeds: int, profile, kins) -> list[tuple]:
     """Every run and every distinct alone job; the longest first (the alone jobs, then
-    Sim III's runs), so the last to finish are short and neither core waits long at the
-    end."""
+    Sim III's runs, then the other scenarios by their number of robots, most first), so
+    the last to finish are short and neither core waits long at the end: a scenario's
+    figure is drawn once its runs are in, and sim2-12's (the largest, 1.2 s) was drawn
+    last, by one core while the other had nothing left (docs/benchmarks.md)."""
     runs = [("run", n, label, k, profile, kin) for kin in kins for n in names
             for label in _variants(n) for k in range(1 + seeds)]
     alone = dict.fromkeys(a for a in map(_alone_job, runs) if a is not None)
-    return sorted([*alone, *runs], key=lambda j: (j[0] != "alone", not j[1].startswith("sim3")))
+    return sorted([*alone, *runs], key=lambda j: (j[0] != "alone", not j[1].startswith("sim3"),
+                                                  -_scenario(j[1]).n))
 
 
 def metric(name: str, res, alone=None) -> float | None:
