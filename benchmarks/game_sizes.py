@@ -3,7 +3,10 @@ scene (seed 0), every exact search timed (``fahpnav.core.game.solve``'s ``_searc
 wrapped here for the timing only), and the run's cost per robot-step of the robots still
 driving. What "5,000 robots" in docs/benchmarks.md reads the superlinear cost from.
 
-    python benchmarks/game_sizes.py [--scene random-swap] [--robots 1000]
+    python benchmarks/game_sizes.py [--scene random-swap] [--robots 1000] [--set KEY=VALUE]
+
+``--set``: a planner parameter for this run (``fahpnav run --set``'s), e.g.
+``dfs_node_limit=100000``.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from common import make_scene, markdown_table  # noqa: E402
 
 from fahpnav.planners import planner_for  # noqa: E402
+from fahpnav.planners.config import ConfigError  # noqa: E402
 from fahpnav.sim import simulate  # noqa: E402
 from fahpnav.sim.scenario import from_dict  # noqa: E402
 
@@ -35,7 +39,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default="random-swap", choices=("random-swap", "warehouse"))
     ap.add_argument("--robots", type=int, default=1000)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a planner parameter (an int or float value)")
     args = ap.parse_args(argv)
+    params = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            ap.error(f"--set {item!r}: expected KEY=VALUE")
+        params[key] = float(value) if "." in value or "e" in value else int(value)
     rec: dict[int, list] = collections.defaultdict(lambda: [0, 0.0, 0])
     search = solve_module._search
 
@@ -49,8 +61,12 @@ def main(argv=None) -> int:
 
     solve_module._search = timed
     s = from_dict(make_scene(args.scene, args.robots))
+    try:
+        planner = planner_for(s, **params)
+    except ConfigError as exc:
+        ap.error(f"--set: {exc}")
     t = time.perf_counter()
-    res = simulate(s, planner_for(s), seed=0)
+    res = simulate(s, planner, seed=0)
     wall = time.perf_counter() - t
     driving = np.where(res.arrived, np.ceil(np.nan_to_num(res.arrival_time) / s.dt),
                        res.steps)
@@ -59,7 +75,10 @@ def main(argv=None) -> int:
     print(f"{args.scene}, {args.robots} robots: {wall:.0f} s, {res.steps} cycles, "
           f"{int(res.arrived.sum())} arrived, {len(res.collisions)} colliding pairs; "
           f"{1e6 * wall / robot_steps:.1f} us per robot-step of the robots driving, of which "
-          f"the game search {1e6 * searched / robot_steps:.1f} us")
+          f"the game search {1e6 * searched / robot_steps:.1f} us; "
+          f"{res.extras.get('inexact_games')} inexact games; mean increase over the straight "
+          f"line of those arrived {np.nanmean(res.increase_pct[res.arrived]):.2f}%"
+          + (f"; {params}" if params else ""))
     rows = []
     for lo in sorted(rec):
         calls, sec, nodes = rec[lo]
