@@ -46,6 +46,9 @@ from .config import _is_auto as isauto
 from .fahp import PAPER_FAHP, ROUTE_DOC, ROUTES, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
 
+#: The planner's budget of the compiled game search (``FahpCgtConfig.dfs_node_limit``).
+DFS_NODE_LIMIT = 100_000
+
 __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 
 
@@ -157,11 +160,12 @@ class FahpCgtConfig(FahpConfig):
     max_exact_robots: int = param(game.LIMITS.max_exact_robots, "larger games go to the "
                                   "anytime method (counted)", "int", lo=1)
     dfs_node_limit: int = param(
-        game.LIMITS.dfs_node_limit, "search-node budget of the compiled exact search "
-        "(utilitarian; past it: its best choice, counted inexact; 0: off, the Python "
-        "searches instead): 1e6 solves all but 8 of the 20,265 games of a 1,000-robot "
-        "random swap exactly, in 2.6x less time than the Python searches, which left 98 "
-        "inexact (docs/benchmarks.md)", "int", lo=0)
+        DFS_NODE_LIMIT, "search-node budget of the compiled exact search (utilitarian; "
+        "past it: its best choice, counted inexact; 0: off, the Python searches instead): "
+        "1e5, not the solver's 1e6, bounds the jams of a big crowd (5,000-robot random swap: "
+        "the search 43 -> 15 us per robot-step, 99.82% arrived, no collision; 15 of 18 runs "
+        "of 100-1,000 robots identical, the other 3 as good: docs/benchmarks.md)", "int",
+        lo=0)
     dfs_cache_bits: int = param(
         game.LIMITS.dfs_cache_bits, "the compiled search caches 2 ** this many "
         "sub-problems (12 / 14 / 16: 7.1 / 6.3 / 7.6 s for those games)", "int", lo=1, hi=20)
