@@ -50,9 +50,9 @@ def component_labels(n: int, edges) -> np.ndarray:
     """(n,) the connected component of each of ``n`` nodes joined by the undirected
     ``edges`` (E, 2): numbered from 0 in the order of each component's smallest node, as
     ``scipy.sparse.csgraph.connected_components(directed=False)`` numbers them (its labels
-    exactly: tests/test_spatial.py). A compiled union-find: scipy's own search is fast, but
-    building the sparse matrix it takes cost ~60 us a call, 4% of ``fahpnav reproduce``
-    (docs/benchmarks.md, "Connected components")."""
+    exactly: tests/test_spatial.py). A compiled union-find, 3.6 us a call: scipy's own search
+    is fast, but building the sparse matrix it takes cost ~110 us, 4% of ``fahpnav
+    reproduce`` (docs/benchmarks.md, "Compiled FAHP scoring")."""
     e = np.asarray(edges, np.intp).reshape(-1, 2)
     if len(e) and (e.min() < 0 or e.max() >= n):
         raise ValueError(f"an edge names a node outside 0..{n - 1}")

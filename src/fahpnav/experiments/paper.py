@@ -1,7 +1,7 @@
 """What the reproduction compares: the paper's figures as printed, its Sim II unit, and the
 columns of the report (planner and parameters per column)."""
 
-__all__ = ["PAPER", "PAPER_UNIT", "VARIANTS", "SIM1_VARIANTS"]
+__all__ = ["PAPER", "PAPER_UNIT", "VARIANTS", "SIM1_VARIANTS", "variants"]
 
 #: The paper's figures, quoted: Sim I path (m) and safety (section 5.1); Sim II mean increase
 #: over 620 px with the ROA / SDA figures it quotes (Tables 4-6; not rebuildable); Sim III the
@@ -31,6 +31,7 @@ VARIANTS = {
     "orca": ("orca", {}),
     "hrvo": ("hrvo", {}),
 }
+
 #: Simulation I has one robot: no game; FAHP under both profiles and the baselines.
 SIM1_VARIANTS = {
     "fahp-cgt (ours)": ("fahp", {}),
@@ -38,3 +39,8 @@ SIM1_VARIANTS = {
     "orca": ("orca", {}),
     "hrvo": ("hrvo", {}),
 }
+
+
+def variants(name: str) -> dict:
+    """The columns of scenario ``name``: Sim I's (one robot, no game) or the others'."""
+    return SIM1_VARIANTS if name.startswith("sim1") else VARIANTS

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
-from .paper import PAPER, PAPER_UNIT, SIM1_VARIANTS, VARIANTS
+from .paper import PAPER, PAPER_UNIT, VARIANTS, variants
 
 __all__ = ["write_report", "cell_text", "paper_text", "draw_figure", "figure_jobs"]
 
@@ -139,8 +139,7 @@ def figure_jobs(names, cells: dict, kin: str) -> list[tuple[str, frozenset, list
     jobs: list[tuple[str, frozenset, list, list | None]] = []
     sim1 = []
     for name in names:
-        variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
-        ran = [(label, cells[name, label, kin]["result"]) for label in variants
+        ran = [(label, cells[name, label, kin]["result"]) for label in variants(name)
                if (name, label, kin) in cells and cells[name, label, kin]["status"] == "ok"]
         if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
             sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
@@ -168,8 +167,7 @@ def write_report(out: Path, names, cells: dict, seeds: int, profile: str | None,
     for kin in kinematics:
         rows = []
         for name in names:
-            variants = SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
-            mine = {label: cells[name, label, kin] for label in variants}
+            mine = {label: cells[name, label, kin] for label in variants(name)}
             planners = {k: {kk: vv for kk, vv in v.items() if kk != "result"}
                         for k, v in mine.items()}
             entry = data.setdefault(name, {"paper": PAPER[name], "planners": planners,

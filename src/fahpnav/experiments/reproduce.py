@@ -21,14 +21,11 @@ from ..io.scenarios import load_scenario
 from ..planners.registry import planner_for
 from .executors import make_executor
 from .paper import PAPER, PAPER_UNIT, SIM1_VARIANTS, VARIANTS
+from .paper import variants as _variants
 from .progress import Bar
 from .run import alone_paths, run_scenario
 
 __all__ = ["PAPER", "reproduce", "VARIANTS", "SIM1_VARIANTS", "PAPER_UNIT"]
-
-def _variants(name: str) -> dict:
-    return SIM1_VARIANTS if name.startswith("sim1") else VARIANTS
-
 
 @functools.lru_cache(maxsize=64)
 def _scenario(name: str, profile: str | None = None, kinematics: str = "holonomic"):
