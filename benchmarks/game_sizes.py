@@ -76,7 +76,9 @@ def main(argv=None) -> int:
           f"{int(res.arrived.sum())} arrived, {len(res.collisions)} colliding pairs; "
           f"{1e6 * wall / robot_steps:.1f} us per robot-step of the robots driving, of which "
           f"the game search {1e6 * searched / robot_steps:.1f} us; "
-          f"{res.extras.get('inexact_games')} inexact games; mean increase over the straight "
+          f"{res.extras.get('inexact_games')} inexact games "
+          f"({res.extras.get('inexact_searches')} searches stopped by the budget, those of "
+          "games that grew included); mean increase over the straight "
           f"line of those arrived {np.nanmean(res.increase_pct[res.arrived]):.2f}%"
           + (f"; {params}" if params else ""))
     rows = []

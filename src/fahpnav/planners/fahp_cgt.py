@@ -207,7 +207,8 @@ class FahpCgtPlanner(FahpPlanner):
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
 
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
-                      "anytime_games": 0, "game_robot_steps": 0, "horizon_cuts": 0}
+                      "inexact_searches": 0, "anytime_games": 0, "game_robot_steps": 0,
+                      "horizon_cuts": 0}
 
     def plan(self, state, rng):
         self._headings = state.headings  # for the sensing fan (interaction: sensing)
@@ -365,8 +366,12 @@ class FahpCgtPlanner(FahpPlanner):
                 for size in range(2, min(cfg.batch_robots, self.limits.max_exact_robots) + 1):
                     solved.update(ctx.settle_batch([m for m in fresh if len(m) == size]))
             for members in fresh:
-                if tuple(members.tolist()) not in solved:
-                    solved[tuple(members.tolist())] = ctx.settle(members)
+                key = tuple(members.tolist())
+                if key not in solved:
+                    solved[key] = ctx.settle(members)
+                # every search stopped short, also one of a game that then grew: its
+                # choice decided who joined (``inexact_games`` counts the final games)
+                self.stats["inexact_searches"] += not solved[key][1]
             for members in games:
                 key = tuple(members.tolist())
                 cur[members] = solved[key][0]

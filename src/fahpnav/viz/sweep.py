@@ -20,7 +20,8 @@ METRIC_UNITS = {
     "extra_time_mean": "s", "extra_time_p90": "s", "jerk": f"({_L}/s^3)^2",
     "total_rotation": "rad", "makespan": "s", "makespan_ratio": "x straight-line time",
     "steps": "cycles", "games": "games", "largest_game": "robots",
-    "infeasible_games": "games", "inexact_games": "games", "wall_s": "s",
+    "infeasible_games": "games", "inexact_games": "games",
+    "inexact_searches": "searches", "wall_s": "s",
     "us_per_robot_step": "us",
 }
 #: The unit of the parameters a sweep commonly varies (others are shown without one).
