@@ -228,3 +228,29 @@ def test_a_robot_number_at_the_worlds_edge_is_drawn_whole(swap):
     assert box.x1 > panel.x1  # it sticks out of the panel ...
     assert box.x1 <= fig.bbox.x1 and label.get_in_layout()  # ... inside the figure
     assert label.get_clip_box() is None and label.get_clip_path() is None  # and whole
+
+
+def test_figure_png_crops_to_the_ink_with_its_margin_and_leaves_the_figure_as_it_was():
+    """A black square in the middle of a white figure: the PNG is the square plus
+    PAD_INCHES of white on each side, at DPI; the figure keeps its canvas and dpi."""
+    import io
+
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
+    from PIL import Image
+
+    from fahpnav.viz.trajectories import DPI, PAD_INCHES, figure_png
+
+    fig = Figure(figsize=(4, 3), dpi=50)
+    fig.patches.append(Rectangle((0.25, 0.25), 0.5, 0.5, transform=fig.transFigure,
+                                 facecolor="black", edgecolor="none", figure=fig))
+    canvas = fig.canvas
+    img = np.asarray(Image.open(io.BytesIO(figure_png(fig))).convert("L"))
+    pad = round(PAD_INCHES * DPI)
+    ink_rows = np.flatnonzero((img < 128).any(axis=1))
+    ink_cols = np.flatnonzero((img < 128).any(axis=0))
+    assert (ink_rows[0], ink_cols[0]) == (pad, pad)
+    assert (img.shape[0] - 1 - ink_rows[-1], img.shape[1] - 1 - ink_cols[-1]) == (pad, pad)
+    # the square is half the figure each way at DPI (antialiased edges: within a pixel)
+    assert abs(len(ink_cols) - 0.5 * 4 * DPI) <= 1 and abs(len(ink_rows) - 0.5 * 3 * DPI) <= 1
+    assert fig.canvas is canvas and fig.dpi == 50

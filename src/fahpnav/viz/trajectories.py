@@ -14,8 +14,11 @@ from __future__ import annotations
 import io
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
+from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
+from matplotlib.image import imsave
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
@@ -185,11 +188,38 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     return fig
 
 
+#: PNG resolution and the margin kept around what is drawn.
+DPI, PAD_INCHES = 110, 0.08
+
+
 def figure_png(fig) -> bytes:
     """The figure as PNG bytes, cropped to what is drawn (no white bands whatever the
-    figure size)."""
+    figure size) with a margin of ``PAD_INCHES``.
+
+    One draw, then the rows and columns of background colour are cut off the image:
+    ``savefig(bbox_inches="tight")`` draws the figure twice (a layout pass, then the
+    extent of every artist, then the image); one draw takes x0.70-0.79 the time for
+    reproduce's 7-panel figures (``benchmarks/bench_figures.py``; docs/benchmarks.md,
+    "Figures in one draw"). Cropping the pixels keeps all the ink, so a label at the
+    world's edge is never cut."""
+    old, dpi = fig.canvas, fig.dpi
+    canvas = old if isinstance(old, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    try:
+        fig.set_dpi(DPI)
+        canvas.draw()
+        img = np.asarray(canvas.buffer_rgba()).copy()
+    finally:  # a figure of pyplot's or a notebook's keeps its own canvas and size
+        fig.set_dpi(dpi)
+        fig.set_canvas(old)
+    bg = np.round(np.asarray(to_rgba(fig.get_facecolor())) * 255).astype(np.uint8)
+    ink = (img != bg).any(axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    if len(rows):
+        pad = round(PAD_INCHES * DPI)
+        img = img[max(rows[0] - pad, 0):rows[-1] + pad + 1,
+                  max(cols[0] - pad, 0):cols[-1] + pad + 1]
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight", pad_inches=0.08)
+    imsave(buf, img, format="png", dpi=DPI)
     return buf.getvalue()
 
 
