@@ -159,16 +159,24 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
     (positive losses): (product of losses, then the same); ``"max-prod"`` (positive gains):
     (largest product of gains, then the same). Returns (choice, search nodes, status), the
     status ``_EXACT``, ``_VALUE`` or ``_INCUMBENT`` (see there) after ``limits.node_limit``
-    nodes. A sum search without ``bound`` is the compiled search's (``dfs``, within
-    ``limits.dfs_node_limit`` of its nodes, its best choice met past them); reduction and
-    the Python searches serve the rest, and a compiled search that met no choice at all.
+    nodes. A sum search is the compiled search's (``dfs``, within ``limits.dfs_node_limit``
+    of its nodes, its best choice met past them); with a ``bound`` (nash-loss's searches
+    with one robot held at zero loss) only an exact answer of it is taken: the smallest key
+    of all, which is below the bound or shows that nothing is (the same choice as the
+    bounded Python search; its node count is the compiled search's). Reduction and the
+    Python searches serve the rest: the product modes, a compiled search that met no
+    choice at all, or, with a bound, one stopped by its budget.
     """
     if game.n == 0:
         return (), 0, _EXACT
-    if mode == "sum" and bound is None and limits.dfs_node_limit:
+    if mode == "sum" and limits.dfs_node_limit:
         out = _compiled(game, allowed, qz, limits)
-        if out is not None:
+        if out is not None and bound is None:
             return out
+        if out is not None and out[2] == _EXACT:
+            choice, nodes, _ = out
+            below = choice is not None and qz.lex(choice) < bound
+            return (choice if below else None), nodes, _EXACT
     red = _reduced(game, allowed, qz.q)
     if red is None:
         return None, 0, _EXACT
