@@ -173,7 +173,7 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
         out = _compiled(game, allowed, qz, limits)
         if out is not None and bound is None:
             return out
-        if out is not None and out[2] == _EXACT:
+        if out is not None and bound is not None and out[2] == _EXACT:
             choice, nodes, _ = out
             below = choice is not None and qz.lex(choice) < bound
             return (choice if below else None), nodes, _EXACT
