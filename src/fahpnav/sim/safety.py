@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .pair_kernels import ALL_PAIRS, pairs_all, pairs_given
 from .result import safety_score
 from .scenario import Scenario
 
@@ -72,6 +73,7 @@ class SafetyMonitor:
         # pairs within this can come into contact within TTC_HORIZON at full speed
         vmax = max(r.max_speed for r in s.robots)
         self.reach_ttc = 2 * self.radii.max() + 2 * vmax * TTC_HORIZON
+        self.all_pairs = ALL_PAIRS  # fleets up to this size: the compiled all-pairs loop
 
     def check(self, k: int, pos: np.ndarray, new: np.ndarray, active: np.ndarray) -> None:
         """Check the move of cycle ``k`` (``pos`` -> ``new``, true positions)."""
@@ -96,35 +98,28 @@ class SafetyMonitor:
         self.safety_cnt[active] += 1
         if s.n < 2:
             return
+        if s.n <= self.all_pairs:  # compiled, every pair: the same record (tested)
+            ttc, events = pairs_all(path, radii, active, self.reach, self.reach_ttc,
+                                    s.dt / m, self.min_sep, COLLISION_TOL)
+            self._record(k, m, ttc, events)
+            return
         # the reach covers the whole cycle's motion (two steps): one query for all chords
         pairs = cKDTree(pos).query_pairs(max(self.reach, self.reach_ttc),
                                          output_type="ndarray")
         if not len(pairs):
             return
-        i, j = pairs[:, 0], pairs[:, 1]
-        moving = active[i] | active[j]
-        if moving.any():
-            d = path[1] - pos  # the first chord's velocity
-            ttc = time_to_collision(pos[i[moving]] - pos[j[moving]],
-                                    (d[i[moving]] - d[j[moving]]) / (s.dt / m),
-                                    radii[i[moving]] + radii[j[moving]])
-            self.min_ttc = min(self.min_ttc, float(ttc.min()))
-        near = np.einsum("ij,ij->i", pos[i] - pos[j], pos[i] - pos[j]) <= self.reach ** 2
-        pairs = pairs[near]
-        if not len(pairs):
-            return
-        i, j = pairs[:, 0], pairs[:, 1]
-        dmin, tmin = pair_min_distance(path[0], path[1], i, j)
-        for q in range(1, m):
-            dq, tq = pair_min_distance(path[q], path[q + 1], i, j)
-            closer = dq < dmin
-            dmin, tmin = np.where(closer, dq, dmin), np.where(closer, q + tq, tmin)
-        np.minimum.at(self.min_sep, i, dmin)
-        np.minimum.at(self.min_sep, j, dmin)
-        depth = radii[i] + radii[j] - dmin
-        for e in np.flatnonzero(depth > COLLISION_TOL * np.maximum(radii[i], radii[j])):
-            self.collisions.append({"t": (k + tmin[e] / m) * s.dt,
-                                    "robots": [int(i[e]), int(j[e])], "depth": float(depth[e])})
+        # in (i, j) order, as the compiled loop: the events of a cycle in a fixed order
+        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+        self._record(k, m, *pairs_given(path, radii, active, self.reach, s.dt / m,
+                                        self.min_sep, COLLISION_TOL, pairs[:, 0].copy(),
+                                        pairs[:, 1].copy()))
+
+    def _record(self, k, m, ttc, events) -> None:
+        """Cycle k's least time to collision and overlaps (i, j, chord time, depth)."""
+        self.min_ttc = min(self.min_ttc, ttc)
+        for a, b, t, d in events:
+            self.collisions.append({"t": (k + t / m) * self.s.dt, "robots": [int(a), int(b)],
+                                    "depth": float(d)})
 
     def safety(self) -> np.ndarray:
         """Each robot's mean safety score over its driving cycles (100 if it never drove)."""
