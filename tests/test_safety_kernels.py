@@ -1,45 +1,17 @@
 """The safety record's compiled robot-pair loop (``sim.pair_kernels.pairs_all``) against the
-numpy formulas of ``sim.safety`` over every pair (the reference written out here), and the
+numpy formulas of ``sim.safety`` over every pair (``benchmarks/numpy_safety.py``), and the
 monitor's two paths (that loop, the k-d tree) against each other on whole cycles: the same
 least time to collision, separations and overlap events, bit for bit and in one order."""
 
 import numpy as np
 import pytest
+from benchmark_module import load
 
 from fahpnav.sim.pair_kernels import pairs_all
-from fahpnav.sim.safety import (
-    COLLISION_TOL,
-    SafetyMonitor,
-    pair_min_distance,
-    time_to_collision,
-)
+from fahpnav.sim.safety import COLLISION_TOL, SafetyMonitor
 from fahpnav.sim.scenario import from_dict
 
-
-def _reference(path, radii, active, reach, reach_ttc, h, min_sep):
-    """``check_path``'s robot-pair part as numpy formulas over all pairs i < j."""
-    m, pos = len(path) - 1, path[0]
-    i, j = np.triu_indices(pos.shape[0], 1)
-    d2 = np.einsum("ij,ij->i", pos[i] - pos[j], pos[i] - pos[j])
-    keep = d2 <= max(reach, reach_ttc) ** 2
-    i, j, d2 = i[keep], j[keep], d2[keep]
-    moving = active[i] | active[j]
-    d = path[1] - pos
-    ttc = time_to_collision(pos[i[moving]] - pos[j[moving]],
-                            (d[i[moving]] - d[j[moving]]) / h, radii[i[moving]] + radii[j[moving]])
-    least = float(ttc.min()) if len(ttc) else np.inf
-    near = d2 <= reach ** 2
-    i, j = i[near], j[near]
-    dmin, tmin = pair_min_distance(path[0], path[1], i, j)
-    for q in range(1, m):
-        dq, tq = pair_min_distance(path[q], path[q + 1], i, j)
-        closer = dq < dmin
-        dmin, tmin = np.where(closer, dq, dmin), np.where(closer, q + tq, tmin)
-    np.minimum.at(min_sep, i, dmin)
-    np.minimum.at(min_sep, j, dmin)
-    depth = radii[i] + radii[j] - dmin
-    e = depth > COLLISION_TOL * np.maximum(radii[i], radii[j])
-    return least, i[e], j[e], tmin[e], depth[e]
+numpy_safety = load("numpy_safety")
 
 
 def _fleet(rng, n, m, spread):
@@ -61,11 +33,9 @@ def test_pairs_all_is_the_numpy_formulas_bit_for_bit(seed):
     path, radii, active = _fleet(rng, n, m, spread=float(rng.uniform(20, 120)))
     reach, reach_ttc, h = float(rng.uniform(5, 40)), float(rng.uniform(5, 60)), 0.1 / m
     sep_ref, sep = np.full(n, np.inf), np.full(n, np.inf)
-    want = _reference(path, radii, active, reach, reach_ttc, h, sep_ref)
-    ttc, events = pairs_all(path, radii, active, reach, reach_ttc, h, sep, COLLISION_TOL)
-    assert ttc == want[0]
+    want = numpy_safety.pairs_reference(path, radii, active, reach, reach_ttc, h, sep_ref)
+    assert pairs_all(path, radii, active, reach, reach_ttc, h, sep, COLLISION_TOL) == want
     assert np.array_equal(sep, sep_ref)
-    assert events == list(zip(*(w.tolist() for w in want[1:]), strict=True))
     if seed == 0:  # the fleets do overlap: the events are compared, not only empty lists
         assert sum(len(pairs_all(*_fleet(np.random.default_rng(s), 30, 2, 40.0), 10.0, 20.0,
                                  0.05, np.full(30, np.inf), COLLISION_TOL)[1])
@@ -74,13 +44,13 @@ def test_pairs_all_is_the_numpy_formulas_bit_for_bit(seed):
 
 def _scene(n):
     """n robots of radius 10 on a grid 22 apart (clear of each other at the start)."""
-    grid = [[100 + 22 * (i % 8), 100 + 22 * (i // 8)] for i in range(n)]
+    grid = [[100 + 22 * (i % 12), 100 + 22 * (i // 12)] for i in range(n)]
     return from_dict({"world": {"bounds": [0, 0, 400, 400]}, "robot": {"radius": 10},
                       "robots": [{"start": p, "goal": [390 - p[0], 390 - p[1]]}
                                  for p in grid]})
 
 
-@pytest.mark.parametrize("n", [3, 30, 64])
+@pytest.mark.parametrize("n", [3, 30, 64, 128])
 def test_the_monitors_two_paths_keep_the_same_record(n):
     """The compiled loop and the k-d tree (``all_pairs = 0``) over ten crowded cycles of
     the same fleet: identical events (in the same order), separations and least time to

@@ -20,8 +20,10 @@ from ..core.kernels import entry, jit
 __all__ = ["ALL_PAIRS", "pairs_all", "pairs_given"]
 
 #: Fleets of at most this many robots are checked pair by pair (n (n - 1) / 2 pairs);
-#: larger ones through a k-d tree (docs/benchmarks.md, "Figures in one draw, and the rest").
-ALL_PAIRS = 64
+#: larger ones through a k-d tree's pairs. At 128 robots every pair takes 0.3-0.47 the
+#: k-d tree's time, at 256 up to 1.2 (``benchmarks/bench_safety.py``; docs/benchmarks.md,
+#: "Figures in one draw, and the rest").
+ALL_PAIRS = 128
 
 
 @jit
