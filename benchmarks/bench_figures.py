@@ -26,7 +26,7 @@ PLANNERS = ("fahp-cgt", "orca", "fahp", "hrvo")
 
 
 def tight_png(fig) -> bytes:
-    """The way of 1cf1b8e and before."""
+    """The way of 07d24b2 and before."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=DPI, bbox_inches="tight", pad_inches=PAD_INCHES)
     return buf.getvalue()

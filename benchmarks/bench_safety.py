@@ -30,7 +30,7 @@ R, H, REACH, REACH_TTC = 10.0, 0.1, 2 * 10.0 + 2 * 4.0, 2 * 10.0 + 2 * 40.0 * 5.
 def _tree(path, radii, active, sep):
     pairs = cKDTree(path[0]).query_pairs(max(REACH, REACH_TTC), output_type="ndarray")
     pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-    return pairs_given(path, radii, active, REACH, H, sep, COLLISION_TOL,
+    return pairs_given(path, radii, active, REACH ** 2, H, sep, COLLISION_TOL,
                        pairs[:, 0].copy(), pairs[:, 1].copy())
 
 
@@ -48,13 +48,15 @@ def main() -> int:
             path = np.stack([pos, pos + rng.normal(0, 2, pos.shape)]).astype(float)
             radii, active, sep = np.full(n, R), np.ones(n, bool), np.full(n, np.inf)
             args = (path, radii, active, REACH, REACH_TTC, H, sep)
+            big = max(REACH, REACH_TTC)
+            compiled = (path, radii, active, big * big, REACH ** 2, H, sep,
+                        COLLISION_TOL)
             want = pairs_reference(*args, tree=True)
-            assert pairs_all(*args, COLLISION_TOL) == want == _tree(path, radii, active, sep)
+            assert pairs_all(*compiled) == want == _tree(path, radii, active, sep)
             number = max(1, 20_000 // n)
             numpy_us = _us(pairs_reference, *args, True, number=number)
             rows.append({"spacing (R)": gap, "robots": n, "numpy (07d24b2) us": numpy_us,
-                         "compiled, all pairs us": _us(pairs_all, *args, COLLISION_TOL,
-                                                       number=number),
+                         "compiled, all pairs us": _us(pairs_all, *compiled, number=number),
                          "compiled, k-d tree us": _us(_tree, path, radii, active, sep,
                                                       number=number)})
     for r in rows:

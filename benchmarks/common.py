@@ -163,7 +163,7 @@ def child(spec: dict) -> None:
           "last_arrival": (float(np.nanmax(res.arrival_time)) if res.arrived.any() else None),
           "largest_game": res.extras.get("largest_game"),
           "inexact_games": res.extras.get("inexact_games"),
-          "inexact_searches": res.extras.get("inexact_searches"),
+          "inexact_solves": res.extras.get("inexact_solves"),
           "anytime_games": res.extras.get("anytime_games"),
           "games": res.extras.get("games"),
           "makespan_ratio": sm.get("makespan_ratio")})

@@ -77,8 +77,8 @@ def main(argv=None) -> int:
           f"{1e6 * wall / robot_steps:.1f} us per robot-step of the robots driving, of which "
           f"the game search {1e6 * searched / robot_steps:.1f} us; "
           f"{res.extras.get('inexact_games')} inexact games "
-          f"({res.extras.get('inexact_searches')} searches stopped by the budget, those of "
-          "games that grew included); mean increase over the straight "
+          f"({res.extras.get('inexact_solves')} solves not exact: budget stops or the anytime "
+          "method, in games that then grew too); mean increase over the straight "
           f"line of those arrived {np.nanmean(res.increase_pct[res.arrived]):.2f}%"
           + (f"; {params}" if params else ""))
     rows = []

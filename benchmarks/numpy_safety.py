@@ -24,7 +24,8 @@ def pairs_reference(path, radii, active, reach, reach_ttc, h, min_sep, tree: boo
     else:
         i, j = np.triu_indices(pos.shape[0], 1)
         d2 = np.einsum("ij,ij->i", pos[i] - pos[j], pos[i] - pos[j])
-        keep = d2 <= max(reach, reach_ttc) ** 2
+        big = max(reach, reach_ttc)
+        keep = d2 <= big * big
         i, j = i[keep], j[keep]
     moving = active[i] | active[j]
     d = path[1] - pos

@@ -140,10 +140,10 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
                 def total(key, done=done):
                     return sum(d.get(key, 0) for d in done) if done else None
                 inexact = sum(d.get("inexact_games") or 0 for d in done)
-                stops = sum(d.get("inexact_searches") or 0 for d in done)
+                stops = sum(d.get("inexact_solves") or 0 for d in done)
                 if inexact or stops:
-                    notes.append(f"{inexact} inexact games ({stops} searches stopped by "
-                                 "the budget, those of games that grew included)")
+                    notes.append(f"{inexact} inexact games ({stops} solves not exact, "
+                                 "those of games that grew included)")
                 rows.append({
                     "scene": kind, "N": n, "planner": planner, "seeds": len(cs),
                     "arrived %": 100.0 * float(np.mean(arrived)) / n if done else None,

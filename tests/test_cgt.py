@@ -87,8 +87,8 @@ def test_compiled_search_settings_reach_the_solver_and_change_no_run():
     assert runs[0].success
 
 
-def test_inexact_searches_count_the_games_that_grew():
-    """A search stopped by its budget in a game that then grew is counted too: its choice
+def test_inexact_solves_count_the_games_that_grew():
+    """A solve stopped by its budget in a game that then grew is counted too: its choice
     decided who joined the final game. sim2-8 (its noise, seed 0) with a 10-node budget:
     the 8 robots' games grow, and some stops happen in games that grow further (25 stops,
     21 final games inexact, when written); with the default budget none stops (the
@@ -98,7 +98,7 @@ def test_inexact_searches_count_the_games_that_grew():
         s = load_scenario("sim2-8")
         p = planner_for(s, "fahp-cgt", **cfg)
         simulate(s, p, seed=0)
-        counts.append((p.stats["inexact_searches"], p.stats["inexact_games"]))
+        counts.append((p.stats["inexact_solves"], p.stats["inexact_games"]))
     (searches, final), default = counts
     assert searches > final > 0
     assert default == (0, 0)

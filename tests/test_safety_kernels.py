@@ -6,8 +6,9 @@ least time to collision, separations and overlap events, bit for bit and in one 
 import numpy as np
 import pytest
 from benchmark_module import load
+from scipy.spatial import cKDTree
 
-from fahpnav.sim.pair_kernels import pairs_all
+from fahpnav.sim.pair_kernels import pairs_all, pairs_given
 from fahpnav.sim.safety import COLLISION_TOL, SafetyMonitor
 from fahpnav.sim.scenario import from_dict
 
@@ -26,20 +27,58 @@ def _fleet(rng, n, m, spread):
     return path, radii, rng.random(n) < 0.5
 
 
-@pytest.mark.parametrize("seed", range(40))
-def test_pairs_all_is_the_numpy_formulas_bit_for_bit(seed):
+def _case(seed):
     rng = np.random.default_rng(seed)
     n, m = int(rng.integers(2, 41)), int(rng.choice([1, 2, 4]))
     path, radii, active = _fleet(rng, n, m, spread=float(rng.uniform(20, 120)))
     reach, reach_ttc, h = float(rng.uniform(5, 40)), float(rng.uniform(5, 60)), 0.1 / m
+    return path, radii, active, reach, reach_ttc, h
+
+
+def _compiled(path, radii, active, reach, reach_ttc, h, sep, tree):
+    """``SafetyMonitor.check_path``'s call of either compiled path."""
+    if not tree:
+        big = max(reach, reach_ttc)
+        return pairs_all(path, radii, active, big * big, reach ** 2, h, sep, COLLISION_TOL)
+    pairs = cKDTree(path[0]).query_pairs(max(reach, reach_ttc), output_type="ndarray")
+    pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    return pairs_given(path, radii, active, reach ** 2, h, sep, COLLISION_TOL,
+                       pairs[:, 0].copy(), pairs[:, 1].copy())
+
+
+@pytest.mark.parametrize("tree", [False, True], ids=["all-pairs", "k-d-tree"])
+@pytest.mark.parametrize("seed", range(40))
+def test_the_compiled_pairs_are_the_numpy_formulas_bit_for_bit(seed, tree):
+    """Either compiled path against the numpy way of 07d24b2 over the same pairs."""
+    case = _case(seed)
+    n = case[0].shape[1]
     sep_ref, sep = np.full(n, np.inf), np.full(n, np.inf)
-    want = numpy_safety.pairs_reference(path, radii, active, reach, reach_ttc, h, sep_ref)
-    assert pairs_all(path, radii, active, reach, reach_ttc, h, sep, COLLISION_TOL) == want
+    want = numpy_safety.pairs_reference(*case, sep_ref, tree=tree)
+    assert _compiled(*case, sep, tree) == want
     assert np.array_equal(sep, sep_ref)
-    if seed == 0:  # the fleets do overlap: the events are compared, not only empty lists
-        assert sum(len(pairs_all(*_fleet(np.random.default_rng(s), 30, 2, 40.0), 10.0, 20.0,
-                                 0.05, np.full(30, np.inf), COLLISION_TOL)[1])
-                   for s in range(5)) > 0
+
+
+def test_the_compared_fleets_overlap_and_meet():
+    """The cases above are not empty: most have overlaps, and finite, positive times to
+    collision occur (36, 38 and 35 of the 40 had overlaps, a finite and a zero time to
+    collision when written)."""
+    found = []
+    for seed in range(40):
+        case = _case(seed)
+        ttc, events = _compiled(*case, np.full(case[0].shape[1], np.inf), False)
+        found.append((len(events) > 0, 0 < ttc < np.inf))
+    overlaps, meets = np.sum(found, axis=0)
+    assert overlaps >= 30 and meets >= 1
+
+
+def test_an_unknown_position_stays_unknown():
+    """A robot whose end of cycle is NaN: its separation is NaN, as numpy's minimum
+    leaves it, never a finite "clear" value."""
+    path = np.array([[[0.0, 0.0], [30.0, 0.0]], [[np.nan, np.nan], [30.0, 1.0]]])
+    for tree in (False, True):
+        sep = np.full(2, np.inf)
+        _compiled(path, np.ones(2), np.ones(2, bool), 50.0, 50.0, 0.1, sep, tree)
+        assert np.isnan(sep).all()
 
 
 def _scene(n):
@@ -80,6 +119,6 @@ def test_time_to_collision_of_a_head_on_pair_and_of_two_parked_robots():
     path = np.array([[[0.0, 0.0], [10.0, 0.0]], [[1.0, 0.0], [9.0, 0.0]]])
     radii = np.ones(2)
     for active, want in (([True, False], 0.4), ([False, False], np.inf)):
-        got = pairs_all(path, radii, np.array(active), 20.0, 20.0, 0.1, np.full(2, np.inf),
+        got = pairs_all(path, radii, np.array(active), 400.0, 400.0, 0.1, np.full(2, np.inf),
                         COLLISION_TOL)
         assert got[0] == pytest.approx(want)

@@ -230,25 +230,33 @@ def test_a_robot_number_at_the_worlds_edge_is_drawn_whole(swap):
     assert label.get_clip_box() is None and label.get_clip_path() is None  # and whole
 
 
-def test_figure_png_crops_to_the_ink_with_its_margin_and_leaves_the_figure_as_it_was():
-    """A black square in the middle of a white figure: the PNG is the square plus
-    PAD_INCHES of white on each side, at DPI; the figure keeps its canvas and dpi."""
+@pytest.mark.parametrize("face", ["white", "0.3", "#eeeeee", (0.9, 0.8, 0.7, 0.3)])
+@pytest.mark.parametrize("agg", [False, True], ids=["bare", "agg-canvas"])
+def test_figure_png_crops_to_the_ink_with_its_margin_and_leaves_the_figure_as_it_was(
+        face, agg):
+    """A black square in the middle of a figure of any background colour (a half-clear
+    one too): the PNG is the square plus PAD_INCHES of background on each side, at DPI;
+    the figure keeps its canvas (a bare one, or an Agg canvas it already had) and dpi."""
     import io
 
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
     from PIL import Image
 
     from fahpnav.viz.trajectories import DPI, PAD_INCHES, figure_png
 
-    fig = Figure(figsize=(4, 3), dpi=50)
+    fig = Figure(figsize=(4, 3), dpi=50, facecolor=face)
+    if agg:
+        FigureCanvasAgg(fig)
     fig.patches.append(Rectangle((0.25, 0.25), 0.5, 0.5, transform=fig.transFigure,
                                  facecolor="black", edgecolor="none", figure=fig))
     canvas = fig.canvas
-    img = np.asarray(Image.open(io.BytesIO(figure_png(fig))).convert("L"))
+    img = np.asarray(Image.open(io.BytesIO(figure_png(fig))).convert("RGBA"))
     pad = round(PAD_INCHES * DPI)
-    ink_rows = np.flatnonzero((img < 128).any(axis=1))
-    ink_cols = np.flatnonzero((img < 128).any(axis=0))
+    black = (img[..., :3] < 40).all(axis=2) & (img[..., 3] > 250)
+    ink_rows = np.flatnonzero(black.any(axis=1))
+    ink_cols = np.flatnonzero(black.any(axis=0))
     assert (ink_rows[0], ink_cols[0]) == (pad, pad)
     assert (img.shape[0] - 1 - ink_rows[-1], img.shape[1] - 1 - ink_cols[-1]) == (pad, pad)
     # the square is half the figure each way at DPI (antialiased edges: within a pixel)

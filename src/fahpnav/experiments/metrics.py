@@ -31,13 +31,13 @@ METRICS = {
     "total_rotation": "float", "makespan": "float", "makespan_ratio": "float", "steps": "int",
     # the game's counters (fahp-cgt only; None for the other planners)
     "games": "int", "largest_game": "int", "infeasible_games": "int", "inexact_games": "int",
-    "inexact_searches": "int",
+    "inexact_solves": "int",
 }
 #: Measured times: kept in the rows, left out of the aggregates and of every equality check.
 TIMING = {"wall_s": "float", "us_per_robot_step": "float"}
 #: The aggregated metrics: all but the fleet size, which is the scenario's, not the run's.
 AGG_METRICS = tuple(m for m in METRICS if m != "robots")
-_GAME = ("games", "largest_game", "infeasible_games", "inexact_games", "inexact_searches")
+_GAME = ("games", "largest_game", "infeasible_games", "inexact_games", "inexact_solves")
 _LISTS = ("stuck", "timed_out")  # the summary lists robots; a row counts them
 
 

@@ -207,7 +207,7 @@ class FahpCgtPlanner(FahpPlanner):
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
 
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
-                      "inexact_searches": 0, "anytime_games": 0, "game_robot_steps": 0,
+                      "inexact_solves": 0, "anytime_games": 0, "game_robot_steps": 0,
                       "horizon_cuts": 0}
 
     def plan(self, state, rng):
@@ -369,9 +369,10 @@ class FahpCgtPlanner(FahpPlanner):
                 key = tuple(members.tolist())
                 if key not in solved:
                     solved[key] = ctx.settle(members)
-                # every search stopped short, also one of a game that then grew: its
-                # choice decided who joined (``inexact_games`` counts the final games)
-                self.stats["inexact_searches"] += not solved[key][1]
+                # every solve not exact (a budget stop, the anytime method), also of a
+                # game that then grew: its choice decided who joined (``inexact_games``
+                # counts the final games only)
+                self.stats["inexact_solves"] += not solved[key][1]
             for members in games:
                 key = tuple(members.tolist())
                 cur[members] = solved[key][0]

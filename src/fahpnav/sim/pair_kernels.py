@@ -22,7 +22,9 @@ __all__ = ["ALL_PAIRS", "pairs_all", "pairs_given"]
 #: Fleets of at most this many robots are checked pair by pair (n (n - 1) / 2 pairs);
 #: larger ones through a k-d tree's pairs. At 128 robots every pair takes 0.3-0.47 the
 #: k-d tree's time, at 256 up to 1.2 (``benchmarks/bench_safety.py``; docs/benchmarks.md,
-#: "Figures in one draw, and the rest").
+#: "Figures in one draw, and the rest"), measured in a worst case (every pair within the
+#: time-to-collision reach); at realistic speeds the crossover may come earlier. The
+#: record does not depend on it (tested).
 ALL_PAIRS = 128
 
 
@@ -75,9 +77,10 @@ def _pair(path, radii, active, i, j, big2, reach2, h, min_sep, tol):  # pragma: 
         dq, tq = _closest(path, q, i, j)
         if dq < dmin:
             dmin, tmin = dq, q + tq
-    if dmin < min_sep[i]:
+    # numpy's minimum: a NaN (an unknown position) stays, never "clear"
+    if dmin < min_sep[i] or dmin != dmin:
         min_sep[i] = dmin
-    if dmin < min_sep[j]:
+    if dmin < min_sep[j] or dmin != dmin:
         min_sep[j] = dmin
     depth = radii[i] + radii[j] - dmin
     hit = depth > tol * (radii[i] if radii[i] > radii[j] else radii[j])
@@ -85,17 +88,16 @@ def _pair(path, radii, active, i, j, big2, reach2, h, min_sep, tol):  # pragma: 
 
 
 @entry
-def pairs_all(path, radii, active, reach, reach_ttc, h, min_sep, tol):  # pragma: no cover
+def pairs_all(path, radii, active, big2, reach2, h, min_sep, tol):  # pragma: no cover
     """One cycle's robot pairs, every pair i < j (lexicographic order): ``path`` (m + 1, N,
-    2), the chords' duration ``h`` (s). Pairs within ``max(reach, reach_ttc)`` at the start
-    with a robot ``active`` give the least time to collision of the first chord's
-    velocities; pairs within ``reach`` their closest approach over the chords, which lowers
-    ``min_sep`` (N,) in place. Returns the least time to collision (inf if none) and the
-    overlaps deeper than ``tol`` x the larger radius, (i, j, the chord time q + t of their
-    deepest point, depth) each."""
+    2), the chords' duration ``h`` (s). Pairs whose squared distance at the start is within
+    ``big2`` (``max(reach, reach_ttc)`` squared, as the k-d tree's test) with a robot
+    ``active`` give the least time to collision of the first chord's velocities; pairs
+    within ``reach2`` (``reach ** 2``, as 07d24b2 squared it) their closest approach over
+    the chords, which lowers ``min_sep`` (N,) in place. Returns the least time to
+    collision (inf if none) and the overlaps deeper than ``tol`` x the larger radius,
+    (i, j, the chord time q + t of their deepest point, depth) each."""
     n = path.shape[1]
-    big = reach if reach > reach_ttc else reach_ttc
-    big2, reach2 = big * big, reach * reach
     ev = []  # (i, j, chord time, depth)
     least = np.inf
     for i in range(n):
@@ -109,10 +111,9 @@ def pairs_all(path, radii, active, reach, reach_ttc, h, min_sep, tol):  # pragma
 
 
 @entry
-def pairs_given(path, radii, active, reach, h, min_sep, tol, pi, pj):  # pragma: no cover
+def pairs_given(path, radii, active, reach2, h, min_sep, tol, pi, pj):  # pragma: no cover
     """``pairs_all`` over the pairs (pi[p], pj[p]) only, in their order: a k-d tree's
     pairs within ``max(reach, reach_ttc)``, taken as found (for a large fleet)."""
-    reach2 = reach * reach
     ev = []
     least = np.inf
     for p in range(len(pi)):

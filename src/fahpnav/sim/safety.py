@@ -99,7 +99,8 @@ class SafetyMonitor:
         if s.n < 2:
             return
         if s.n <= self.all_pairs:  # compiled, every pair: the same record (tested)
-            ttc, events = pairs_all(path, radii, active, self.reach, self.reach_ttc,
+            big = max(self.reach, self.reach_ttc)
+            ttc, events = pairs_all(path, radii, active, big * big, self.reach ** 2,
                                     s.dt / m, self.min_sep, COLLISION_TOL)
             self._record(k, m, ttc, events)
             return
@@ -110,7 +111,7 @@ class SafetyMonitor:
             return
         # in (i, j) order, as the compiled loop: the events of a cycle in a fixed order
         pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-        self._record(k, m, *pairs_given(path, radii, active, self.reach, s.dt / m,
+        self._record(k, m, *pairs_given(path, radii, active, self.reach ** 2, s.dt / m,
                                         self.min_sep, COLLISION_TOL, pairs[:, 0].copy(),
                                         pairs[:, 1].copy()))
 

@@ -21,7 +21,7 @@ METRIC_UNITS = {
     "total_rotation": "rad", "makespan": "s", "makespan_ratio": "x straight-line time",
     "steps": "cycles", "games": "games", "largest_game": "robots",
     "infeasible_games": "games", "inexact_games": "games",
-    "inexact_searches": "searches", "wall_s": "s",
+    "inexact_solves": "games", "wall_s": "s",
     "us_per_robot_step": "us",
 }
 #: The unit of the parameters a sweep commonly varies (others are shown without one).

@@ -16,7 +16,6 @@ import io
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
-from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from matplotlib.image import imsave
 from matplotlib.patches import Circle as CirclePatch
@@ -200,24 +199,29 @@ def figure_png(fig) -> bytes:
     ``savefig(bbox_inches="tight")`` draws the figure twice (a layout pass, then the
     extent of every artist, then the image); one draw takes x0.70-0.79 the time for
     reproduce's 7-panel figures (``benchmarks/bench_figures.py``; docs/benchmarks.md,
-    "Figures in one draw"). Cropping the pixels keeps all the ink, so a label at the
-    world's edge is never cut."""
+    "Figures in one draw"). Cropping the pixels keeps all the ink drawn inside the figure
+    (a label at the world's edge is never cut; unlike "tight", an artist placed outside
+    the figure is not brought in). The background is the colour the four corners share;
+    if they differ, nothing is cut. Drawn on a canvas of its own, so a figure shown in a
+    window or a notebook keeps its canvas, size and dpi."""
     old, dpi = fig.canvas, fig.dpi
-    canvas = old if isinstance(old, FigureCanvasAgg) else FigureCanvasAgg(fig)
     try:
+        canvas = FigureCanvasAgg(fig)  # no manager: a shown window is never resized
         fig.set_dpi(DPI)
         canvas.draw()
         img = np.asarray(canvas.buffer_rgba()).copy()
-    finally:  # a figure of pyplot's or a notebook's keeps its own canvas and size
-        fig.set_dpi(dpi)
+    finally:
+        if fig.dpi != dpi:
+            fig.set_dpi(dpi)  # still on the canvas of its own
         fig.set_canvas(old)
-    bg = np.round(np.asarray(to_rgba(fig.get_facecolor())) * 255).astype(np.uint8)
-    ink = (img != bg).any(axis=2)
-    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
-    if len(rows):
-        pad = round(PAD_INCHES * DPI)
-        img = img[max(rows[0] - pad, 0):rows[-1] + pad + 1,
-                  max(cols[0] - pad, 0):cols[-1] + pad + 1]
+    corners = img[[0, 0, -1, -1], [0, -1, 0, -1]]
+    if (corners == corners[0]).all():
+        ink = (img != corners[0]).any(axis=2)
+        rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+        if len(rows):
+            pad = round(PAD_INCHES * DPI)
+            img = img[max(rows[0] - pad, 0):rows[-1] + pad + 1,
+                      max(cols[0] - pad, 0):cols[-1] + pad + 1]
     buf = io.BytesIO()
     imsave(buf, img, format="png", dpi=DPI)
     return buf.getvalue()

@@ -46,11 +46,12 @@ class Limits:
     range.
 
     ``dfs_node_limit``: search-node budget of the compiled search (``dfs``), which serves
-    the sum searches without a bound (the utilitarian rule's, nash-bargaining's fallback,
-    nash-loss's first) in place of the searches above; past it, its best choice so far
+    the sum searches (the utilitarian rule's, nash-bargaining's fallback, nash-loss's
+    first) in place of the searches above; past it, its best choice so far
     (``exact=False``, ``optimal=False``), or, if it met none, the searches above as they
-    would run without it (their own budget and nodes). 0: off. Its nodes cost 0.03-0.7 us
-    each (docs/benchmarks.md, "The compiled game search").
+    would run without it (their own budget). nash-loss's bounded searches take only its
+    exact answer (filtered by the bound), else the searches above. 0: off. Its nodes cost
+    0.03-0.7 us each (docs/benchmarks.md, "The compiled game search").
 
     ``dfs_cache_bits``: the compiled search's sub-problem cache holds 2 ** this many
     entries (lossy beyond: an entry may be overwritten, never misread).

@@ -165,10 +165,13 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
     of all, which is below the bound or shows that nothing is (the same choice as the
     bounded Python search; its node count is the compiled search's). Reduction and the
     Python searches serve the rest: the product modes, a compiled search that met no
-    choice at all, or, with a bound, one stopped by its budget.
+    choice at all, or, with a bound, one stopped by its budget (whose nodes are counted
+    with theirs: in a game too big for the budget, each of nash-loss's bounded searches
+    pays for a compiled attempt first, a cost only the nash-loss rule bears).
     """
     if game.n == 0:
         return (), 0, _EXACT
+    spent = 0
     if mode == "sum" and limits.dfs_node_limit:
         out = _compiled(game, allowed, qz, limits)
         if out is not None and bound is None:
@@ -177,6 +180,14 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
             choice, nodes, _ = out
             below = choice is not None and qz.lex(choice) < bound
             return (choice if below else None), nodes, _EXACT
+        spent = out[1] if out is not None else 0
+    choice, nodes, status = _python_search(game, allowed, qz, mode, bound, limits)
+    return choice, nodes + spent, status
+
+
+def _python_search(game: Game, allowed, qz: _Quantised, mode: str, bound: int | None,
+                   limits: Limits) -> tuple[tuple[int, ...] | None, int, str]:
+    """``_search`` by reduction, then bucket elimination or the cached branch and bound."""
     red = _reduced(game, allowed, qz.q)
     if red is None:
         return None, 0, _EXACT
@@ -274,7 +285,8 @@ def solve(game: Game, rule: str = "utilitarian", limits: Limits = LIMITS) -> Gam
     nodes in one search it returns the best choice known (``greedy`` if none), with
     ``exact=False`` (and ``optimal=True`` if only the tie-break was left); likewise past
     ``limits.dfs_node_limit`` nodes of the compiled sum search (``optimal=False``; if it
-    met no choice, the Python searches run instead). Games of more
+    met no choice, or for nash-loss's bounded searches, the Python searches run instead).
+    Games of more
     than ``limits.max_exact_robots`` robots get ``anytime`` (``exact=False``, ``optimal=False``).
     """
     if game.n > limits.max_exact_robots:
