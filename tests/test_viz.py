@@ -262,3 +262,21 @@ def test_figure_png_crops_to_the_ink_with_its_margin_and_leaves_the_figure_as_it
     # the square is half the figure each way at DPI (antialiased edges: within a pixel)
     assert abs(len(ink_cols) - 0.5 * 4 * DPI) <= 1 and abs(len(ink_rows) - 0.5 * 3 * DPI) <= 1
     assert fig.canvas is canvas and fig.dpi == 50
+
+
+def test_figure_png_keeps_ink_that_runs_past_the_figure():
+    """A line of text whose top lies past the figure's top edge (what constrained layout
+    did to a top-row title): the PNG holds all of it, with the margin above, as
+    ``bbox_inches="tight"`` gave it; a crop of the canvas would cut its top off."""
+    import io
+
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from fahpnav.viz.trajectories import DPI, PAD_INCHES, figure_png
+
+    fig = Figure(figsize=(4, 3))
+    fig.text(0.5, 0.97, "Title", va="bottom", ha="center", fontsize=20)
+    img = np.asarray(Image.open(io.BytesIO(figure_png(fig))).convert("L"))
+    ink_rows = np.flatnonzero((img < 128).any(axis=1))
+    assert ink_rows[0] >= round(PAD_INCHES * DPI) - 1

@@ -18,6 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.image import imsave
+from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
@@ -171,8 +172,12 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     ncols = ncols or min(n, 3)
     nrows = int(np.ceil(n / ncols))
     bounds = results[0].scenario.world.bounds
+    # twice the default pad at top and bottom: at the default a top-row title came 1 px
+    # past the figure's edge (sim2-12's 7 panels), which figure_png can only draw by
+    # falling back to a second, slower way
     fig = Figure(figsize=figure_size(bounds, size, ncols, nrows,
-                                     1.0 + (0.3 if suptitle else 0.0)), layout="constrained")
+                                     1.0 + (0.3 if suptitle else 0.0)),
+                 layout=ConstrainedLayoutEngine(h_pad=TITLE_PAD))
     axes = fig.subplots(nrows, ncols, squeeze=False)
     kinds: set[str] = set()
     for k, ax in enumerate(axes.flat):
@@ -189,6 +194,8 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
 
 #: PNG resolution and the margin kept around what is drawn.
 DPI, PAD_INCHES = 110, 0.08
+#: ``plot_results``' constrained-layout pad above and below (inches; matplotlib's 0.0417).
+TITLE_PAD = 0.08
 
 
 def figure_png(fig) -> bytes:
@@ -197,13 +204,16 @@ def figure_png(fig) -> bytes:
 
     One draw, then the rows and columns of background colour are cut off the image:
     ``savefig(bbox_inches="tight")`` draws the figure twice (a layout pass, then the
-    extent of every artist, then the image); one draw takes x0.70-0.79 the time for
+    extent of every artist, then the image); one draw takes x0.67-0.74 the time for
     reproduce's 7-panel figures (``benchmarks/bench_figures.py``; docs/benchmarks.md,
     "Figures in one draw"). Cropping the pixels keeps all the ink drawn inside the figure
-    (a label at the world's edge is never cut; unlike "tight", an artist placed outside
-    the figure is not brought in). The background is the colour the four corners share;
-    if they differ, nothing is cut. Drawn on a canvas of its own, so a figure shown in a
-    window or a notebook keeps its canvas, size and dpi."""
+    (a label at the world's edge is never cut). Ink that reaches the canvas's edge may
+    run past it (constrained layout left a top-row title 1 px outside sim2-12's 7-panel
+    figure at its default pad): then the figure is saved as before, with
+    ``bbox_inches="tight"``, which takes in what lies outside (an artist wholly outside
+    the figure leaves no ink to tell, and is left out; none of ours is). The background is the
+    colour the four corners share; if they differ, the same. Drawn on a canvas of its
+    own, so a figure shown in a window or a notebook keeps its canvas, size and dpi."""
     old, dpi = fig.canvas, fig.dpi
     try:
         canvas = FigureCanvasAgg(fig)  # no manager: a shown window is never resized
@@ -215,14 +225,17 @@ def figure_png(fig) -> bytes:
             fig.set_dpi(dpi)  # still on the canvas of its own
         fig.set_canvas(old)
     corners = img[[0, 0, -1, -1], [0, -1, 0, -1]]
-    if (corners == corners[0]).all():
-        ink = (img != corners[0]).any(axis=2)
-        rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
-        if len(rows):
-            pad = round(PAD_INCHES * DPI)
-            img = img[max(rows[0] - pad, 0):rows[-1] + pad + 1,
-                      max(cols[0] - pad, 0):cols[-1] + pad + 1]
+    ink = (img != corners[0]).any(axis=2)
+    edge = ink[0].any() or ink[-1].any() or ink[:, 0].any() or ink[:, -1].any()
     buf = io.BytesIO()
+    if edge or not (corners == corners[0]).all():
+        fig.savefig(buf, format="png", dpi=DPI, bbox_inches="tight", pad_inches=PAD_INCHES)
+        return buf.getvalue()
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    if len(rows):
+        pad = round(PAD_INCHES * DPI)
+        img = img[max(rows[0] - pad, 0):rows[-1] + pad + 1,
+                  max(cols[0] - pad, 0):cols[-1] + pad + 1]
     imsave(buf, img, format="png", dpi=DPI)
     return buf.getvalue()
 
