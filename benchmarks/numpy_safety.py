@@ -1,6 +1,6 @@
 """The safety record's robot-pair test as numpy formulas, the way ``SafetyMonitor.check_path``
-did it up to 07d24b2 (a k-d tree's pairs, ``safety.time_to_collision`` and
-``safety.pair_min_distance`` over them): the reference the compiled loops of
+did it up to 07d24b2 (a k-d tree's pairs, ``time_to_collision`` and ``pair_min_distance``
+over them, moved here from ``fahpnav.sim.safety``): the reference the compiled loops of
 ``fahpnav.sim.pair_kernels`` are tested against (tests/test_safety_kernels.py) and timed
 against (bench_safety.py)."""
 
@@ -9,7 +9,32 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from fahpnav.sim.safety import COLLISION_TOL, pair_min_distance, time_to_collision
+from fahpnav.sim.safety import COLLISION_TOL
+
+
+def time_to_collision(r0, v, contact) -> np.ndarray:
+    """(P,) seconds until two disks at offset ``r0`` (P, 2) with relative velocity ``v``
+    (P, 2) first touch (centre distance ``contact``); 0 if they overlap already, inf if
+    they never do at these velocities."""
+    vv = np.einsum("ij,ij->i", v, v)
+    rv = np.einsum("ij,ij->i", r0, v)
+    cc = np.einsum("ij,ij->i", r0, r0) - contact * contact
+    disc = rv * rv - vv * cc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where((vv > 0) & (rv < 0) & (disc >= 0), (-rv - np.sqrt(np.maximum(disc, 0)))
+                     / vv, np.inf)
+    return np.where(cc <= 0, 0.0, t)
+
+
+def pair_min_distance(p0, p1, i, j):
+    """Closest approach (distance, time in [0, 1]) of pairs (i, j) moving linearly
+    p0 -> p1 over the step."""
+    d0 = p0[i] - p0[j]
+    v = (p1[i] - p0[i]) - (p1[j] - p0[j])
+    vv = np.einsum("ij,ij->i", v, v)
+    t = np.clip(np.divide(-np.einsum("ij,ij->i", d0, v), vv, out=np.zeros_like(vv),
+                          where=vv > 0), 0.0, 1.0)
+    return np.linalg.norm(d0 + t[:, None] * v, axis=1), t
 
 
 def pairs_reference(path, radii, active, reach, reach_ttc, h, min_sep, tree: bool = False):

@@ -2,11 +2,11 @@
 loop, instead of a k-d tree and some twenty numpy calls per cycle (``SafetyMonitor``'s
 ``check_path`` uses it up to ``ALL_PAIRS`` robots, the k-d tree beyond).
 
-The same floating-point expressions in the same order as the numpy formulas of
-``fahpnav.sim.safety`` (``time_to_collision``, ``pair_min_distance``: dot products as a sum
-of two products, the norm as the square root of a sum of squares, no fast-math), so the
-record is the numpy path's bit for bit (tests/test_safety_kernels.py checks it on random
-fleets, against the k-d tree path).
+The same floating-point expressions in the same order as the numpy formulas of 07d24b2
+(``time_to_collision``, ``pair_min_distance``, kept in ``benchmarks/numpy_safety.py``: dot
+products as a sum of two products, the norm as the square root of a sum of squares, no
+fast-math), so the record is the numpy path's bit for bit (tests/test_safety_kernels.py
+checks it on random fleets, both paths).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ ALL_PAIRS = 128
 
 @jit
 def _ttc(rx, ry, vx, vy, contact):  # pragma: no cover - compiled
-    """``safety.time_to_collision`` for one pair."""
+    """``numpy_safety.time_to_collision`` for one pair."""
     vv = vx * vx + vy * vy
     rv = rx * vx + ry * vy
     cc = (rx * rx + ry * ry) - contact * contact
@@ -44,7 +44,8 @@ def _ttc(rx, ry, vx, vy, contact):  # pragma: no cover - compiled
 
 @jit
 def _closest(path, q, i, j):  # pragma: no cover - compiled
-    """``safety.pair_min_distance`` for one pair on chord q: (distance, time in [0, 1])."""
+    """``numpy_safety.pair_min_distance`` for one pair on chord q: (distance, time in
+    [0, 1])."""
     a0, a1, b0, b1 = path[q, i], path[q + 1, i], path[q, j], path[q + 1, j]
     dx, dy = a0[0] - b0[0], a0[1] - b0[1]
     vx = (a1[0] - a0[0]) - (b1[0] - b0[0])

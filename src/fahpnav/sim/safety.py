@@ -12,8 +12,7 @@ from .pair_kernels import ALL_PAIRS, pairs_all, pairs_given
 from .result import safety_score
 from .scenario import Scenario
 
-__all__ = ["SafetyMonitor", "COLLISION_TOL", "TTC_HORIZON", "pair_min_distance",
-           "time_to_collision"]
+__all__ = ["SafetyMonitor", "COLLISION_TOL", "TTC_HORIZON"]
 
 #: Overlap depths below this fraction of R are float rounding of a touching contact, not a
 #: collision (2R apart exactly is allowed: the disks touch, they do not overlap).
@@ -23,31 +22,6 @@ COLLISION_TOL = 1e-9
 #: Times to collision beyond this (s) are not looked for: the metric reports the least one
 #: below it (CrowdNav and SocNavBench report it for imminent encounters only).
 TTC_HORIZON = 5.0
-
-
-def time_to_collision(r0, v, contact) -> np.ndarray:
-    """(P,) seconds until two disks at offset ``r0`` (P, 2) with relative velocity ``v``
-    (P, 2) first touch (centre distance ``contact``); 0 if they overlap already, inf if
-    they never do at these velocities."""
-    vv = np.einsum("ij,ij->i", v, v)
-    rv = np.einsum("ij,ij->i", r0, v)
-    cc = np.einsum("ij,ij->i", r0, r0) - contact * contact
-    disc = rv * rv - vv * cc
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where((vv > 0) & (rv < 0) & (disc >= 0), (-rv - np.sqrt(np.maximum(disc, 0)))
-                     / vv, np.inf)
-    return np.where(cc <= 0, 0.0, t)
-
-
-def pair_min_distance(p0, p1, i, j):
-    """Closest approach (distance, time in [0, 1]) of pairs (i, j) moving linearly
-    p0 -> p1 over the step."""
-    d0 = p0[i] - p0[j]
-    v = (p1[i] - p0[i]) - (p1[j] - p0[j])
-    vv = np.einsum("ij,ij->i", v, v)
-    t = np.clip(np.divide(-np.einsum("ij,ij->i", d0, v), vv, out=np.zeros_like(vv),
-                          where=vv > 0), 0.0, 1.0)
-    return np.linalg.norm(d0 + t[:, None] * v, axis=1), t
 
 
 class SafetyMonitor:
@@ -74,6 +48,10 @@ class SafetyMonitor:
         vmax = max(r.max_speed for r in s.robots)
         self.reach_ttc = 2 * self.radii.max() + 2 * vmax * TTC_HORIZON
         self.all_pairs = ALL_PAIRS  # fleets up to this size: the compiled all-pairs loop
+        # pairs looked at: within either reach at the start of a cycle (the tree's query);
+        # the squares as the pair test compares them (``pair_kernels.pairs_all``)
+        self.reach_pairs = max(self.reach, self.reach_ttc)
+        self.reach_pairs2, self.reach2 = self.reach_pairs * self.reach_pairs, self.reach ** 2
 
     def check(self, k: int, pos: np.ndarray, new: np.ndarray, active: np.ndarray) -> None:
         """Check the move of cycle ``k`` (``pos`` -> ``new``, true positions)."""
@@ -99,19 +77,17 @@ class SafetyMonitor:
         if s.n < 2:
             return
         if s.n <= self.all_pairs:  # compiled, every pair: the same record (tested)
-            big = max(self.reach, self.reach_ttc)
-            ttc, events = pairs_all(path, radii, active, big * big, self.reach ** 2,
+            ttc, events = pairs_all(path, radii, active, self.reach_pairs2, self.reach2,
                                     s.dt / m, self.min_sep, COLLISION_TOL)
             self._record(k, m, ttc, events)
             return
         # the reach covers the whole cycle's motion (two steps): one query for all chords
-        pairs = cKDTree(pos).query_pairs(max(self.reach, self.reach_ttc),
-                                         output_type="ndarray")
+        pairs = cKDTree(pos).query_pairs(self.reach_pairs, output_type="ndarray")
         if not len(pairs):
             return
         # in (i, j) order, as the compiled loop: the events of a cycle in a fixed order
         pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-        self._record(k, m, *pairs_given(path, radii, active, self.reach ** 2, s.dt / m,
+        self._record(k, m, *pairs_given(path, radii, active, self.reach2, s.dt / m,
                                         self.min_sep, COLLISION_TOL, pairs[:, 0].copy(),
                                         pairs[:, 1].copy()))
 
