@@ -1,7 +1,13 @@
-"""A report figure's PNG: ``viz.trajectories.figure_png`` (one draw, the blank margin cut off
-the pixels) against what it replaced, ``savefig(bbox_inches="tight")`` (a layout pass, the
-extent of every artist, then the draw), in the same run: sim2-12's and sim3-3's figures as
+"""A report figure's PNG three ways, in the same run: sim2-12's and sim3-3's figures as
 ``reproduce`` draws them (seven panels, exact runs), medians of five.
+
+* now: ``plot_results``' fixed layout (``trajectories._layout``, inches) and
+  ``figure_png`` (one draw, the blank margin cut off the pixels);
+* constrained: the same figure under constrained layout (``h_pad`` 0.08 in, as from
+  c6adb56 to the fixed layout), which measures every artist's extent twice a draw, and
+  ``figure_png``;
+* tight: constrained layout and ``savefig(bbox_inches="tight")`` (a layout pass, the
+  extent of every artist, then the draw), the way of 07d24b2 and before.
 
     python benchmarks/bench_figures.py
 """
@@ -16,6 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from common import markdown_table  # noqa: E402
+from matplotlib.layout_engine import ConstrainedLayoutEngine  # noqa: E402
 
 from fahpnav.io.scenarios import load_scenario  # noqa: E402
 from fahpnav.planners import planner_for  # noqa: E402
@@ -51,9 +58,15 @@ def main() -> int:
 
         def make(res=res):
             return plot_results(res, ncols=4, titles=[f"panel {i}" for i in range(7)], size=4.0)
-        new, old = _median_s(make, figure_png), _median_s(make, tight_png)
-        rows.append({"figure": name, "savefig tight s": old, "figure_png s": new,
-                     "ratio": new / old})
+
+        def constrained(res=res):
+            fig = make(res)
+            fig.set_layout_engine(ConstrainedLayoutEngine(h_pad=0.08))
+            return fig
+        now, cons = _median_s(make, figure_png), _median_s(constrained, figure_png)
+        tight = _median_s(constrained, tight_png)
+        rows.append({"figure": name, "tight s": tight, "constrained s": cons, "now s": now,
+                     "now / constrained": now / cons, "now / tight": now / tight})
     print(markdown_table(list(rows[0]), rows))
     return 0
 

@@ -171,6 +171,37 @@ def test_titles_never_overlap_the_panel_above():
         top.title.get_window_extent(renderer).y1
 
 
+@pytest.mark.parametrize("name,count,ncols,title,suptitle", [
+    ("sim2-12", 7, 4, None, None),  # reproduce's figure: x labels under the top right panel
+    ("sim3-1", 1, 1, None, None),  # `fahpnav run`'s, a wide world
+    ("sim1-dist", 3, 3, "a title\non two lines", "a figure title"),  # `compare`'s, in m
+])
+def test_panels_titles_and_legend_never_overlap_nor_leave_the_figure(name, count, ncols,
+                                                                     title, suptitle):
+    """The fixed layout (``trajectories._layout``) leaves room for everything: no two
+    panels' extents (ticks, labels, title) meet, the legend meets none, and all of it lies
+    within the figure (so ``figure_png`` crops in one draw, never by its fallback)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    res = [fahpnav.run(name, noise=0.0)] * count
+    fig = plot_results(res, ncols=ncols, titles=[title or f"panel {k}" for k in range(count)],
+                       suptitle=suptitle)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    r = canvas.get_renderer()
+    boxes = [ax.get_tightbbox(r) for ax in fig.axes if ax.axison]
+    assert len(boxes) == count
+    boxes.append(fig.legends[0].get_window_extent(r))
+    if suptitle:
+        boxes.append(fig._suptitle.get_window_extent(r))
+    for a in range(len(boxes)):
+        for b in range(a + 1, len(boxes)):
+            assert not boxes[a].overlaps(boxes[b]), (a, b, boxes[a], boxes[b])
+    w, h = canvas.get_width_height()
+    for box in boxes:
+        assert box.x0 >= 0 and box.y0 >= 0 and box.x1 <= w and box.y1 <= h, box
+
+
 def test_sim1_figure_units_and_legend():
     a = fahpnav.run("sim1-dist", noise=0.0)
     fig = sim1_figure([("RM_dist", a), ("RM_safety", fahpnav.run("sim1-safety", noise=0.0))])

@@ -3,8 +3,8 @@ pyplot state, no backend chosen on import, so a notebook keeps its own).
 
 Every figure: axes in the scenario's unit (``style.units``: px or m) at the world's aspect
 ratio, the figure sized from the world's bounds (no white bands), a legend of the markers
-present (``style``: start, goal, poses, overlap, did not arrive), titles laid out by
-constrained layout so that they never crowd the panel above.
+present (``style``: start, goal, poses, overlap, did not arrive), and room for the labels
+and titles laid out in inches (``_layout``) so that they never crowd the panel above.
 
 Kept at the edge: ``import fahpnav`` never imports matplotlib; this module does.
 """
@@ -18,14 +18,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.image import imsave
-from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
 
 from ..io.files import atomic_write
 from ..sim.obstacles import Circle, Rect
-from .style import LABEL_MAX, MARK, figure_size, legend_handles, robot_colors, units
+from .style import LABEL_MAX, MARK, legend_handles, robot_colors, units
 
 __all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "figure_png",
            "blank_figure",
@@ -143,7 +142,8 @@ def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
     if len(late):
         ax.plot(traj[-1, late, 0], traj[-1, late, 1], zorder=6, **MARK["not_arrived"])
         kinds.add("not_arrived")
-    ax.set_title(title or f"{s.name} - {result.planner}", fontsize=9)
+    # y given: the default, as no ticks are on top, without measuring the axis each draw
+    ax.set_title(title or f"{s.name} - {result.planner}", fontsize=9, y=1.0)
     return kinds
 
 
@@ -159,10 +159,46 @@ def _outer_labels(ax, left: bool, bottom: bool) -> None:
         ax.tick_params(labelbottom=False)
 
 
-def _legend(fig, kinds, ncol: int = 6) -> None:
+def _legend(fig, kinds, ncol: int = 6) -> int:
+    """The legend below the panels, centred; returns its number of rows."""
     handles = legend_handles(kinds)
-    fig.legend(*zip(*handles, strict=True), loc="outside lower center", ncol=min(ncol,
-               len(handles)), fontsize=8, frameon=False)
+    ncol = min(ncol, len(handles))
+    fig.legend(*zip(*handles, strict=True), loc="lower center", bbox_to_anchor=(0.5, 0.0),
+               ncol=ncol, fontsize=8, frameon=False, borderaxespad=0.2)
+    return -(-len(handles) // ncol)
+
+
+#: ``plot_results``' layout, inches: the left column's y tick labels and label, the x tick
+#: labels and label, a line of a panel's title (9 pt and its pad), one of the figure's
+#: title, a legend row (8 pt) and the gap between panels that carry no labels. Fixed, not
+#: measured: constrained layout measured every artist's extent twice a draw, half of a
+#: 7-panel figure's time (``python benchmarks/bench_figures.py``); ``figure_png`` cuts
+#: the blank margin off the outside, so room to spare there costs nothing.
+Y_LABELS, X_LABELS, TITLE_LINE, SUPTITLE_LINE, LEGEND_ROW, GAP = 0.75, 0.5, 0.3, 0.32, 0.2, 0.15
+
+
+def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, legend_rows):
+    """Size ``fig`` and place its grid of panels: each panel ``size - Y_LABELS`` inches
+    wide at the world's aspect ratio (no white band beside an equal-aspect axes), with
+    room for the labels, titles and legend (the constants above)."""
+    x0, y0, x1, y1 = bounds
+    aw = max(size - Y_LABELS, 1.0)
+    ah = aw * (y1 - y0) / (x1 - x0)
+    title = TITLE_LINE + 0.17 * (titles_lines - 1)
+    # x labels under a panel of a row above the last: one with none below it
+    upper_x = any(k + ncols >= n for k in range(min(n, (nrows - 1) * ncols)))
+    hgap = title + (X_LABELS if upper_x else GAP)
+    top = title + SUPTITLE_LINE * suptitle_lines
+    bottom = X_LABELS + LEGEND_ROW * legend_rows + 0.1
+    w = Y_LABELS + ncols * aw + (ncols - 1) * GAP + GAP
+    h = top + nrows * ah + (nrows - 1) * hgap + bottom
+    fig.set_size_inches(w, h)
+    fig.subplots_adjust(left=Y_LABELS / w, right=1 - GAP / w, top=1 - top / h,
+                        bottom=bottom / h, wspace=GAP / aw, hspace=hgap / ah)
+
+
+def _lines(text) -> int:
+    return 1 + str(text).count("\n") if text else 0
 
 
 def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | None = None):
@@ -171,13 +207,7 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     n = len(results)
     ncols = ncols or min(n, 3)
     nrows = int(np.ceil(n / ncols))
-    bounds = results[0].scenario.world.bounds
-    # twice the default pad at top and bottom: at the default a top-row title came 1 px
-    # past the figure's edge (sim2-12's 7 panels), which figure_png can only draw by
-    # falling back to a second, slower way
-    fig = Figure(figsize=figure_size(bounds, size, ncols, nrows,
-                                     1.0 + (0.3 if suptitle else 0.0)),
-                 layout=ConstrainedLayoutEngine(h_pad=TITLE_PAD))
+    fig = Figure()
     axes = fig.subplots(nrows, ncols, squeeze=False)
     kinds: set[str] = set()
     for k, ax in enumerate(axes.flat):
@@ -186,16 +216,17 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
             _outer_labels(ax, k % ncols == 0, k + ncols >= n)
         else:
             ax.axis("off")
-    if suptitle:
-        fig.suptitle(suptitle, fontsize=10)
-    _legend(fig, kinds, ncol=3 if ncols == 1 else 6)
+    rows = _legend(fig, kinds, ncol=3 if ncols == 1 else 6)
+    _layout(fig, results[0].scenario.world.bounds, size, nrows, ncols, n,
+            max((_lines(ax.get_title()) for ax in axes.flat[:n]), default=1),
+            _lines(suptitle), rows)
+    if suptitle:  # in the room _layout left above the panels' titles
+        fig.suptitle(suptitle, fontsize=10, y=1 - 0.08 / fig.get_figheight(), va="top")
     return fig
 
 
 #: PNG resolution and the margin kept around what is drawn.
 DPI, PAD_INCHES = 110, 0.08
-#: ``plot_results``' constrained-layout pad above and below (inches; matplotlib's 0.0417).
-TITLE_PAD = 0.08
 
 
 def figure_png(fig) -> bytes:
@@ -208,8 +239,8 @@ def figure_png(fig) -> bytes:
     reproduce's 7-panel figures (``benchmarks/bench_figures.py``; docs/benchmarks.md,
     "Figures in one draw"). Cropping the pixels keeps all the ink drawn inside the figure
     (a label at the world's edge is never cut). Ink that reaches the canvas's edge may
-    run past it (constrained layout left a top-row title 1 px outside sim2-12's 7-panel
-    figure at its default pad): then the figure is saved as before, with
+    run past it (constrained layout, before ``_layout``, left a top-row title 1 px outside
+    sim2-12's 7-panel figure at its default pad): then the figure is saved as before, with
     ``bbox_inches="tight"``, which takes in what lies outside (an artist wholly outside
     the figure leaves no ink to tell, and is left out; none of ours is). The background is the
     colour the four corners share; if they differ, the same. Drawn on a canvas of its
@@ -259,9 +290,9 @@ def sim1_figure(results) -> Figure:
     """The paper's Figure 5: both preferences' exact paths on one map; ``results``:
     (label, SimResult) pairs."""
     s = results[0][1].scenario
-    fig = Figure(figsize=figure_size(s.world.bounds, 7.0, extra_height=1.1),
-                 layout="constrained")
+    fig = Figure()
     ax = fig.subplots()
+    _layout(fig, s.world.bounds, 7.0, 1, 1, 1, 1, 0, 0)  # the legend inside the axes
     draw_world(ax, s.world)
     label_axes(ax, s)
     u = units(s)
