@@ -34,6 +34,18 @@ def _worlds():
         obs.append(Circle((x, y), rng.uniform(1, 4)) if rng.random() < 0.5
                    else Rect((x, y), (x + rng.uniform(1, 8), y + rng.uniform(1, 8))))
     yield World((0, 0, 110, 110), tuple(obs))
+    yield _mixed_sizes_world(rng)
+
+
+def _mixed_sizes_world(rng):
+    """Small obstacles along a corridor, and one long wall and one big disc: obstacles in
+    several size classes (``world_near.size_classes``), each kind."""
+    obs = [Rect((60.0, 95.0), (940.0, 96.0)), Circle((500.0, -300.0), 320.0)]
+    for x in np.linspace(10, 990, 40):
+        y = rng.uniform(20, 80)
+        obs.append(Circle((x, y), rng.uniform(1, 3)) if rng.random() < 0.5
+                   else Rect((x, y), (x + rng.uniform(1, 4), y + rng.uniform(1, 4))))
+    return World((0, 0, 1000, 100), tuple(obs))
 
 
 def _queries(world, rng, n=40):
@@ -56,7 +68,7 @@ def _same_bits(x, y):
     assert not diff.any(), f"{diff.sum()} differ, e.g. {x[diff][:3]} vs {y[diff][:3]}"
 
 
-@pytest.mark.parametrize("k", range(4))
+@pytest.mark.parametrize("k", range(5))
 def test_kernels_match_the_numpy_formulas_bit_for_bit(k):
     world = list(_worlds())[k]
     rng = np.random.default_rng(k)
@@ -68,7 +80,7 @@ def test_kernels_match_the_numpy_formulas_bit_for_bit(k):
             _same_bits(world.raycast(p, ang, reach), _ref_raycast(world, p, ang, reach))
 
 
-@pytest.mark.parametrize("k", range(4))
+@pytest.mark.parametrize("k", range(5))
 def test_kernels_match_the_k_d_tree_queries(k):
     """Below the cap the k-d tree path (the loops over the pairs within reach) is exact: it
     must give the all-pairs numbers; this checks the pairs it selects."""
@@ -85,6 +97,33 @@ def test_kernels_match_the_k_d_tree_queries(k):
     np.testing.assert_array_equal(seg_near[seg < cap], seg[seg < cap])
     dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
     np.testing.assert_array_equal(world._near_raycast(p, dirs, cap), world.raycast(p, ang, cap))
+
+
+def test_size_classes_partition_the_obstacles_and_keep_far_ones_out():
+    """One class of all in order for obstacles of like size (the pairs, and their order, as
+    with one tree); a long wall and a big disc in classes of their own, so that a query
+    among the small obstacles meets only those near it (with one tree each query met
+    nearly every obstacle: the wall's 440 radius padded every reach)."""
+    from fahpnav.sim.world_near import size_classes
+
+    assert [c.tolist() for c in size_classes([1.0, 2.0, 3.5, 0.5])] == [[0, 1, 2, 3]]
+    assert size_classes([]) == []
+    world = _mixed_sizes_world(np.random.default_rng(3))
+    for radii in (world.circle_radii, world._poly_bounds[1]):
+        classes = size_classes(radii)
+        assert len(classes) >= 2
+        assert sorted(np.concatenate(classes).tolist()) == list(range(len(radii)))
+        assert classes[-1].tolist() == [int(np.argmax(radii))]
+    p = np.random.default_rng(4).uniform([0, 20], [1000, 80], (200, 2))
+    cap = 5.0
+    i, k = world._near(1, p, cap, None)
+    j, m = world._near(0, p, cap, None)
+    polygons, circles = len(world._poly_bounds[1]), len(world.circle_radii)
+    assert len(i) + len(j) < 0.1 * len(p) * (polygons + circles)
+    # and still every obstacle within reach: the pairs' clearances give the exact ones
+    full = world.clearance(p)
+    near = world._near_clearance(p, cap)
+    np.testing.assert_array_equal(near[full < cap], full[full < cap])
 
 
 def test_known_values():

@@ -20,6 +20,33 @@ RAY_EPS = np.array([geometry.PARALLEL_EPS, geometry.EDGE_PARAM_EPS])
 RAY_EPS.flags.writeable = False
 
 
+#: Obstacles are indexed by size: with the largest more than this many times the median
+#: size (bounding radius), each factor of it above the median is a class of its own, with
+#: a k-d tree of its own, queried with its own largest radius as the reach's padding. With
+#: one tree, one long wall (a bounding radius of thousands of R) padded every query's
+#: reach for all the small obstacles too: a query then met them all and the cost grew as
+#: queries x obstacles (a map of five walled 1,000-robot tiles, ``benchmarks/tiled.py``).
+#: The pairs found are a superset of those within reach either way, and the clearances
+#: the same (tested); only the cost depends on it, so it is not planner configuration.
+SIZE_CLASS = 4.0
+
+
+def size_classes(radii) -> list[np.ndarray]:
+    """The indices of the obstacles of ``radii`` (bounding radii) by size class
+    (``SIZE_CLASS``): one class of all, in order, unless the largest exceeds
+    ``SIZE_CLASS`` times the median; else those up to that, then each factor of
+    ``SIZE_CLASS`` above it."""
+    r = np.asarray(radii, float)
+    if not len(r):
+        return []
+    med = float(np.median(r))
+    if not r.max() > SIZE_CLASS * med or med <= 0:
+        return [np.arange(len(r))]
+    cls = np.maximum(np.ceil(np.log(r / med) / np.log(SIZE_CLASS)), 1.0)
+    cls[r <= SIZE_CLASS * med] = 0.0
+    return [np.flatnonzero(cls == c) for c in np.unique(cls)]
+
+
 def _per_segment(clearance, n: int) -> np.ndarray:
     """A caller's start clearance(s) as one contiguous value per segment: a scalar (many
     segments, one start) is broadcast, a wrong length is an error (the loops do not check
@@ -76,25 +103,37 @@ class NearQueries:
 
     @cached_property
     def _trees(self):
-        """k-d trees of the circle centres and of the polygons' bounding-circle centres."""
-        def tree(c):
-            return cKDTree(c) if len(c) else None
-        return tree(self.circle_centers), tree(self._poly_bounds[0])
+        """Per kind (circles, polygons): its size classes (``size_classes``), each as
+        (obstacle indices, k-d tree of their centres, largest radius)."""
+        def classes(centers, radii):
+            return [(k, cKDTree(centers[k]), float(radii[k].max()))
+                    for k in size_classes(radii)]
+        return (classes(self.circle_centers, self.circle_radii),
+                classes(self._poly_bounds[0], self._poly_bounds[1]))
 
     def _query_tree(self, p: np.ndarray) -> cKDTree | None:
-        """The k-d tree of query points p when both kinds of obstacle are queried about
-        them (one build instead of two); None: ``near_pairs`` builds its own."""
-        both = len(self.circle_radii) and len(self._poly_bounds[0]) and len(p)
-        return query_tree(p) if both else None
+        """The k-d tree of query points p when more than one tree is queried about them
+        (one build instead of several); None: ``near_pairs`` builds its own."""
+        several = len(self._trees[0]) + len(self._trees[1]) > 1 and len(p)
+        return query_tree(p) if several else None
+
+    def _near(self, kind: int, p, reach: float, ptree):
+        """(query, obstacle) pairs of obstacle kind ``kind`` (0 circles, 1 polygons) with
+        the obstacle's centre within ``reach`` plus its size class's largest radius of p."""
+        found = [(k, *near_pairs(p, tree.data, reach + rmax, tree, ptree))
+                 for k, tree, rmax in self._trees[kind]]
+        if len(found) == 1:  # one class (the indices 0..M-1 in order): its pairs as they are
+            return found[0][1], found[0][2]
+        return (np.concatenate([i for _, i, _ in found]),
+                np.concatenate([k[j] for k, _, j in found]))
 
     def _near_circles(self, p: np.ndarray, reach: float, ptree=None):
-        """(query, circle) pairs with the circle's surface within ``reach`` of p
+        """(query, circle) pairs with the circle's surface within ``reach`` of p (and
+        some farther: the largest radius of the circle's size class stands for its own)
         (``ptree``: ``_query_tree(p)``, if the caller has it)."""
-        r = self.circle_radii
-        if not len(r):
+        if not len(self.circle_radii):
             return np.zeros(0, np.intp), np.zeros(0, np.intp)
-        return near_pairs(p, self.circle_centers, reach + float(r.max()), self._trees[0],
-                          ptree)
+        return self._near(0, p, reach, ptree)
 
     def _near_polygons(self, p: np.ndarray, reach, ptree=None):
         """(query, polygon) pairs whose bounding circle is within ``reach`` (scalar or per
@@ -103,8 +142,7 @@ class NearQueries:
         if not len(center):
             return np.zeros(0, np.intp), np.zeros(0, np.intp)
         reach = np.broadcast_to(np.asarray(reach, float), (len(p),))
-        i, k = near_pairs(p, center, float(reach.max() + radius.max()), self._trees[1],
-                          ptree)
+        i, k = self._near(1, p, float(reach.max()), ptree)
         keep = np.hypot(*(p[i] - center[k]).T) <= reach[i] + radius[k]
         return i[keep], k[keep]
 
