@@ -173,6 +173,7 @@ def test_titles_never_overlap_the_panel_above():
 
 @pytest.mark.parametrize("name,count,ncols,title,suptitle", [
     ("sim2-12", 7, 4, None, None),  # reproduce's figure: x labels under the top right panel
+    ("sim3-3", 7, 4, None, None),  # tick labels at both ends of x: "120" beside "0"
     ("sim3-1", 1, 1, None, None),  # `fahpnav run`'s, a wide world
     ("sim1-dist", 3, 3, "a title\non two lines", "a figure title"),  # `compare`'s, in m
 ])

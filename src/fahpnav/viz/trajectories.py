@@ -170,11 +170,14 @@ def _legend(fig, kinds, ncol: int = 6) -> int:
 
 #: ``plot_results``' layout, inches: the left column's y tick labels and label, the x tick
 #: labels and label, a line of a panel's title (9 pt and its pad), one of the figure's
-#: title, a legend row (8 pt) and the gap between panels that carry no labels. Fixed, not
-#: measured: constrained layout measured every artist's extent twice a draw, half of a
-#: 7-panel figure's time (``python benchmarks/bench_figures.py``); ``figure_png`` cuts
-#: the blank margin off the outside, so room to spare there costs nothing.
-Y_LABELS, X_LABELS, TITLE_LINE, SUPTITLE_LINE, LEGEND_ROW, GAP = 0.75, 0.5, 0.3, 0.32, 0.2, 0.15
+#: title, a legend row (8 pt), the gap between rows of panels that carry no labels, and
+#: between columns (half an x tick label each side: "120" of one panel beside "0" of the
+#: next, sim3-3's). Fixed, not measured: constrained layout measured every artist's extent
+#: twice a draw, half of a 7-panel figure's time (``python benchmarks/bench_figures.py``);
+#: ``figure_png`` cuts the blank margin off the outside, so room to spare there costs
+#: nothing.
+Y_LABELS, X_LABELS, TITLE_LINE, SUPTITLE_LINE, LEGEND_ROW = 0.75, 0.5, 0.3, 0.32, 0.2
+GAP, COLUMN_GAP = 0.15, 0.35
 
 
 def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, legend_rows):
@@ -190,11 +193,11 @@ def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, le
     hgap = title + (X_LABELS if upper_x else GAP)
     top = title + SUPTITLE_LINE * suptitle_lines
     bottom = X_LABELS + LEGEND_ROW * legend_rows + 0.1
-    w = Y_LABELS + ncols * aw + (ncols - 1) * GAP + GAP
+    w = Y_LABELS + ncols * aw + (ncols - 1) * COLUMN_GAP + GAP
     h = top + nrows * ah + (nrows - 1) * hgap + bottom
     fig.set_size_inches(w, h)
     fig.subplots_adjust(left=Y_LABELS / w, right=1 - GAP / w, top=1 - top / h,
-                        bottom=bottom / h, wspace=GAP / aw, hspace=hgap / ah)
+                        bottom=bottom / h, wspace=COLUMN_GAP / aw, hspace=hgap / ah)
 
 
 def _lines(text) -> int:
