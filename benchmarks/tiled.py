@@ -9,12 +9,12 @@ middle form bigger jams (docs/benchmarks.md, "5,000 robots"), which ORCA's cost 
     python benchmarks/tiled.py [--scene random-swap] [--robots 1000] [--tiles 5]
                                [--planners fahp-cgt,orca] [--noise 0]
 
-Both runs of a planner are made in this process, the single scene first, after a short
-warm-up run (numba's caches loaded); the cost is the whole run's wall time (planner and
-simulator) over the robot-steps of the robots still driving, as in ``game_sizes.py``, and
-the planner's share (its ``plan`` calls: ORCA's is pyrvo's ``do_step``). The single scene
-is one tile, walled the same way (rect walls inside wider bounds), so that the two runs
-differ in their number of tiles only. ``--noise``: the
+Both runs of a planner are made in this process, the single scene first (``--order``),
+after a few cycles of the walled tile (numba's caches loaded); the cost is the whole run's
+wall time (planner and simulator) over the robot-steps of the robots still driving, as in
+``game_sizes.py``, and the planner's share (its ``plan`` calls: ORCA's is pyrvo's
+``do_step``). The single scene is one tile, walled the same way (rect walls inside wider
+bounds), so that the two runs differ in their number of tiles only. ``--noise``: the
 localisation noise sigma; 0 by default, so that every tile starts from the same state and
 meets the same traffic (its float rounding differs with the offset, so the tiles do not
 stay identical).
@@ -40,6 +40,8 @@ from fahpnav.sim.scenario import from_dict  # noqa: E402
 #: Tiles stand this many LiDAR ranges apart, wall to wall: nothing in one is sensed from
 #: another (the planners' neighbour searches reach at most a few ranges).
 GAP_RANGES = 4.0
+#: Cycles of the walled single tile run before the timed runs.
+WARM_CYCLES = 20
 
 
 def tiled(scene: dict, tiles: int, wall: float, gap: float) -> dict:
@@ -112,6 +114,9 @@ def main(argv=None) -> int:
     ap.add_argument("--planners", default="fahp-cgt,orca")
     ap.add_argument("--noise", type=float, default=0.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--order", default="single-first", choices=("single-first", "tiled-first"),
+                    help="which of the two runs goes first (run both ways to see the order's "
+                    "part)")
     args = ap.parse_args(argv)
     if args.robots < 2 or args.tiles < 2:
         ap.error("--robots and --tiles must be at least 2")
@@ -123,19 +128,23 @@ def main(argv=None) -> int:
     # the single scene walled as each tile is (rects, not the bounds): the same geometry
     single = from_dict(tiled(base, 1, R, gap)).with_(time_limit=plain.time_limit)
     many = from_dict(tiled(base, args.tiles, R, gap)).with_(time_limit=plain.time_limit)
-    warm = from_dict(make_scene(args.scene, 20, args.seed))
+    # the warm-up: a few cycles of the walled tile, so that every kernel either run calls
+    # (numba's caches) is loaded before the first timed run
+    warm = single.with_(time_limit=WARM_CYCLES * single.dt)
     rows = []
     for planner in args.planners.split(","):
         one_run(warm, planner, args.seed)
-        one = one_run(single, planner, args.seed)
-        tile = one_run(many, planner, args.seed)
+        if args.order == "single-first":
+            one, tile = one_run(single, planner, args.seed), one_run(many, planner, args.seed)
+        else:
+            tile, one = one_run(many, planner, args.seed), one_run(single, planner, args.seed)
         for label, r in (("1 tile", one), (f"{args.tiles} tiles", tile)):
             rows.append({"planner": planner, "scene": label, **r})
         rows.append({"planner": planner, "scene": "ratio", "robots": None, **{
             c: f"x{tile[c] / one[c]:.3f}" for c in ("robot-steps", "us/robot-step",
                                                     "planner us/robot-step")}})
     print(f"{args.scene}, {args.robots} robots a tile, {args.tiles} tiles, noise "
-          f"{args.noise}, seed {args.seed}; {machine()}")
+          f"{args.noise}, seed {args.seed}, {args.order}; {machine()}")
     cols = ("planner", "scene", "robots", "wall s", "cycles", "arrived %", "collisions",
             "robot-steps", "us/robot-step", "planner us/robot-step")
     print(markdown_table(cols, [{c: r.get(c) for c in cols} for r in rows]))

@@ -33,17 +33,17 @@ SIZE_CLASS = 4.0
 
 def size_classes(radii) -> list[np.ndarray]:
     """The indices of the obstacles of ``radii`` (bounding radii) by size class
-    (``SIZE_CLASS``): one class of all, in order, unless the largest exceeds
-    ``SIZE_CLASS`` times the median; else those up to that, then each factor of
-    ``SIZE_CLASS`` above it."""
+    (``SIZE_CLASS`` = s): one class of all, in order, unless the largest exceeds s times
+    the median m; else class 0 up to s m, then class c for radii in (s^c m, s^(c+1) m].
+    (A median of 0, or half the obstacles big, leaves the big ones in fewer classes: a
+    cost, never a missed obstacle.)"""
     r = np.asarray(radii, float)
     if not len(r):
         return []
     med = float(np.median(r))
     if not r.max() > SIZE_CLASS * med or med <= 0:
         return [np.arange(len(r))]
-    cls = np.maximum(np.ceil(np.log(r / med) / np.log(SIZE_CLASS)), 1.0)
-    cls[r <= SIZE_CLASS * med] = 0.0
+    cls = np.maximum(np.ceil(np.log(np.maximum(r, med) / med) / np.log(SIZE_CLASS)) - 1, 0)
     return [np.flatnonzero(cls == c) for c in np.unique(cls)]
 
 

@@ -111,7 +111,8 @@ def _not_arrived(result) -> np.ndarray:
 
 
 def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
-                colors=None, title: str | None = None) -> set[str]:
+                colors=None, title: str | None = None, title_y: float | None = None
+                ) -> set[str]:
     """One run on ``ax``: paths, starts and goals, robots to scale at ``snapshots``
     instants, an overlap as a red X, a robot that did not arrive as a black x at its final
     position. Returns the marker kinds drawn (for ``style.legend_handles``)."""
@@ -142,8 +143,9 @@ def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
     if len(late):
         ax.plot(traj[-1, late, 0], traj[-1, late, 1], zorder=6, **MARK["not_arrived"])
         kinds.add("not_arrived")
-    # y given: the default, as no ticks are on top, without measuring the axis each draw
-    ax.set_title(title or f"{s.name} - {result.planner}", fontsize=9, y=1.0)
+    # title_y given (plot_results: 1.0, where matplotlib would put it with no ticks on
+    # top), the draw does not measure the x axis to place the title
+    ax.set_title(title or f"{s.name} - {result.planner}", fontsize=9, y=title_y)
     return kinds
 
 
@@ -178,6 +180,9 @@ def _legend(fig, kinds, ncol: int = 6) -> int:
 #: nothing.
 Y_LABELS, X_LABELS, TITLE_LINE, SUPTITLE_LINE, LEGEND_ROW = 0.75, 0.5, 0.3, 0.32, 0.2
 GAP, COLUMN_GAP = 0.15, 0.35
+#: Each further line of a panel's title, the margin under the legend, and how far the
+#: figure's title hangs from the top edge (inches).
+MORE_TITLE_LINE, BELOW_LEGEND, SUPTITLE_DROP = 0.17, 0.1, 0.08
 
 
 def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, legend_rows):
@@ -187,12 +192,12 @@ def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, le
     x0, y0, x1, y1 = bounds
     aw = max(size - Y_LABELS, 1.0)
     ah = aw * (y1 - y0) / (x1 - x0)
-    title = TITLE_LINE + 0.17 * (titles_lines - 1)
+    title = TITLE_LINE + MORE_TITLE_LINE * (titles_lines - 1)
     # x labels under a panel of a row above the last: one with none below it
     upper_x = any(k + ncols >= n for k in range(min(n, (nrows - 1) * ncols)))
     hgap = title + (X_LABELS if upper_x else GAP)
     top = title + SUPTITLE_LINE * suptitle_lines
-    bottom = X_LABELS + LEGEND_ROW * legend_rows + 0.1
+    bottom = X_LABELS + LEGEND_ROW * legend_rows + BELOW_LEGEND
     w = Y_LABELS + ncols * aw + (ncols - 1) * COLUMN_GAP + GAP
     h = top + nrows * ah + (nrows - 1) * hgap + bottom
     fig.set_size_inches(w, h)
@@ -215,7 +220,8 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     kinds: set[str] = set()
     for k, ax in enumerate(axes.flat):
         if k < n:
-            kinds |= plot_result(ax, results[k], title=titles[k] if titles else None)
+            kinds |= plot_result(ax, results[k], title=titles[k] if titles else None,
+                                 title_y=1.0)
             _outer_labels(ax, k % ncols == 0, k + ncols >= n)
         else:
             ax.axis("off")
@@ -224,7 +230,8 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
             max((_lines(ax.get_title()) for ax in axes.flat[:n]), default=1),
             _lines(suptitle), rows)
     if suptitle:  # in the room _layout left above the panels' titles
-        fig.suptitle(suptitle, fontsize=10, y=1 - 0.08 / fig.get_figheight(), va="top")
+        fig.suptitle(suptitle, fontsize=10, y=1 - SUPTITLE_DROP / fig.get_figheight(),
+                     va="top")
     return fig
 
 
@@ -317,5 +324,5 @@ def sim1_figure(results) -> Figure:
     labels = [str(h.get_label()) for h in handles] + [text for _, text in extra]
     ax.legend(handles + [h for h, _ in extra], labels, loc="lower right", fontsize=8)
     ax.set_title("Simulation I: FAHP paths under the two preferences (exact run)",
-                 fontsize=10)
+                 fontsize=10, y=1.0)
     return fig
