@@ -198,6 +198,14 @@ def run_cell(spec: dict, budget: float) -> dict:
             "wall": sum(x["step_s"] for x in steps), "rss_mb": rss}
 
 
+def driving_robot_steps(res) -> float:
+    """A whole run's robot-steps of the robots still driving: each robot's cycles to its
+    arrival, or all the run's cycles if it never arrived (at least one each)."""
+    dt = res.scenario.dt
+    driving = np.where(res.arrived, np.ceil(np.nan_to_num(res.arrival_time) / dt), res.steps)
+    return float(np.maximum(driving, 1).sum())
+
+
 def median(xs):
     xs = [x for x in xs if x is not None]
     return float(np.median(xs)) if xs else None

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from common import make_scene, markdown_table  # noqa: E402
+from common import driving_robot_steps, make_scene, markdown_table  # noqa: E402
 
 from fahpnav.planners import planner_for  # noqa: E402
 from fahpnav.planners.config import ConfigError  # noqa: E402
@@ -68,9 +68,7 @@ def main(argv=None) -> int:
     t = time.perf_counter()
     res = simulate(s, planner, seed=0)
     wall = time.perf_counter() - t
-    driving = np.where(res.arrived, np.ceil(np.nan_to_num(res.arrival_time) / s.dt),
-                       res.steps)
-    robot_steps = float(np.maximum(driving, 1).sum())
+    robot_steps = driving_robot_steps(res)
     searched = sum(r[1] for r in rec.values())
     print(f"{args.scene}, {args.robots} robots: {wall:.0f} s, {res.steps} cycles, "
           f"{int(res.arrived.sum())} arrived, {len(res.collisions)} colliding pairs; "

@@ -28,10 +28,8 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).parent))
-from common import Timed, machine, make_scene, markdown_table  # noqa: E402
+from common import Timed, driving_robot_steps, machine, make_scene, markdown_table  # noqa: E402
 
 from fahpnav.planners import planner_for  # noqa: E402
 from fahpnav.sim import Simulation  # noqa: E402
@@ -95,9 +93,7 @@ def one_run(s, planner: str, seed: int) -> dict:
     t = time.perf_counter()
     res = sim.run(seed)
     wall = time.perf_counter() - t
-    driving = np.where(res.arrived, np.ceil(np.nan_to_num(res.arrival_time) / s.dt),
-                       res.steps)
-    robot_steps = float(np.maximum(driving, 1).sum())
+    robot_steps = driving_robot_steps(res)
     return {"robots": s.n, "wall s": wall, "cycles": res.steps,
             "arrived %": 100 * float(res.arrived.mean()),
             "collisions": len(res.collisions) + len(res.obstacle_collisions),
