@@ -22,6 +22,7 @@ sys.path.insert(0, str(HERE))
 from common import machine, markdown_table, mean, run_cell, say  # noqa: E402
 
 from fahpnav.experiments.reproduce import reproduce  # noqa: E402
+from fahpnav.io.files import atomic_write  # noqa: E402
 from fahpnav.io.scenarios import load_scenario  # noqa: E402
 from fahpnav.planners import planner_for  # noqa: E402
 from fahpnav.sim import simulate  # noqa: E402
@@ -98,7 +99,8 @@ def main(argv=None) -> int:
         crowds=markdown_table(list(crowds[0]), crowds))
     print(text)
     if not a.quick:
-        DOC.write_text(text)
+        with atomic_write(DOC) as fh:  # a stopped run leaves the old file whole
+            fh.write(text)
         say(f"wrote {DOC}")
     return 0
 

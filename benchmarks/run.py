@@ -48,6 +48,8 @@ from common import (  # noqa: E402
     run_cell,
     say,
 )
+from docmerge import merge_document  # noqa: E402
+from targets import SCENES, TARGETS_HEADING, game_median, summary_text  # noqa: E402
 
 from fahpnav.io.files import atomic_write  # noqa: E402
 from fahpnav.planners import make_planner, planner_for  # noqa: E402
@@ -61,15 +63,11 @@ SIZES = (100, 200, 1000)
 QUICK_SIZES = (20, 50)
 SEEDS = (0, 1, 2)
 SCALE_N = 5000
-SCENES = ("random-swap", "warehouse")
 PLANNERS = ("fahp-cgt", "orca")
 WHOLE_COLUMNS = ("scene", "N", "planner", "seeds", "arrived %", "stuck", "collisions",
                  "obstacle hits", "increase % (arrived)", "makespan s", "cycles",
                  "us/robot-step", "planner us/robot-step", "ours/ORCA", "peak RSS MB",
                  "note")
-#: The issues' targets (#11, #14), quoted in the summary.
-TARGET_GAME_MS, TARGET_REPRODUCE_S = 5.0, 10.0
-TARGET_RATIO, TARGET_DEMO_S = 6.0, 60.0
 
 
 # --------------------------------------------------------------------------- scenes
@@ -199,14 +197,6 @@ def bench_games(count: int, alternatives: bool) -> str:
     return text
 
 
-def game_median(text: str, instance: str, rule: str = "utilitarian") -> float | None:
-    for line in text.splitlines():
-        cells = [c.strip() for c in line.strip("|").split("|")]
-        if len(cells) > 3 and cells[0] == instance and cells[2] == rule:
-            return float(cells[3])
-    return None
-
-
 def profile_run(kind: str, n: int, top: int = 12) -> str:
     """cProfile of a whole fahp-cgt run on a generated scene (in this process): our
     functions (and scipy's) by cumulative time."""
@@ -238,9 +228,12 @@ def render(m: dict, sections: dict, opts: dict) -> str:
            f"{datetime.date.today().isoformat()}. Machine: {m['platform']}; {m['cpu']}, "
            f"{m['cores']} cores; Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, "
            f"pyrvo {m['pyrvo']}. A shared machine: costs are medians, and timings move by "
-           f"tens of percent from run to run. No test asserts a timing.", ""]
+           f"tens of percent from run to run. No test asserts a timing. A section "
+           f"this run did not produce (skipped, or written by hand after an earlier run) "
+           f"is kept as it was, and a target it did not measure again is marked as the "
+           f"previous file's (`benchmarks/docmerge.py`).", ""]
     if "summary" in sections:
-        out += ["## Targets (issues #11, #14)", "", sections["summary"], ""]
+        out += [TARGETS_HEADING, "", sections["summary"], ""]
     if "whole" in sections:
         out += ["## Whole runs", "",
                 f"Generated scenes (`fahpnav generate`, the scene's seed = the noise seed "
@@ -291,69 +284,6 @@ def render(m: dict, sections: dict, opts: dict) -> str:
     if "game" in sections:
         out += [sections["game"].rstrip("\n"), ""]
     return "\n".join(out).rstrip("\n") + "\n"
-
-
-def summary_text(whole, game_text, repro, demo) -> str:
-    rows = []
-    by = {(r["scene"], r["N"], r["planner"]): r for r in whole}
-    for kind in SCENES:
-        ns = sorted({r["N"] for r in whole if r["scene"] == kind})
-        for n in ns:
-            o, c = by.get((kind, n, "fahp-cgt")), by.get((kind, n, "orca"))
-            if not o:
-                continue
-            need = 100.0 if n <= 200 else 99.5
-            part = bool(o.get("partial")) or bool(c and c.get("partial"))
-            if o.get("partial"):  # a run stopped at the budget: arrivals unknown, not 0
-                measured = (f"not finished within the budget ({o['cycles']:,} cycles run; a "
-                            "stopped run's arrivals and collisions are not recorded)")
-            else:
-                measured = (f"{o['arrived %']:.1f}% arrived, {o['collisions']} colliding "
-                            f"pairs, {o['obstacle hits']} obstacle hits")
-            rows.append({"target": f"{kind} N = {n:,}: arrived >= {need:g}%, 0 collisions",
-                         "measured": measured,
-                         "met": "no" if o.get("partial") else "yes" if o["arrived %"] >= need
-                         and not o["collisions"] and not o["obstacle hits"] else "no"})
-            if c and o["increase % (arrived)"] is not None and c["increase % (arrived)"]:
-                ratio = o["increase % (arrived)"] / c["increase % (arrived)"]
-                rows.append({"target": f"{kind} N = {n:,}: path increase <= 1.5 x ORCA's",
-                             "measured": f"{o['increase % (arrived)']:.2f}% vs ORCA "
-                                         f"{c['increase % (arrived)']:.2f}% (x{ratio:.2f})",
-                             "met": "yes" if ratio <= 1.5 else "no"})
-            if c and o["makespan s"] is not None:
-                cm = c["makespan s"]
-                rows.append({"target": f"{kind} N = {n:,}: makespan <= ORCA's",
-                             "measured": f"{o['makespan s']:.1f} s vs ORCA "
-                                         + ("never all home" if cm is None else f"{cm:.1f} s"),
-                             "met": "yes" if cm is None or o["makespan s"] <= cm else "no"})
-            if n >= 1000 and o["ours/ORCA"]:
-                # issue #14: our whole run against ORCA's do_step (its plan calls alone),
-                # the stricter reading; beside it the ratio of the two whole runs
-                core = c["planner us/robot-step"] if c else None
-                strict = o["us/robot-step"] / core if core else None
-                met = "yes" if strict is not None and strict <= TARGET_RATIO else "no"
-                rows.append({"target": f"{kind} N = {n:,}: whole run <= {TARGET_RATIO:g} x "
-                                       f"ORCA's do_step per robot-step",
-                             "measured": f"{o['us/robot-step']:,.0f} us vs ORCA's do_step "
-                                         + (f"{core:,.1f} us (x{strict:.1f}); whole runs "
-                                            if strict is not None else "unknown; whole runs ")
-                                         + f"x{o['ours/ORCA']:.1f}"
-                                         + (" over the cycles run (partial)" if part else ""),
-                             "met": f"{met}, partial" if part else met})
-    for robots in (12, 24, 32):
-        am = game_median(game_text or "", f"all-meet {robots}")
-        if am is not None:
-            rows.append({"target": f"{robots}-robot all-meet game median <= "
-                                   f"{TARGET_GAME_MS:g} ms",
-                         "measured": f"{am:.2f} ms",
-                         "met": "yes" if am <= TARGET_GAME_MS else "no"})
-    for label, r, target in (("`fahpnav reproduce --seeds 1`", repro, TARGET_REPRODUCE_S),
-                             ("`make demo` (`fahpnav demo --seeds 3`)", demo, TARGET_DEMO_S)):
-        if r:
-            rows.append({"target": f"{label} <= {target:g} s",
-                         "measured": f"{r['wall_s']:.1f} s" + ("" if r["ok"] else " (failed)"),
-                         "met": "yes" if r["ok"] and r["wall_s"] <= target else "no"})
-    return markdown_table(("target", "measured", "met"), rows)
 
 
 # --------------------------------------------------------------------------- main
@@ -412,9 +342,11 @@ def main(argv=None) -> int:
         gen = [{"scene": r["scene"], "N": r["N"], "generate s": r["generate_s"],
                 "load s": r["load_s"]} for r in whole if r["planner"] == "orca"]
         sec["gen"] = markdown_table(("scene", "N", "generate s", "load s"), gen)
+    fahp = []
     if "fahp" not in skip:
+        fahp = bench_fahp(opts["calls"], opts["repeats"])
         sec["fahp"] = markdown_table(("scene", "planner", "obstacles", "us/robot-step",
-                                      "min us"), bench_fahp(opts["calls"], opts["repeats"]))
+                                      "min us"), fahp)
     if "kernels" not in skip:
         sec["kernels"] = bench_kernels(opts["calls"], opts["kernel_repeats"])
     if "recorded" not in skip:
@@ -445,11 +377,14 @@ def main(argv=None) -> int:
     if "game" not in skip:
         game_text = bench_games(5 if args.quick else 50, alternatives=not args.quick)
         sec["game"] = game_text
-    sec["summary"] = summary_text(whole, game_text, repro, demo)
+    sec["summary"] = summary_text(whole, game_text, repro, demo, fahp)
     text = render(m, sec, opts)
     print(text)
     out = args.out or (None if args.quick else DOC)
     if out and not args.no_write:
+        # what this run did not produce stays (docmerge: hand sections, skipped ones)
+        old = Path(out).read_text() if Path(out).exists() else None
+        text = merge_document(text, old, TARGETS_HEADING)
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         with atomic_write(out) as fh:
             fh.write(text)

@@ -3,6 +3,8 @@
 import importlib.util
 from pathlib import Path
 
+from benchmark_module import load
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -77,3 +79,124 @@ def test_game_median_reads_the_solver_table():
     assert run.game_median(text, "all-meet 12") == 1.01
     assert run.game_median(text, "all-meet 12", "nash-loss") == 1.00
     assert run.game_median(text, "jam 4x4") is None
+
+
+def _met(text):
+    out = {}
+    for line in text.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        out[cells[0]] = (cells[1], cells[2])
+    return out
+
+
+def test_linear_target_compares_the_largest_n_with_1000_robots():
+    """Issue #14's "linear to 5,000": fahp-cgt's cost per robot-step at the largest N over
+    its cost at 1,000 (x1.2 > LINEAR_TOL = 1.1: not met; x1.05: met), ORCA's growth beside."""
+    run = harness()
+    rows = [_whole("fahp-cgt", 1000, 100.0, 2.0, 120.0, 50.0, 5.0),
+            _whole("orca", 1000, 98.0, 1.5, None, 10.0),
+            _whole("fahp-cgt", 5000, 100.0, 2.0, 300.0, 60.0, 4.0),
+            _whole("orca", 5000, 98.0, 1.5, None, 15.0)]
+    met = _met(run.summary_text(rows, None, None, None))
+    measured, ok = met["random-swap: whole-run cost linear in N to 5,000 (per robot-step "
+                       "within x1.1 of N = 1,000)"]
+    assert ok == "no" and "x1.20 per robot-step" in measured and "ORCA x1.50" in measured
+    rows[2]["us/robot-step"] = 52.5
+    met = _met(run.summary_text(rows, None, None, None))
+    assert [v for k, v in met.items() if "linear" in k][0][1] == "yes"
+    # without a run beyond 1,000 robots there is no such row
+    assert not [k for k in _met(run.summary_text(rows[:2], None, None, None)) if "linear" in k]
+
+
+def test_decision_target_is_the_worst_scene_of_the_decision_table():
+    run = harness()
+    fahp = [{"scene": "a", "planner": "fahp", "us/robot-step": 19.0},
+            {"scene": "b", "planner": "fahp-cgt", "us/robot-step": 21.0}]
+    met = _met(run.summary_text([], None, None, None, fahp))
+    assert met["one robot's decision alone <= 20 us"] == ("19-21 us (the scenes and planners "
+                                                         "of \"FAHP decision cost\")", "no")
+    fahp[1]["us/robot-step"] = 20.0
+    assert _met(run.summary_text([], None, None, None, fahp))[
+        "one robot's decision alone <= 20 us"][1] == "yes"
+
+
+OLD_DOC = """# Benchmarks
+
+Generated on 2026-01-01.
+
+## Targets (issues #11, #14)
+
+| target | measured | met |
+|---|---|---|
+| a | 1 s | yes |
+| by hand | 5 us | no |
+| b | 2 s | no |
+
+## Whole runs
+
+old whole table
+
+## A hand section (added after this file was generated)
+
+kept text
+
+## Reproduction and demo
+
+old reproduce
+"""
+
+NEW_DOC = """# Benchmarks
+
+Generated on 2026-02-02.
+
+## Targets (issues #11, #14)
+
+| target | measured | met |
+|---|---|---|
+| b | 3 s | yes |
+| a | 0.5 s | yes |
+| c | new | yes |
+
+## Whole runs
+
+new whole table
+
+## Game solver
+
+new game
+"""
+
+
+def test_regenerating_keeps_hand_and_skipped_sections_in_place():
+    """``make bench`` used to write only what it measured: the hand sections and those a
+    ``--skip`` left out were lost. Now: regenerated sections replaced in place, the others
+    kept where they were, new ones after their predecessor, target rows merged by key."""
+    dm = load("docmerge")
+    out = dm.merge_document(NEW_DOC, OLD_DOC, "## Targets (issues #11, #14)")
+    pre, secs = dm.split_sections(out)
+    assert "2026-02-02" in pre and "2026-01-01" not in out
+    heads = [h for h, _ in secs]
+    assert heads == ["## Targets (issues #11, #14)", "## Whole runs", "## Game solver",
+                     "## A hand section (added after this file was generated)",
+                     "## Reproduction and demo"]
+    body = dict(secs)
+    assert "new whole table" in body["## Whole runs"] and "old whole" not in out
+    assert "kept text" in out and "old reproduce" in body["## Reproduction and demo"]
+    rows = [line for line in body["## Targets (issues #11, #14)"].splitlines()
+            if line.startswith("| ") and not line.startswith("| target")]
+    keys = [r.strip("|").split("|")[0].strip() for r in rows]
+    assert keys == ["b", "a", "by hand", "c"]  # the old row after the one before it there
+    assert "3 s" in rows[0] and "0.5 s" in rows[1] and dm.KEPT.strip() in rows[2]
+    assert dm.KEPT.strip() not in rows[0] + rows[1] + rows[3]
+    # merging again neither duplicates the mark nor moves anything
+    again = dm.merge_document(NEW_DOC, out, "## Targets (issues #11, #14)")
+    assert again == out and again.count(dm.KEPT.strip()) == 1
+    # a first run (no old file) writes the new text as it is
+    assert dm.merge_document(NEW_DOC, None) == NEW_DOC
+
+
+def test_merging_a_document_into_itself_changes_nothing():
+    dm = load("docmerge")
+    doc = (ROOT / "docs" / "benchmarks.md").read_text()
+    # (but the file's trailing blank lines, which the merge writes as one newline)
+    assert dm.merge_document(doc, doc, "## Targets (issues #11, #14)") == doc.rstrip() + "\n"
