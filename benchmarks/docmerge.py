@@ -24,7 +24,7 @@ from __future__ import annotations
 __all__ = ["split_sections", "merge_rows", "merge_document", "KEPT"]
 
 #: Appended to the "measured" cell of a targets row the run did not measure again.
-KEPT = " (from the previous file: not measured by this run)"
+KEPT = " (from an earlier run)"
 
 
 def split_sections(text: str) -> tuple[str, list[tuple[str, str]]]:

@@ -28,7 +28,9 @@ def game_median(text: str, instance: str, rule: str = "utilitarian") -> float | 
     return None
 
 
-def summary_text(whole, game_text, repro, demo, fahp=None) -> str:
+def summary_text(whole, game_text, repro, demo, fahp=None, batch=None) -> str:
+    """The targets table; ``fahp``, ``batch``: ``run.py``'s decision tables' rows (the
+    decision target is the alone one; the batch figure is shown beside it)."""
     rows = []
     by = {(r["scene"], r["N"], r["planner"]): r for r in whole}
     for kind in SCENES:
@@ -91,9 +93,15 @@ def summary_text(whole, game_text, repro, demo, fahp=None) -> str:
                          "met": "yes" if r["ok"] and r["wall_s"] <= target else "no"})
     if fahp:
         us = [r["us/robot-step"] for r in fahp]
+        big = max(batch or [], key=lambda r: (r["robots"], r["us per robot"]), default=None)
+        per = ([r["us per robot"] for r in batch if r["robots"] == big["robots"]]
+               if big else [])
         rows.append({"target": f"one robot's decision alone <= {TARGET_DECISION_US:g} us",
                      "measured": f"{min(us):.0f}-{max(us):.0f} us (the scenes and planners of "
-                                 f"\"FAHP decision cost\")",
+                                 f"\"FAHP decision cost\")"
+                                 + (f"; {min(per):.1f}-{max(per):.1f} us per robot when one "
+                                    f"call decides for {big['robots']:,} robots that do not "
+                                    f"meet (the call's fixed cost shared)" if big else ""),
                      "met": "yes" if max(us) <= TARGET_DECISION_US else "no"})
     return markdown_table(("target", "measured", "met"), rows)
 

@@ -200,3 +200,15 @@ def test_merging_a_document_into_itself_changes_nothing():
     doc = (ROOT / "docs" / "benchmarks.md").read_text()
     # (but the file's trailing blank lines, which the merge writes as one newline)
     assert dm.merge_document(doc, doc, "## Targets (issues #11, #14)") == doc.rstrip() + "\n"
+
+
+def test_decision_target_shows_the_batch_cost_beside_and_is_judged_alone():
+    """A call for 1,000 robots at 5 us each does not meet "one robot's decision alone"."""
+    run = harness()
+    fahp = [{"scene": "a", "planner": "fahp", "us/robot-step": 300.0}]
+    batch = [{"planner": "fahp", "robots": 10, "us per robot": 40.0},
+             {"planner": "fahp", "robots": 1000, "us per robot": 7.25},
+             {"planner": "fahp-cgt", "robots": 1000, "us per robot": 4.31}]
+    measured, ok = _met(run.summary_text([], None, None, None, fahp, batch))[
+        "one robot's decision alone <= 20 us"]
+    assert ok == "no" and "4.3-7.2 us per robot" in measured and "1,000 robots" in measured
