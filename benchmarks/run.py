@@ -64,7 +64,13 @@ SIZES = (100, 200, 1000)
 QUICK_SIZES = (20, 50)
 SEEDS = (0, 1, 2)
 SCALE_N = 5000
-PLANNERS = ("fahp-cgt", "orca")
+#: The whole runs' planners: ours, ORCA (the targets' reference) and HRVO (navground's;
+#: the README's third column). The scale row (N = 5,000) runs the first two only: HRVO's
+#: per-robot Python glue (about 250 us a robot-step) would take over an hour there.
+PLANNERS = ("fahp-cgt", "orca", "hrvo")
+SCALE_PLANNERS = PLANNERS[:2]
+#: The whole-runs table's rows are told apart by these columns (docmerge.merge_rows).
+WHOLE_KEY = 3
 WHOLE_COLUMNS = ("scene", "N", "planner", "seeds", "arrived %", "stuck", "collisions",
                  "obstacle hits", "increase % (arrived)", "makespan s", "cycles",
                  "us/robot-step", "planner us/robot-step", "ours/ORCA", "peak RSS MB",
@@ -146,15 +152,15 @@ def bench_batch(calls: int, repeats: int, sizes=BATCH_SIZES) -> list[dict]:
     return rows
 
 
-def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
-    """Whole runs of fahp-cgt and ORCA on each (scene, N, seed); one row per (scene, N,
+def bench_whole(kinds, sizes, seeds, budget: float, planners=PLANNERS) -> list[dict]:
+    """Whole runs of ``planners`` on each (scene, N, seed); one row per (scene, N,
     planner): quality as means over the seeds, costs as medians, ours / ORCA the ratio of
-    the median whole-run costs."""
+    the median whole-run costs (when both ran)."""
     rows = []
     for kind in kinds:
         for n in sizes:
             cells = {}
-            for planner in PLANNERS:
+            for planner in planners:
                 cells[planner] = []
                 for seed in seeds:
                     say(f"whole: {kind} N={n} seed {seed} {planner} (budget {budget:g} s) ...")
@@ -197,7 +203,7 @@ def bench_whole(kinds, sizes, seeds, budget: float) -> list[dict]:
                     "us/robot-step": cost[planner],
                     "planner us/robot-step": median([c["plan_us"] for c in cs]),
                     "ours/ORCA": (cost["fahp-cgt"] / cost["orca"]) if planner == "fahp-cgt"
-                    and cost["fahp-cgt"] and cost["orca"] else None,
+                    and cost.get("fahp-cgt") and cost.get("orca") else None,
                     "peak RSS MB": max(c["rss_mb"] for c in cs),
                     "note": "; ".join(notes) or None,
                     "generate_s": cs[0]["head"]["generate_s"],
@@ -362,6 +368,8 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", help="fleet sizes of the whole runs, e.g. 100,200,1000 "
                     "(the default)")
     ap.add_argument("--seeds", help="seeds of the whole runs (default 0,1,2)")
+    ap.add_argument("--planners", help=f"planners of the whole runs (default "
+                    f"{','.join(PLANNERS)}); rows of others already in the file are kept")
     ap.add_argument("--scale", type=int, default=SCALE_N, help="one more whole run per scene "
                     "and planner at this N, seed 0 (default 5000; 0: none)")
     ap.add_argument("--budget", type=float, default=1800.0,
@@ -373,6 +381,14 @@ def main(argv=None) -> int:
     ap.add_argument("--no-write", action="store_true", help="print only")
     args = ap.parse_args(argv)
     skip = {x.strip() for x in args.skip.split(",") if x.strip()}
+    planners = tuple(x.strip() for x in (args.planners or ",".join(PLANNERS)).split(",")
+                     if x.strip())
+    from fahpnav.planners import PLANNERS as KNOWN
+
+    if not planners or set(planners) - set(KNOWN):
+        raise SystemExit(f"run.py: error: --planners: unknown planner(s) "
+                         f"{', '.join(sorted(set(planners) - set(KNOWN))) or '(none given)'}; "
+                         f"choose from {', '.join(sorted(KNOWN))}")
     if skip - set(SECTIONS):
         raise SystemExit(f"run.py: error: --skip: unknown section(s) "
                          f"{', '.join(sorted(skip - set(SECTIONS)))}; choose from "
@@ -387,12 +403,16 @@ def main(argv=None) -> int:
     sec: dict[str, str] = {}
     whole, game_text, repro, demo = [], None, None, None
     if "whole" not in skip:
-        whole = bench_whole(SCENES, sizes, seeds, args.budget)
-        if args.scale and not args.quick:
-            whole += bench_whole(SCENES, (args.scale,), (0,), args.budget)
+        whole = bench_whole(SCENES, sizes, seeds, args.budget, planners)
+        scale = [p for p in planners if p in SCALE_PLANNERS]
+        if args.scale and not args.quick and scale:
+            whole += bench_whole(SCENES, (args.scale,), (0,), args.budget, scale)
         sec["whole"] = markdown_table(WHOLE_COLUMNS, whole)
+        first = {}  # one row per scene and N: its first planner's (every run generates it)
+        for r in whole:
+            first.setdefault((r["scene"], r["N"]), r)
         gen = [{"scene": r["scene"], "N": r["N"], "generate s": r["generate_s"],
-                "load s": r["load_s"]} for r in whole if r["planner"] == "orca"]
+                "load s": r["load_s"]} for r in first.values()]
         sec["gen"] = markdown_table(("scene", "N", "generate s", "load s"), gen)
     fahp, batch = [], []
     if "fahp" not in skip:
@@ -440,7 +460,8 @@ def main(argv=None) -> int:
     if out and not args.no_write:
         # what this run did not produce stays (docmerge: hand sections, skipped ones)
         old = Path(out).read_text() if Path(out).exists() else None
-        text = merge_document(text, old, TARGETS_HEADING)
+        text = merge_document(text, old, {TARGETS_HEADING: (1, 1),
+                                           "## Whole runs": (WHOLE_KEY, -1)})
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         with atomic_write(out) as fh:
             fh.write(text)
