@@ -190,3 +190,68 @@ def test_ray_casts_on_robots_disks_match_the_numpy_formula_bit_for_bit(seed):
                        REF.raycast_disks(o, d, c, r, skip, reach))
             _same_bits(raycast_disks(o, ang, c, r, own, max_range=reach),
                        REF.raycast_disks(o, d, c, r, own[:, None] == np.arange(m), reach))
+
+
+def _bounding_circle_queries(world, rng, n=60):
+    """Queries where skipping a polygon by its bounding circle (``kernels.BOUND_RTOL``)
+    is closest to wrong: points on each bounding circle and a hair either side, at its
+    farthest vertices, segments along its tangents, rays that graze it; and query points
+    near other polygons so that the least value so far is close to the bound."""
+    center, radius, _ = world._poly_bounds
+    q = rng.integers(0, len(radius), n)
+    a = rng.uniform(-np.pi, np.pi, n)
+    u = np.stack([np.cos(a), np.sin(a)], axis=1)
+    scale = 1.0 + rng.choice([-1e-12, 0.0, 1e-12, 1e-6, 0.05], n)
+    p = center[q] + (radius[q] * scale)[:, None] * u
+    edges = world.segments[: world.n_obstacle_segments]
+    far = np.argmax(np.hypot(*(edges[:, 0] - center[np.searchsorted(
+        world._poly_starts, np.arange(len(edges)), side="right") - 1]).T))
+    p[:4] = edges[far, 0]  # a farthest vertex: on its circle
+    tangent = np.stack([-u[:, 1], u[:, 0]], axis=1) * rng.uniform(0.5, 20.0, n)[:, None]
+    b = p + tangent
+    back = p - 30.0 * tangent / np.hypot(*tangent.T)[:, None]  # rays grazing the circle
+    ang = np.repeat(np.arctan2(tangent[:, 1], tangent[:, 0])[:, None], 13, axis=1)
+    ang[:, 1:] += rng.normal(0.0, 0.05, (n, 12))
+    return p, b, back, ang
+
+
+@pytest.mark.parametrize("k", [0, 1, 3, 4])
+def test_skipping_far_polygons_by_their_bounding_circles_changes_no_bit(k):
+    """The kernels skip a polygon whose bounding circle is farther than the least value so
+    far (or off a ray): where the bound is tight the numbers are still numpy's, bit for bit,
+    every-pair and k-d-tree paths alike."""
+    world = list(_worlds())[k]
+    rng = np.random.default_rng(20 + k)
+    for _ in range(3):
+        p, b, back, ang = _bounding_circle_queries(world, rng)
+        _same_bits(world.clearance(p), _ref_clearance(world, p))
+        _same_bits(world.segment_clearance(p, b), _ref_segment_clearance(world, p, b))
+        _same_bits(world.segment_clearance(back, b), _ref_segment_clearance(world, back, b))
+        for reach in (np.inf, 40.0):
+            _same_bits(world.raycast(back, ang, reach), _ref_raycast(world, back, ang, reach))
+        cap = 15.0
+        full, near = world.clearance(back), world._near_clearance(back, cap)
+        np.testing.assert_array_equal(near[full < cap], full[full < cap])
+        seg, seg_near = (world.segment_clearance(back, b),
+                         world._near_segment_clearance(back, b, cap))
+        np.testing.assert_array_equal(seg_near[seg < cap], seg[seg < cap])
+        dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+        np.testing.assert_array_equal(world._near_raycast(back, dirs, cap),
+                                      world.raycast(back, ang, cap))
+
+
+def test_a_polygon_is_skipped_only_when_beyond_the_least_value_so_far():
+    """The bound itself: a point 10 from a unit square's bounding circle, with a wall 2
+    away, skips it; with the wall 20 away it does not (then the square is the nearest)."""
+    from fahpnav.core import kernels
+
+    pc, pr = np.array([[50.0, 50.0]]), np.array([np.sqrt(0.5)])
+    assert kernels._beyond(kernels._point_bound(50.0, 50.0 + pr[0] + 10.0, pc, pr, 0), 2.0,
+                           50.0, 60.7, pr[0])
+    assert not kernels._beyond(kernels._point_bound(50.0, 50.0 + pr[0] + 10.0, pc, pr, 0),
+                               20.0, 50.0, 60.7, pr[0])
+    assert not kernels._beyond(np.nan, 2.0, 50.0, 60.7, pr[0])  # NaN never skips
+    # a ray pointing away misses; one through the centre does not
+    assert kernels._ray_misses(50.0, 60.0, 0.0, 1.0, pc, pr, 0, np.inf)
+    assert not kernels._ray_misses(50.0, 60.0, 0.0, -1.0, pc, pr, 0, np.inf)
+    assert kernels._ray_misses(50.0, 60.0, 0.0, -1.0, pc, pr, 0, 5.0)  # a wall at 5 first
