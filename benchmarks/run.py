@@ -347,14 +347,19 @@ def render(m: dict, sections: dict, opts: dict) -> str:
 # --------------------------------------------------------------------------- main
 
 
+def fail(msg: str):
+    """Bad input: one line on stderr naming the problem, exit code 2 (argparse's)."""
+    print(f"run.py: error: {msg}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def parse_sizes(text: str, least: int = 1, what: str = "--sizes") -> tuple[int, ...]:
     try:
         sizes = tuple(int(x.replace("_", "")) for x in text.split(",") if x.strip())
     except ValueError:
-        raise SystemExit(f"run.py: error: {what}: expected integers like 10,100, got "
-                         f"{text!r}") from None
+        fail(f"{what}: expected integers like 10,100, got {text!r}")
     if not sizes or min(sizes) < least:
-        raise SystemExit(f"run.py: error: {what}: need integers >= {least}, got {text!r}")
+        fail(f"{what}: need integers >= {least}, got {text!r}")
     return sizes
 
 
@@ -368,6 +373,8 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", help="fleet sizes of the whole runs, e.g. 100,200,1000 "
                     "(the default)")
     ap.add_argument("--seeds", help="seeds of the whole runs (default 0,1,2)")
+    ap.add_argument("--scenes", help=f"scene kinds of the whole runs (default "
+                    f"{','.join(SCENES)})")
     ap.add_argument("--planners", help=f"planners of the whole runs (default "
                     f"{','.join(PLANNERS)}); rows of others already in the file are kept")
     ap.add_argument("--scale", type=int, default=SCALE_N, help="one more whole run per scene "
@@ -385,14 +392,18 @@ def main(argv=None) -> int:
                      if x.strip())
     from fahpnav.planners import PLANNERS as KNOWN
 
+    scenes = tuple(x.strip() for x in (args.scenes or ",".join(SCENES)).split(",") if x.strip())
+    if not scenes or set(scenes) - set(SCENES):
+        fail(f"--scenes: unknown scene(s) "
+             f"{', '.join(sorted(set(scenes) - set(SCENES))) or '(none given)'}; "
+             f"choose from {', '.join(SCENES)}")
     if not planners or set(planners) - set(KNOWN):
-        raise SystemExit(f"run.py: error: --planners: unknown planner(s) "
-                         f"{', '.join(sorted(set(planners) - set(KNOWN))) or '(none given)'}; "
-                         f"choose from {', '.join(sorted(KNOWN))}")
+        fail(f"--planners: unknown planner(s) "
+             f"{', '.join(sorted(set(planners) - set(KNOWN))) or '(none given)'}; "
+             f"choose from {', '.join(sorted(KNOWN))}")
     if skip - set(SECTIONS):
-        raise SystemExit(f"run.py: error: --skip: unknown section(s) "
-                         f"{', '.join(sorted(skip - set(SECTIONS)))}; choose from "
-                         f"{', '.join(SECTIONS)}")
+        fail(f"--skip: unknown section(s) {', '.join(sorted(skip - set(SECTIONS)))}; "
+             f"choose from {', '.join(SECTIONS)}")
     sizes = parse_sizes(args.sizes) if args.sizes else (QUICK_SIZES if args.quick else SIZES)
     seeds = parse_sizes(args.seeds, 0, "--seeds") if args.seeds else ((0,) if args.quick else SEEDS)
     opts = {"calls": 20 if args.quick else 200, "repeats": 3 if args.quick else 7,
@@ -403,10 +414,10 @@ def main(argv=None) -> int:
     sec: dict[str, str] = {}
     whole, game_text, repro, demo = [], None, None, None
     if "whole" not in skip:
-        whole = bench_whole(SCENES, sizes, seeds, args.budget, planners)
+        whole = bench_whole(scenes, sizes, seeds, args.budget, planners)
         scale = [p for p in planners if p in SCALE_PLANNERS]
         if args.scale and not args.quick and scale:
-            whole += bench_whole(SCENES, (args.scale,), (0,), args.budget, scale)
+            whole += bench_whole(scenes, (args.scale,), (0,), args.budget, scale)
         sec["whole"] = markdown_table(WHOLE_COLUMNS, whole)
         first = {}  # one row per scene and N: its first planner's (every run generates it)
         for r in whole:

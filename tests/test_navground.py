@@ -285,3 +285,34 @@ def test_registered_and_runs_from_the_cli(cli):
     code, out, err = cli("run", "sim2-8", "--planner", "hrvo", "--noise", "0")
     assert code == 0, err
     assert "planner hrvo" in out and "arrived 8/8" in out
+
+
+def test_near_all_k_d_tree_finds_the_same_objects_as_every_pair():
+    """Above DENSE_PAIRS the k-d tree path gives every point the same segment and disc
+    indices, ascending, as measuring every pair (objects exactly at the reach included: a
+    disc's rim, a segment's end)."""
+    from fahpnav.planners.navground.geometry import DENSE_PAIRS, Geometry
+
+    rng = np.random.default_rng(5)
+    seg = rng.uniform(0, 500, (200, 2, 2))
+    seg[:, 1] = seg[:, 0] + rng.normal(0, 20, (200, 2))
+    seg[:3, 1] = seg[:3, 0]  # zero length
+    centers, radii = rng.uniform(0, 500, (3000, 2)), rng.uniform(1, 8, 3000)
+    g = Geometry(seg, centers, radii, 10.0)
+    p = rng.uniform(0, 500, (400, 2))
+    reach = rng.uniform(5, 40, 400)
+    p[0] = centers[0] + [radii[0] + reach[0], 0.0]  # disc 0's rim exactly at the reach
+    p[1] = seg[10, 1] + [0.0, reach[1]]              # segment 10's end at the reach
+    assert len(p) * (len(seg) + len(radii)) > DENSE_PAIRS
+    dense, tree = g._near_dense(p, reach), g.near_all(p, reach)
+    for a, b in zip(dense, tree, strict=True):
+        assert len(a) == len(b) == len(p)
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert sum(map(len, tree[1])) > 100 and sum(map(len, tree[0])) > 10  # not vacuous
+    assert 0 in tree[1][0]
+    # one scalar reach, and no objects of a kind
+    empty = Geometry(np.zeros((0, 2, 2)), centers, radii, 10.0)
+    segs, discs = empty.near_all(p, 12.0)
+    assert all(len(s) == 0 for s in segs)
+    assert all(np.array_equal(x, y) for x, y in zip(discs, g._near_dense(p, np.full(400, 12.0))[1],
+                                                    strict=True))

@@ -4,13 +4,19 @@ chains for HRVO (which ignores line obstacles)."""
 from __future__ import annotations
 
 import math
+from functools import cached_property
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ...sim.obstacles import Circle
 from ..orca import circle_polygon
 
 __all__ = ["Geometry", "edges", "disc_chain"]
+
+#: ``Geometry.near_all`` measures every (point, object) pair up to this many, and the pairs
+#: a k-d tree finds beyond (the same indices either way: tested); a cost, not a setting.
+DENSE_PAIRS = 20_000
 
 
 class Geometry:
@@ -26,16 +32,72 @@ class Geometry:
 
     def near_all(self, points, reach):
         """Per point of ``points`` (P, 2): indices of the segments and of the discs whose
-        nearest point lies within ``reach`` (a number or one per point)."""
-        p = np.asarray(points, dtype=float)[:, None, :]
+        nearest point lies within ``reach`` (a number or one per point), ascending. Up to
+        ``DENSE_PAIRS`` (point, object) pairs every pair is measured; beyond, only those a
+        k-d tree finds within reach (+ the largest half-length or radius) of a segment's
+        midpoint or a disc's centre: the same formulas on the same pairs, so the same
+        indices (tested). Every pair cost 1,000 robots x 9,000 wall discs a cycle in a
+        1,000-robot warehouse."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
         reach = np.broadcast_to(np.asarray(reach, dtype=float), (len(p),))
+        if len(p) * (len(self.segments) + len(self.disc_radii)) <= DENSE_PAIRS:
+            return self._near_dense(p, reach)
+        return (self._near_tree(p, reach, self._segment_tree, self._segment_dist),
+                self._near_tree(p, reach, self._disc_tree, self._disc_dist))
+
+    def _near_dense(self, p, reach):
+        q = p[:, None, :]
         a, ab = self.segments[None, :, 0], (self.segments[:, 1] - self.segments[:, 0])[None]
-        t = np.clip(np.sum((p - a) * ab, axis=2) / np.maximum(np.sum(ab * ab, axis=2),
+        t = np.clip(np.sum((q - a) * ab, axis=2) / np.maximum(np.sum(ab * ab, axis=2),
                                                                1e-300), 0.0, 1.0)
-        ds = np.linalg.norm(a + t[..., None] * ab - p, axis=2)
-        dd = np.linalg.norm(self.disc_centers[None] - p, axis=2) - self.disc_radii[None]
+        ds = np.linalg.norm(a + t[..., None] * ab - q, axis=2)
+        dd = np.linalg.norm(self.disc_centers[None] - q, axis=2) - self.disc_radii[None]
         return ([np.flatnonzero(row <= r) for row, r in zip(ds, reach, strict=True)],
                 [np.flatnonzero(row <= r) for row, r in zip(dd, reach, strict=True)])
+
+    def _segment_dist(self, p, j):
+        """``_near_dense``'s segment distance of the pairs (p[k], segment j[k])."""
+        a, ab = self.segments[j, 0], self.segments[j, 1] - self.segments[j, 0]
+        t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1),
+                                                               1e-300), 0.0, 1.0)
+        return np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+
+    def _disc_dist(self, p, j):
+        return np.linalg.norm(self.disc_centers[j] - p, axis=1) - self.disc_radii[j]
+
+    @cached_property
+    def _segment_tree(self):
+        """(k-d tree of the segments' midpoints, their largest half-length), or None."""
+        if not len(self.segments):
+            return None
+        mid = self.segments.mean(axis=1)
+        half = np.hypot(*(self.segments[:, 1] - self.segments[:, 0]).T) / 2
+        return cKDTree(mid), float(half.max())
+
+    @cached_property
+    def _disc_tree(self):
+        if not len(self.disc_radii):
+            return None
+        return cKDTree(self.disc_centers), float(self.disc_radii.max())
+
+    @staticmethod
+    def _near_tree(p, reach, tree, dist):
+        """The objects within ``reach`` of each point, by ``dist`` over the pairs that
+        ``tree`` finds within reach + its padding (widened by 1e-9 for rounding)."""
+        if tree is None:
+            return [np.zeros(0, np.intp) for _ in range(len(p))]
+        kd, pad = tree
+        found = kd.query_ball_point(p, (reach + pad) * (1 + 1e-9) + 1e-12)
+        counts = np.array([len(f) for f in found], np.intp)
+        i = np.repeat(np.arange(len(p)), counts)
+        j = np.concatenate([np.asarray(f, np.intp) for f in found]) if counts.sum() \
+            else np.zeros(0, np.intp)
+        keep = dist(p[i], j) <= reach[i]
+        i, j = i[keep], j[keep]
+        order = np.lexsort((j, i))
+        bounds = np.searchsorted(i[order], np.arange(len(p) + 1))
+        js = j[order]
+        return [js[bounds[k]:bounds[k + 1]] for k in range(len(p))]
 
 
 def edges(world, circles_as_polygons: bool, circle_sides: int):
