@@ -58,6 +58,13 @@ def test_run_overrides_and_their_errors():
     assert exact.noise == 0.0 and exact.success
     with pytest.raises(ValueError, match="did you mean 'noise'"):
         fahpnav.run("sim2-4", nois=0.0)
+    # the noise a file, --noise and --set refuse is refused from Python too (it ran -1 as
+    # the exact run, and recorded noise -1)
+    for bad in (-1.0, 0.6):
+        with pytest.raises(ValueError, match=r"noise: expected a number in \[0, 0.5\]"):
+            fahpnav.run("sim2-4", noise=bad)
+    with pytest.raises(ValueError, match="noise: must be finite, got nan"):
+        fahpnav.run("sim2-4", noise=float("nan"))
 
 
 def test_a_scenario_made_in_python_runs_like_the_same_one_from_yaml():

@@ -77,7 +77,10 @@ def test_round_trip_is_identical():
     (lambda d: d.update(planner={"profile": "papr"}), "did you mean 'paper'"),
     (lambda d: d.update(planner={"d_min": 30}), "below two robot radii"),
     (lambda d: d.update(planner={"name": "orca", "horizon": 6}), "unknown key 'horizon'"),
-    (lambda d: d.update(noise={"sigma": -0.1}), "noise.sigma: must be >= 0"),
+    (lambda d: d.update(noise={"sigma": -0.1}), "noise.sigma: expected a number in [0, 0.5]"),
+    # above 0.5 the noise is the signal (at 2 a run asked for 24 GB): refused as --noise is
+    (lambda d: d.update(noise={"sigma": 2}), "noise.sigma: expected a number in [0, 0.5] (0: "
+     "the exact run; 0.03: the paper's 3%), got 2"),
     (lambda d: d.update(fahp={"preference": "1,2;1/2,1"}),
      "fahp.preference: expected a 3x3 matrix (distance, safety, rotation), got 2x2"),
     (lambda d: d.update(fahp={"preference": [[1, 2, 2, 2], [0.5, 1, 1, 1], [0.5, 1, 1, 1],

@@ -248,7 +248,7 @@ def test_failing_run_is_recorded_and_the_rest_complete(tmp_path, capsys):
     (["--set", "planner.rul=nash-loss"], "unknown key 'rul'; did you mean 'rule'?"),
     (["--set", "plannr.rule=nash-loss"], "did you mean 'planner'?"),
     (["--set", "fahp.spread=wide"], "fahp.spread: expected a number, got 'wide'"),
-    (["--set", "noise.sigma=0,-1"], "noise.sigma: must be >= 0"),
+    (["--set", "noise.sigma=0,-1"], "noise.sigma: expected a number in [0, 0.5]"),
     (["--set", "fahp.spread"], "expected key=value"),
     (["--set", "fahp.spread=1", "--set", "fahp.spread=2"], "given twice"),
     (["--planners", "fahp,rrt"], "unknown planner 'rrt'"),

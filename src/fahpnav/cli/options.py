@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..sim.scenario import MAX_NOISE
 from .errors import UsageError
 
 __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
@@ -14,9 +15,6 @@ __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
            "kinematics_model", "kinematics_models",
            "MAX_NOISE"]
 
-#: The largest noise sigma an option takes: 0.5 is already a range error of 50% per ray and
-#: a position error of half a step per axis; beyond it the "noise" is the whole signal.
-MAX_NOISE = 0.5
 
 
 def _number(text: str, conv):

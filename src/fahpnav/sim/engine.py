@@ -39,7 +39,7 @@ import numpy as np
 from .kinematics import Drive
 from .result import SimResult
 from .safety import TTC_HORIZON, SafetyMonitor
-from .scenario import Scenario
+from .scenario import Scenario, check_noise
 from .sensing import noisy_positions
 
 __all__ = ["State", "Timing", "Simulation", "simulate", "streams"]
@@ -97,7 +97,7 @@ class Simulation:
 
     def __init__(self, scenario: Scenario, planner: Any, *, noise: float | None = None):
         self.scenario, self.planner = scenario, planner
-        self.sigma = scenario.noise if noise is None else float(noise)
+        self.sigma = check_noise(scenario.noise if noise is None else noise)
         self.timing = Timing()
         self.seed: int | None = 0
         self._state: State | None = None

@@ -200,6 +200,21 @@ _SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps", "substeps"}
 _FAHP = {"preference", "method", "spread"}
 _NOISE = {"sigma"}
 
+#: The largest noise sigma a run takes (a file's ``noise.sigma``, ``--noise``, ``--set``, a
+#: Python ``noise=``): 0.5 is already a range error of 50% per ray and a position error of
+#: half a step per axis; beyond it the "noise" is the whole signal (and at 2 a run of
+#: sim2-8 asked for 24 GB before the out-of-memory killer stopped it: a new user's trial).
+MAX_NOISE = 0.5
+
+
+def check_noise(sigma, where: str = "noise") -> float:
+    """``sigma`` as a float in [0, MAX_NOISE], else ``ScenarioError`` naming ``where``."""
+    v = _num(sigma, where)
+    if not 0 <= v <= MAX_NOISE:
+        raise ScenarioError(f"{where}: expected a number in [0, {MAX_NOISE:g}] (0: the exact "
+                            f"run; 0.03: the paper's 3%), got {v:g}")
+    return v
+
 
 def _obstacle(o, where):
     if not isinstance(o, dict) or len(o) != 1:
@@ -419,7 +434,7 @@ def from_dict(d: dict, source: str = "scenario") -> Scenario:
     sim = _parse_sim(d, source, robots)
     _check_goals(robots, sim["goal_tolerance"], source)
     noise = _keys(d.get("noise") or {}, _NOISE, f"{source}: noise")
-    sigma = _num(noise.get("sigma", 0.0), f"{source}: noise.sigma", nonneg=True)
+    sigma = check_noise(noise.get("sigma", 0.0), f"{source}: noise.sigma")
     return Scenario(name=str(d.get("name", "scenario")), world=world, robots=tuple(robots),
                     description=str(d.get("description", "")), **sim,
                     **_parse_planner(d, source), noise=sigma)
