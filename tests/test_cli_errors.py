@@ -167,3 +167,17 @@ def test_scenarios_table_states_units(cli):
     assert " px " in rows["sim2-8"] and "760 x 720 px" in rows["sim2-8"]
     assert " m " in rows["sim3-1"] and "R 1.1 m" in rows["sim3-1"]
     assert "times in s" in out
+
+
+def test_a_reader_gone_from_the_pipe_is_no_error():
+    """``fahpnav planners fahp-cgt | head -1``: the reader closes the pipe early; the CLI
+    stops without a word (it said "fahpnav: error: Broken pipe")."""
+    import shlex
+    import subprocess
+    import sys
+
+    cmd = f"{shlex.quote(sys.executable)} -m fahpnav.cli planners fahp-cgt | true"
+    out = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], capture_output=True,
+                         text=True, timeout=120)
+    assert out.stderr == ""
+    assert out.returncode == 1  # the Python documentation's recipe: quiet, status 1

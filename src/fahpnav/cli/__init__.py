@@ -40,7 +40,15 @@ def main(argv=None) -> int:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
         args = parser.parse_args(argv)
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # here, so that a reader gone (``| head``) is caught below
+        return code
+    except BrokenPipeError:
+        # the reader of stdout has gone (``fahpnav scenarios | head -1``): stop quietly, as
+        # other tools do, and let nothing flush into the closed pipe again at exit (the
+        # Python documentation's recipe, its exit code)
+        _quiet_stdout()
+        return EXIT_FAILURE
     except SystemExit as exc:  # --help, --version: argparse is done and has printed
         return exc.code if isinstance(exc.code, int) else 0
     except InputError as exc:
@@ -70,6 +78,15 @@ def main(argv=None) -> int:
         _say(f"internal error (a bug in fahpnav, please report it): {type(exc).__name__}: "
              f"{_one_line(exc)}" + ("" if debug else "; rerun with --debug for the traceback"))
         return EXIT_FAILURE
+
+
+def _quiet_stdout() -> None:
+    import os
+
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):  # no real stdout (a test's capture): nothing to close
+        pass
 
 
 def _interrupted(exc: BaseException) -> bool:
