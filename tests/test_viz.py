@@ -110,7 +110,8 @@ def test_starts_and_goals_in_the_robots_colours_and_numbered(swap):
     assert len(goals.get_facecolors()) == 0  # hollow goals, filled starts
     assert starts.get_sizes()[0] < goals.get_sizes()[0]  # starts smaller than goals
     numbers = [t for t in _texts(fig) if t.isdigit()]
-    assert sorted(numbers) == sorted([str(i + 1) for i in range(swap.scenario.n)] * 2)
+    # the ids of the tables, trajectories.csv and result.json: 0, 1, ...
+    assert sorted(numbers) == sorted([str(i) for i in range(swap.scenario.n)] * 2)
 
 
 def test_collisions_are_in_the_legend_when_there_are_some(swap):
@@ -254,7 +255,7 @@ def test_a_robot_number_at_the_worlds_edge_is_drawn_whole(swap):
     fig = plot_results([moved], ncols=1)
     FigureCanvasAgg(fig)
     fig.canvas.draw()
-    label = next(t for t in fig.axes[0].texts if t.get_text() == "1"
+    label = next(t for t in fig.axes[0].texts if t.get_text() == "0"
                  and t.xy[0] == x1 - r0.radius)
     box, panel = label.get_window_extent(), fig.axes[0].get_window_extent()
     assert box.x1 > panel.x1  # it sticks out of the panel ...

@@ -71,7 +71,7 @@ def alone_paths(scenario: Scenario, seed: int | None = 0, planner: str | None = 
     robot does not arrive alone."""
     out = np.empty(scenario.n)
     for i, r in enumerate(scenario.robots):
-        solo = scenario.with_(robots=(r,), name=f"{scenario.name}-R{i + 1}-alone")
+        solo = scenario.with_(robots=(r,), name=f"{scenario.name}-robot{i}-alone")
         res = Simulation(solo, planner_for(solo, planner, **(params or {}))).run(seed)
         out[i] = res.path_length[0] if res.arrived[0] else np.nan
     return out

@@ -87,7 +87,9 @@ def draw_markers(ax, scenario, colors) -> None:
         # 947b53e)
         for i in range(n):
             for (x, y), dy in ((starts[i], -1.0), (goals[i], 1.0)):
-                ax.annotate(str(i + 1), (x, y), xytext=(5, 5 * dy), textcoords="offset points",
+                # the robot's id as the tables, trajectories.csv and result.json give it (it
+                # was i + 1: a new user could not match a path to its table row)
+                ax.annotate(str(i), (x, y), xytext=(5, 5 * dy), textcoords="offset points",
                             fontsize=7, color=colors[i], ha="left", va="center", zorder=5,
                             fontweight="bold")
 
