@@ -217,3 +217,14 @@ def test_the_largest_scenes_run_first_so_their_figures_are_not_drawn_last():
     jobs = rp._jobs(["sim2-2", "sim1-dist", "sim2-12"], 0, None, ("holonomic",))
     order = list(dict.fromkeys(j[1] for j in jobs))
     assert order == ["sim2-12", "sim2-2", "sim1-dist"]
+
+
+def test_one_seed_shows_its_value_without_a_spread():
+    """``--seeds 1`` printed "seeds 20.08 +- 0.00 m": a spread nobody measured."""
+    from fahpnav.experiments import compare, report
+
+    assert report._ms([20.081]) == "20.08"
+    assert report._ms([1.0, 3.0, None, float("nan")]) == "2.00 +- 1.00"  # population std
+    assert report._ms([None]) == "-"
+    assert compare._ms({"n": 1, "mean": 2.5, "std": 0.0}) == "2.50"
+    assert compare._ms({"n": 2, "mean": 2.5, "std": 0.5}) == "2.50 +- 0.50"

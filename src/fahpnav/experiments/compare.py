@@ -135,8 +135,11 @@ def _f(x, fmt=".2f") -> str:
 
 
 def _ms(st, fmt=".2f") -> str:
+    """Mean +- standard deviation; one seed's value alone (no spread was measured)."""
     if not st["n"]:
         return "-"
+    if st["n"] == 1:
+        return f"{st['mean']:{fmt}}"
     return f"{st['mean']:{fmt}} +- {st['std']:{fmt}}"
 
 

@@ -17,9 +17,13 @@ __all__ = ["write_report", "cell_text", "paper_text", "draw_figure", "figure_job
 
 
 def _ms(values, fmt=".2f") -> str:
+    """Mean +- standard deviation of the finite values; one value alone (``--seeds 1``) as
+    it is: "+- 0.00" read as "no spread" where none was measured (a new user's trial)."""
     v = np.asarray([x for x in values if x is not None and np.isfinite(x)], dtype=float)
     if not len(v):
         return "-"
+    if len(v) == 1:
+        return f"{v[0]:{fmt}}"
     return f"{v.mean():{fmt}} +- {v.std():{fmt}}"
 
 
