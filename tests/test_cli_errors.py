@@ -181,3 +181,21 @@ def test_a_reader_gone_from_the_pipe_is_no_error():
                          text=True, timeout=120)
     assert out.stderr == ""
     assert out.returncode == 1  # the Python documentation's recipe: quiet, status 1
+
+
+def test_help_quotes_the_connect_timeout_and_the_demo_default_of_make_demo():
+    """Help and README had drifted apart (a new user's trial): the --address refusal time
+    is the executor's CONNECT_TIMEOUT, and `fahpnav demo`'s default seeds what `make demo`
+    passes."""
+    import re
+    from pathlib import Path
+
+    from fahpnav.experiments.executors import CONNECT_TIMEOUT
+
+    p = parser.build_parser()
+    sub = next(a for a in p._actions if a.dest == "command").choices
+    address = next(a for a in sub["sweep"]._actions if a.dest == "address")
+    assert f"refused within {CONNECT_TIMEOUT:g} s" in address.help
+    make = (Path(__file__).resolve().parents[1] / "Makefile").read_text()
+    seeds = int(re.search(r"fahpnav demo .*--seeds (\d+)", make).group(1))
+    assert sub["demo"].get_default("seeds") == seeds

@@ -276,7 +276,7 @@ def _add_sweep(sub) -> None:
     s.add_argument("--executor", choices=("local", "ray"), default="local",
                    help="local process pool or Ray")
     s.add_argument("--address", help="with --executor ray: the cluster to join, HOST:PORT "
-                   "or auto (the one this machine belongs to); refused within 30 s if it "
+                   "or auto (the one this machine belongs to); refused within 10 s if it "
                    "cannot be reached (default: start a local instance)")
     s.add_argument("--resume", action="store_true",
                    help="continue the sweep already in --out: runs only what is not recorded")
@@ -300,10 +300,11 @@ def _add_plot_sweep(sub) -> None:
 
 def _add_demo(sub) -> None:
     d = _sub(sub, "demo", "the main job of `make demo`",
-             "The weights of the paper's matrices, then `reproduce` (what `make demo` runs, "
-             "with --seeds 3:\nabout a minute on two cores).")
+             "The weights of the paper's matrices, then `reproduce` (what `make demo` runs: "
+             "about 30 s on\ntwo cores).")
     _out(d, "output directory", default="out/demo")
-    d.add_argument("--seeds", type=positive_int, default=5, help="noise seeds per scenario")
+    d.add_argument("--seeds", type=positive_int, default=3,
+                   help="noise seeds per scenario (default: 3, as `make demo`)")
     d.add_argument("--workers", type=positive_int, help="processes (default: one per core)")
     _kinematics_both(d)
     d.set_defaults(func=c.cmd_demo)
