@@ -199,3 +199,18 @@ def test_help_quotes_the_connect_timeout_and_the_demo_default_of_make_demo():
     make = (Path(__file__).resolve().parents[1] / "Makefile").read_text()
     seeds = int(re.search(r"fahpnav demo .*--seeds (\d+)", make).group(1))
     assert sub["demo"].get_default("seeds") == seeds
+
+
+def test_a_directory_given_as_a_scenario_and_an_uncreatable_output_are_named(cli, tmp_path):
+    """A new user's trial: ``fahpnav run <a directory>`` said "no such file", and an --out
+    where no file can be made named the hidden temporary file beside it."""
+    code, out, err = cli("run", str(tmp_path), "--out", str(tmp_path / "o"))
+    assert code == 2 and err.strip() == f"fahpnav: error: {tmp_path}: is a directory, not a " \
+                                         "scenario file"
+    assert not (tmp_path / "o").exists()
+    from fahpnav.io.files import atomic_write
+
+    where = tmp_path / "missing" / "x.yaml"
+    with pytest.raises(OSError) as exc, atomic_write(where) as fh:
+        fh.write("x")
+    assert exc.value.filename == str(where) and ".tmp" not in str(exc.value)

@@ -19,7 +19,10 @@ def atomic_write(path, mode="w", durable: bool = False):
     once this returns the file survives a crash or power loss (the sweep's per-run parts).
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:  # name the file asked for, not the temporary beside it
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; outputs get ordinary permissions

@@ -116,6 +116,8 @@ def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
     else:
         f = resources.files(_PKG) / f"{ref}.yaml"
         if not f.is_file():
+            if path.is_dir():  # it said "no such file" of a directory (a new user's trial)
+                raise ScenarioError(f"{ref}: is a directory, not a scenario file")
             if ref.endswith((".yaml", ".yml")) or os.sep in ref:
                 raise ScenarioError(f"{ref}: no such file")
             names = ", ".join(bundled())
