@@ -237,7 +237,9 @@ def test_a_long_run_shows_cycles_of_the_time_limit(monkeypatch, capsys):
     assert cli.main(["run", "sim2-2", "--noise", "0"]) == 0
     err = capsys.readouterr().err
     lines = err.splitlines()
-    assert lines and all(ln.startswith("run sim2-2:") and "cycles" in ln for ln in lines)
+    assert lines and all(ln.startswith("run sim2-2 (time limit ") and "cycles" in ln
+                         for ln in lines)
+    assert lines[-1].endswith(" 2/2 home")  # how far the run really is, beside the limit
     assert "\r" not in err
     assert cli.main(["--quiet", "run", "sim2-2", "--noise", "0"]) == 0
     assert capsys.readouterr().err == ""

@@ -30,6 +30,7 @@ class Bar:
         self.enabled = bool(enabled) and self.total > 0
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.last_decile = (10 * self.n) // max(1, self.total)
+        self.what, self.printed = "", self.n  # the last note; the count last printed
         self.bar = None
         if self.enabled and self.tty:
             self.bar = tqdm(total=self.total, initial=self.n, desc=label, unit=f" {unit}",
@@ -50,6 +51,7 @@ class Bar:
         """The count is now ``n``."""
         n = min(int(n), self.total)
         grew, self.n = n - self.n, n
+        self.what = what or self.what
         if not self.enabled or grew <= 0:
             return
         if self.bar is not None:
@@ -70,11 +72,17 @@ class Bar:
                                  unit=f" {self.unit}", rate=rate, initial=self.start)
         self.stream.write(text.replace("\r", "") + (f" {what}" if what else "") + "\n")
         self.stream.flush()
+        self.printed = self.n
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
+        elif (self.enabled and self.printed not in (self.n, self.start)
+              and time.monotonic() - self.t0 >= self.delay):
+            # a log's last line: where the work ended (a run ends before its time limit,
+            # between two tenths of it), once something was printed before it
+            self._line(self.what)
 
 
 def clock(seconds: float) -> str:

@@ -89,15 +89,21 @@ def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None =
     scenario's planner); ``noise`` overrides the scenario's sigma; ``alone`` also runs each
     robot alone with the same planner and parameters (``alone_paths``) and puts its paths
     in the result's extras. ``progress``:
-    cycles done of the time limit's, with an ETA, on stderr (``progress.Bar``) once the
-    run has taken ``RUN_PROGRESS_DELAY`` s; the run usually ends before the limit."""
+    cycles done of the time limit's and the robots home so far, on stderr (``progress.Bar``)
+    once the run has taken ``RUN_PROGRESS_DELAY`` s; the run usually ends before the
+    limit."""
     from .progress import Bar
 
     sim = Simulation(scenario, planner or planner_for(scenario), noise=noise)
     limit = int(np.ceil(scenario.time_limit / scenario.dt))
-    with Bar(limit, f"run {scenario.name}", progress, unit="cycles",
-             delay=RUN_PROGRESS_DELAY) as bar:
-        res = sim.run(seed, progress=lambda k, total: bar.update(k))
+    n = scenario.n
+    # the count runs to the time limit, which a run seldom reaches (it ends at the last
+    # arrival): the label says so, and the robots home so far show how far it really is
+    # (the bar alone read "20%" of a run about to end: a new user's trial)
+    with Bar(limit, f"run {scenario.name} (time limit {limit} cycles)", progress,
+             unit="cycles", delay=RUN_PROGRESS_DELAY) as bar:
+        res = sim.run(seed, progress=lambda k, total: bar.update(
+            k, f"{int(sim.arrived.sum())}/{n} home"))
     if alone:  # the same planner, the same parameters, each robot on its own
         base = getattr(sim.planner, "base", None)
         res.extras["alone_path_length"] = alone_paths(
