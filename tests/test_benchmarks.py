@@ -172,7 +172,7 @@ def test_regenerating_keeps_hand_and_skipped_sections_in_place():
     ``--skip`` left out were lost. Now: regenerated sections replaced in place, the others
     kept where they were, new ones after their predecessor, target rows merged by key."""
     dm = load("docmerge")
-    out = dm.merge_document(NEW_DOC, OLD_DOC, {"## Targets (issues #11, #14)": (1, 1)})
+    out = dm.merge_document(NEW_DOC, OLD_DOC, {"## Targets (issues #11, #14)": [(1, 1)]})
     pre, secs = dm.split_sections(out)
     assert "2026-02-02" in pre and "2026-01-01" not in out
     heads = [h for h, _ in secs]
@@ -189,7 +189,7 @@ def test_regenerating_keeps_hand_and_skipped_sections_in_place():
     assert "3 s" in rows[0] and "0.5 s" in rows[1] and dm.KEPT.strip() in rows[2]
     assert dm.KEPT.strip() not in rows[0] + rows[1] + rows[3]
     # merging again neither duplicates the mark nor moves anything
-    again = dm.merge_document(NEW_DOC, out, {"## Targets (issues #11, #14)": (1, 1)})
+    again = dm.merge_document(NEW_DOC, out, {"## Targets (issues #11, #14)": [(1, 1)]})
     assert again == out and again.count(dm.KEPT.strip()) == 1
     # a first run (no old file) writes the new text as it is
     assert dm.merge_document(NEW_DOC, None) == NEW_DOC
@@ -199,7 +199,7 @@ def test_merging_a_document_into_itself_changes_nothing():
     dm = load("docmerge")
     doc = (ROOT / "docs" / "benchmarks.md").read_text()
     # (but the file's trailing blank lines, which the merge writes as one newline)
-    tables = {"## Targets (issues #11, #14)": (1, 1), "## Whole runs": (3, -1)}
+    tables = {"## Targets (issues #11, #14)": [(1, 1)], "## Whole runs": [(3, -1), (2, -1)]}
     assert dm.merge_document(doc, doc, tables) == doc.rstrip() + "\n"
 
 
@@ -211,7 +211,7 @@ def test_a_new_planners_whole_run_rows_join_their_scene_and_size():
     old = head + ("| rs | 100 | fahp-cgt | 100 |  |\n| rs | 100 | orca | 99 |  |\n"
                   "| rs | 200 | fahp-cgt | 100 |  |\n| rs | 200 | orca | 98 | slow |\n")
     new = head + "| rs | 100 | hrvo | 97 |  |\n| rs | 200 | hrvo | 95 |  |\n"
-    rows = dm.merge_rows(new, old, 3, -1).splitlines()[2:]
+    rows = dm.merge_rows(new.splitlines(), old.splitlines(), 3, -1)[2:]
     who = [tuple(c.strip() for c in r.strip("|").split("|")[1:3]) for r in rows]
     assert who == [("100", "fahp-cgt"), ("100", "orca"), ("100", "hrvo"),
                    ("200", "fahp-cgt"), ("200", "orca"), ("200", "hrvo")]
@@ -220,7 +220,7 @@ def test_a_new_planners_whole_run_rows_join_their_scene_and_size():
                      "slow" + dm.KEPT, ""]
     # measured again, a row replaces its old self in place
     again = head + "| rs | 200 | orca | 99.5 |  |\n"
-    rows = dm.merge_rows(again, old, 3, -1).splitlines()[2:]
+    rows = dm.merge_rows(again.splitlines(), old.splitlines(), 3, -1)[2:]
     assert len(rows) == 4 and "99.5" in rows[3] and dm.KEPT.strip() not in rows[3]
 
 
@@ -234,3 +234,23 @@ def test_decision_target_shows_the_batch_cost_beside_and_is_judged_alone():
     measured, ok = _met(run.summary_text([], None, None, None, fahp, batch))[
         "one robot's decision alone <= 20 us"]
     assert ok == "no" and "4.3-7.2 us per robot" in measured and "1,000 robots" in measured
+
+
+def test_every_table_of_a_section_merges_by_its_own_key_and_alignment_survives():
+    """The whole-runs section has two tables (the runs; the generation times, by scene and
+    N): an HRVO-only run lost the warehouse's generation rows, and its blank ours/ORCA
+    column turned the column's right alignment into text."""
+    dm = load("docmerge")
+    old = ("text\n\n| scene | N | planner | ratio |\n|---|---:|---|---:|\n"
+           "| rs | 100 | orca | 2.0 |\n| wh | 100 | orca | 1.5 |\n\nGeneration:\n\n"
+           "| scene | N | s |\n|---|---:|---:|\n| rs | 100 | 0.1 |\n| wh | 100 | 0.2 |")
+    new = ("text\n\n| scene | N | planner | ratio |\n|---|---:|---|---|\n"
+           "| rs | 100 | hrvo |  |\n\nGeneration:\n\n"
+           "| scene | N | s |\n|---|---:|---:|\n| rs | 100 | 0.3 |")
+    out = dm.merge_tables(new, old, [(3, -1), (2, -1)]).splitlines()
+    assert out[3] == "|---|---:|---|---:|"  # right-aligned as before
+    runs = [x for x in out if x.startswith("| rs") or x.startswith("| wh")]
+    assert [r.split("|")[3].strip() for r in runs[:3]] == ["orca", "hrvo", "orca"]
+    gen = runs[3:]
+    assert gen[0].startswith("| rs | 100 | 0.3 |") and gen[1].startswith("| wh | 100 |")
+    assert dm.KEPT.strip() in gen[1] and dm.KEPT.strip() not in gen[0]
