@@ -58,9 +58,10 @@ def test_round_trip_is_identical():
 
 @pytest.mark.parametrize("mutate, needle", [
     (lambda d: d.update(robts=[]), "unknown key 'robts'; did you mean 'robots'?"),
-    (lambda d: d["robot"].update(radius=-1), "radius: must be > 0"),
-    (lambda d: d["robot"].update(max_speed=0), "max_speed: must be > 0"),
-    (lambda d: d["robot"].update(lidar={"range": 0}), "lidar.range: must be > 0"),
+    # a default's bad value named as the key written, robot.<key> (not robots[0].<key>)
+    (lambda d: d["robot"].update(radius=-1), "f.yaml: robot.radius: must be > 0"),
+    (lambda d: d["robot"].update(max_speed=0), "f.yaml: robot.max_speed: must be > 0"),
+    (lambda d: d["robot"].update(lidar={"range": 0}), "f.yaml: robot.lidar.range: must be > 0"),
     (lambda d: d["robot"].update(lidar={"rang": 5}), "did you mean 'range'?"),
     (lambda d: d["robots"][0].update(start=[300, 300]), "overlaps an obstacle"),
     (lambda d: d["robots"][0].update(goal=[900, 140]), "outside the bounds"),
