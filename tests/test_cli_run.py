@@ -83,6 +83,11 @@ def test_validate_ok(cli):
     (["validate", "DUP"], "line 3, column 1: duplicate key 'robot' (first at line 2)"),
     (["run", "sim2-2", "--video", "avi"], "--video: invalid choice: 'avi'"),
     (["run", "sim2-2", "--gif", "--video", "mp4"], "--gif and --video mp4: choose one"),
+    # a point without brackets reads as two values: say how to write one
+    (["run", "sim2-2", "--set", "robots.0.goal=1,2"],
+     "--set robots.0.goal: one value here, got 2 (a sweep takes several; write a point as "
+     "[x, y])"),
+    (["run", "sim2-2", "--set", "noise.sigma=2"], "noise.sigma: expected a number in [0, 0.5]"),
 ])
 def test_bad_input_exit_2_one_line_no_files(cli, tmp_path, args, needle):
     bad = tmp_path / "bad.yaml"

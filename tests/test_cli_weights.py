@@ -34,7 +34,7 @@ def test_table_shows_zero_weight_warning(cli):
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (["--matrix", "1,2;1/2"], "must be square"),
+        (["--matrix", "1,2;1/2"], "--matrix: preference matrix must be square"),
         (["--matrix", "1,2;0.3,1"], "not reciprocal: cell (2,1)"),
         (["--matrix", "1,0;1,1"], "cell (1,2) must be positive"),
         (["--matrix", "1,-2;-1/2,1"], "cell (1,2) must be positive"),

@@ -85,7 +85,10 @@ def _matrix_from_args(preset: str | None, matrix: str | None):
     if matrix is not None:
         if matrix in fahp.PRESETS:
             return fahp.validate_matrix(fahp.PRESETS[matrix])
-        return fahp.parse_matrix(matrix)
+        try:
+            return fahp.parse_matrix(matrix)
+        except fahp.FAHPError as exc:  # name the option the matrix came from
+            raise fahp.FAHPError(f"--matrix: {exc}") from None
     if preset not in fahp.PRESETS:
         raise UsageError(f"unknown preset {preset!r}; choose one of {', '.join(fahp.PRESETS)}")
     return fahp.validate_matrix(fahp.PRESETS[preset])

@@ -113,7 +113,8 @@ def scenario_from_args(args):
             raise UsageError(str(exc).replace("give planners with --planners",
                                               "give the planner with --planner")) from None
         if len(values) != 1:
-            raise UsageError(f"--set {key}: one value here (sweep takes several)")
+            raise UsageError(f"--set {key}: one value here, got {len(values)} (a sweep takes "
+                             f"several; write a point as [x, y])")
         if key.startswith("planner."):
             takes(f"--set {key}", key.split(".")[1])
             d.get("fahp", {}).pop(key.split(".", 1)[1], None)
