@@ -60,7 +60,8 @@ def test_chang_all_positive_only_for_large_spread():
 def test_zero_weight_warns_with_own_category():
     with pytest.warns(fahp.ZeroWeightWarning, match="weight of exactly 0"):
         r = fahp.weights(DIST, "chang", 1.0)
-    assert r.warnings and "objective(s) [3]" in r.warnings[0]
+    # named, not numbered (it read "objective(s) [3]": a new user's trial)
+    assert r.warnings and "give rotation a weight of exactly 0, so it is ignored" in r.warnings[0]
 
 
 def test_no_warning_when_all_positive():

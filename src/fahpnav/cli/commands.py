@@ -105,7 +105,7 @@ def weights_table(result: fahp.WeightResult, names=None) -> str:
     return "\n".join(lines)
 
 
-OBJECTIVES = ["distance to target", "collision safety", "rotation"]
+OBJECTIVES = list(fahp.OBJECTIVE_NAMES)
 
 
 def cmd_weights(args) -> int:

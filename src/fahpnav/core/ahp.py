@@ -23,6 +23,7 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
+    "OBJECTIVE_NAMES",
     "METHODS",
     "PRESETS",
     "RANDOM_CONSISTENCY",
@@ -47,6 +48,9 @@ __all__ = [
 ]
 
 METHODS = ("chang", "buckley", "crisp")
+
+#: FAHP's three objectives, in the order of the preference matrices (the paper's).
+OBJECTIVE_NAMES = ("distance to target", "collision safety", "rotation")
 
 #: The paper's two preference matrices (section 5.1), objectives ordered
 #: (distance to target, collision safety, rotation to target).
@@ -336,9 +340,12 @@ def weights(matrix, method: str = "crisp", spread: float = 1.0, *,
     else:
         w = buckley_weights(fuzzify(a, spread))
     notes = []
-    zero = [i + 1 for i in range(len(w)) if w[i] <= 0.0]
+    # FAHP's three objectives by name (the paper's order); other sizes by number
+    names = OBJECTIVE_NAMES if len(w) == len(OBJECTIVE_NAMES) else None
+    zero = [names[i] if names else f"objective {i + 1}" for i in range(len(w)) if w[i] <= 0.0]
     if zero:
-        msg = (f"{method} weights give objective(s) {zero} a weight of exactly 0, so they are "
+        msg = (f"{method} weights give {', '.join(zero)} a weight of exactly 0, so "
+               f"{'it is' if len(zero) == 1 else 'they are'} "
                f"ignored (a known flaw of Chang's extent analysis; try --method buckley or a "
                f"larger --spread)")
         notes.append(msg)
