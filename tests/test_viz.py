@@ -313,3 +313,16 @@ def test_figure_png_keeps_ink_that_runs_past_the_figure():
     img = np.asarray(Image.open(io.BytesIO(figure_png(fig))).convert("L"))
     ink_rows = np.flatnonzero((img < 128).any(axis=1))
     assert ink_rows[0] >= round(PAD_INCHES * DPI) - 1
+
+
+def test_robot_numbers_have_a_dark_rim_for_the_pale_colours(swap):
+    """Okabe-Ito's yellow and Tol's lilac numbers were hard to read on white (a new user's
+    trial): every number is drawn with a dark stroke under its colour."""
+    from matplotlib import patheffects
+
+    fig = plot_results([swap], ncols=1)
+    numbers = [t for t in fig.axes[0].texts if t.get_text().isdigit()]
+    assert numbers
+    for t in numbers:
+        effects = t.get_path_effects()
+        assert any(isinstance(e, patheffects.withStroke) for e in effects)

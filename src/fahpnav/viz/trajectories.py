@@ -14,6 +14,7 @@ from __future__ import annotations
 import io
 
 import numpy as np
+from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
@@ -34,6 +35,12 @@ __all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "figure_p
 #: Beyond this many robots lines get thinner and the poses are left out (they would
 #: cover the map); see ``style.robot_colors`` for the colours.
 CROWD = 40
+
+
+#: A thin dark rim round each robot number: the palettes' pale colours (Okabe-Ito's yellow,
+#: Tol's lilac) were hard to read on white (a new user's trial); the colours stay the
+#: colour-blind-safe ones.
+LABEL_OUTLINE = [patheffects.withStroke(linewidth=0.7, foreground="0.3")]
 
 
 def label_axes(ax, scenario) -> None:
@@ -91,7 +98,7 @@ def draw_markers(ax, scenario, colors) -> None:
                 # was i + 1: a new user could not match a path to its table row)
                 ax.annotate(str(i), (x, y), xytext=(5, 5 * dy), textcoords="offset points",
                             fontsize=7, color=colors[i], ha="left", va="center", zorder=5,
-                            fontweight="bold")
+                            fontweight="bold", path_effects=LABEL_OUTLINE)
 
 
 def draw_collisions(ax, result) -> bool:
