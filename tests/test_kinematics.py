@@ -53,7 +53,7 @@ def test_bad_values_from_python_are_refused():
 
 
 @pytest.mark.parametrize("kin, message", [
-    ("tank", "robots[0].kinematics: unknown kinematics 'tank'"),
+    ("tank", "robot.kinematics: unknown kinematics 'tank'"),  # set under robot: (defaults)
     ({"model": "unicycle", "max_acceleration": -1}, "max_acceleration: must be > 0"),
     ({"model": "unicycle", "max_accel": 1}, "did you mean 'max_acceleration'"),
 ])
