@@ -193,10 +193,8 @@ def test_ray_casts_on_robots_disks_match_the_numpy_formula_bit_for_bit(seed):
 
 
 def _bounding_circle_queries(world, rng, n=60):
-    """Queries where skipping a polygon by its bounding circle (``kernels.BOUND_RTOL``)
-    is closest to wrong: points on each bounding circle and a hair either side, at its
-    farthest vertices, segments along its tangents, rays that graze it; and query points
-    near other polygons so that the least value so far is close to the bound."""
+    """Queries on and about each polygon's bounding circle: points on it and a hair either
+    side, at the farthest vertices, segments along its tangents, rays that graze it."""
     center, radius, _ = world._poly_bounds
     q = rng.integers(0, len(radius), n)
     a = rng.uniform(-np.pi, np.pi, n)
@@ -216,10 +214,11 @@ def _bounding_circle_queries(world, rng, n=60):
 
 
 @pytest.mark.parametrize("k", [0, 1, 3, 4])
-def test_skipping_far_polygons_by_their_bounding_circles_changes_no_bit(k):
-    """The kernels skip a polygon whose bounding circle is farther than the least value so
-    far (or off a ray): where the bound is tight the numbers are still numpy's, bit for bit,
-    every-pair and k-d-tree paths alike."""
+def test_bounding_circles_tangents_and_grazing_rays_match_numpy(k):
+    """Near-degenerate queries (a polygon's bounding circle, its tangents, rays grazing it):
+    the kernels give numpy's numbers bit for bit, every-pair and k-d-tree paths alike (a
+    skip of far polygons by these circles, 44dd812, was reverted: near-parallel ray hits and
+    near-collinear segments round past any bound; the independent review found both)."""
     world = list(_worlds())[k]
     rng = np.random.default_rng(20 + k)
     for _ in range(3):
@@ -238,20 +237,3 @@ def test_skipping_far_polygons_by_their_bounding_circles_changes_no_bit(k):
         dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         np.testing.assert_array_equal(world._near_raycast(back, dirs, cap),
                                       world.raycast(back, ang, cap))
-
-
-def test_a_polygon_is_skipped_only_when_beyond_the_least_value_so_far():
-    """The bound itself: a point 10 from a unit square's bounding circle, with a wall 2
-    away, skips it; with the wall 20 away it does not (then the square is the nearest)."""
-    from fahpnav.core import kernels
-
-    pc, pr = np.array([[50.0, 50.0]]), np.array([np.sqrt(0.5)])
-    assert kernels._beyond(kernels._point_bound(50.0, 50.0 + pr[0] + 10.0, pc, pr, 0), 2.0,
-                           50.0, 60.7, pr[0])
-    assert not kernels._beyond(kernels._point_bound(50.0, 50.0 + pr[0] + 10.0, pc, pr, 0),
-                               20.0, 50.0, 60.7, pr[0])
-    assert not kernels._beyond(np.nan, 2.0, 50.0, 60.7, pr[0])  # NaN never skips
-    # a ray pointing away misses; one through the centre does not
-    assert kernels._ray_misses(50.0, 60.0, 0.0, 1.0, pc, pr, 0, np.inf)
-    assert not kernels._ray_misses(50.0, 60.0, 0.0, -1.0, pc, pr, 0, np.inf)
-    assert kernels._ray_misses(50.0, 60.0, 0.0, -1.0, pc, pr, 0, 5.0)  # a wall at 5 first

@@ -202,58 +202,13 @@ def _finish_ray(t, inside, max_range):  # pragma: no cover - compiled
     return _INF if t > max_range else t
 
 
-#: A polygon is skipped when a lower bound of its value, from its bounding circle (centre
-#: ``pc[q]``, radius ``pr[q]``: the polygon lies inside it), exceeds the least value so far
-#: by more than this much relative room for rounding (of the coordinates' size): its exact
-#: value is then larger still, so it could neither lower the minimum nor tie it, and the
-#: result is the same bit for bit (tests/test_kernels.py: queries on the bounding circles
-#: and their tangents). The ray-edge test's own slack (``EDGE_PARAM_EPS``, 1e-9 of an
-#: edge) lies well inside it. Only the cost changes: a query skips the four edges of each
-#: far rectangle for one distance.
-BOUND_RTOL = 1e-8
-
-
-@jit
-def _beyond(lb, best, x, y, r):  # pragma: no cover - compiled
-    """The lower bound ``lb`` exceeds ``best`` by more than rounding (``x``, ``y``: the
-    query's coordinate sizes; ``r`` the bounding radius). NaN anywhere: False."""
-    return lb - BOUND_RTOL * (abs(x) + abs(y) + r + abs(lb)) > best
-
-
-@jit
-def _point_bound(px, py, pc, pr, q):  # pragma: no cover - compiled
-    """A lower bound of polygon q's signed distance from (px, py)."""
-    return math.hypot(px - pc[q, 0], py - pc[q, 1]) - pr[q]
-
-
-@jit
-def _segment_bound(ax, ay, bx, by, pc, pr, q):  # pragma: no cover - compiled
-    """A lower bound of polygon q's distance from the segment a -> b."""
-    return _point_segment(pc[q, 0] - ax, pc[q, 1] - ay, bx - ax, by - ay) - pr[q]
-
-
-@jit
-def _ray_misses(ox, oy, dx, dy, pc, pr, q, t):  # pragma: no cover - compiled
-    """The ray (o, unit d) cannot hit polygon q at less than ``t``: its bounding circle
-    lies farther than t from o, or off the half-line, each by more than rounding."""
-    cx, cy = pc[q, 0] - ox, pc[q, 1] - oy
-    dist, r = math.hypot(cx, cy), pr[q]
-    room = BOUND_RTOL * (abs(ox) + abs(oy) + r + dist)
-    if dist - r - room > t:
-        return True
-    off = abs(cx * dy - cy * dx) if cx * dx + cy * dy > 0 else dist
-    return off - r - room > 0.0
-
-
 # ---------------------------------------------------------------- every obstacle
 
 
 @entry
-def clearance_all(p, bounds, centers, radii, edges, starts, ends, pc,
-                  pr):  # pragma: no cover
+def clearance_all(p, bounds, centers, radii, edges, starts, ends):  # pragma: no cover
     """``World.clearance`` over every obstacle: p (N, 2); bounds (4,); circles (C, 2),
-    (C,); polygon q's edges (E, 2, 2) are ``starts[q]`` .. ``ends[q] - 1``, its bounding
-    circle ``pc[q]``, ``pr[q]`` (``BOUND_RTOL``)."""
+    (C,); polygon q's edges (E, 2, 2) are ``starts[q]`` .. ``ends[q] - 1``."""
     out = np.empty(p.shape[0])
     for i in range(p.shape[0]):
         px, py = p[i, 0], p[i, 1]
@@ -261,15 +216,13 @@ def clearance_all(p, bounds, centers, radii, edges, starts, ends, pc,
         for j in range(radii.shape[0]):
             d = _mn(d, _disk_clear(px, py, centers, radii, j))
         for q in range(starts.shape[0]):
-            if not _beyond(_point_bound(px, py, pc, pr, q), d, px, py, pr[q]):
-                d = _mn(d, _polygon_clear(px, py, edges, starts[q], ends[q]))
+            d = _mn(d, _polygon_clear(px, py, edges, starts[q], ends[q]))
         out[i] = d
     return out
 
 
 @entry
-def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends, pc,
-                          pr):  # pragma: no cover
+def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  # pragma: no cover
     """``World.segment_clearance`` over every obstacle, given the endpoints' clearances
     ``ca``, ``cb`` (N,): segments a -> b, (N, 2) each."""
     out = np.empty(a.shape[0])
@@ -278,17 +231,15 @@ def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends, pc,
         d = _mn(ca[i], cb[i])
         for j in range(radii.shape[0]):
             d = _mn(d, _disk_segment(ax, ay, bx, by, centers, radii, j))
-        sx, sy = abs(ax) + abs(bx), abs(ay) + abs(by)
         for q in range(starts.shape[0]):
-            if not _beyond(_segment_bound(ax, ay, bx, by, pc, pr, q), d, sx, sy, pr[q]):
-                d = _mn(d, _polygon_segment(ax, ay, bx, by, edges, starts[q], ends[q]))
+            d = _mn(d, _polygon_segment(ax, ay, bx, by, edges, starts[q], ends[q]))
         out[i] = d
     return out
 
 
 @entry
-def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, pc, pr, inside,
-                max_range, eps):  # pragma: no cover - compiled
+def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside, max_range,
+                eps):  # pragma: no cover - compiled
     """``World.raycast`` over every obstacle: origins o (N, 2), unit directions d (N, R, 2),
     ``inside`` (N,) bool: the origin is in an obstacle or outside the bounds (reads 0)."""
     out = np.empty((d.shape[0], d.shape[1]))
@@ -300,8 +251,7 @@ def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, pc, pr, insid
             for j in range(radii.shape[0]):
                 t = _mn(t, _disk_ray(ox, oy, dx, dy, centers, radii, j))
             for q in range(starts.shape[0]):
-                if not _ray_misses(ox, oy, dx, dy, pc, pr, q, t):
-                    t = _mn(t, _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q], eps))
+                t = _mn(t, _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q], eps))
             out[i, r] = _finish_ray(t, inside[i], max_range)
     return out
 
@@ -311,7 +261,7 @@ def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, pc, pr, insid
 
 
 @entry
-def clearance_pairs(p, bounds, centers, radii, ci, cj, edges, starts, ends, pc, pr, pi,
+def clearance_pairs(p, bounds, centers, radii, ci, cj, edges, starts, ends, pi,
                     pk):  # pragma: no cover - compiled
     """``clearance_all`` over the given pairs only (exact where the nearest obstacle is
     among them)."""
@@ -323,15 +273,13 @@ def clearance_pairs(p, bounds, centers, radii, ci, cj, edges, starts, ends, pc, 
         out[i] = _mn(out[i], _disk_clear(p[i, 0], p[i, 1], centers, radii, cj[k]))
     for k in range(pi.shape[0]):
         i, q = pi[k], pk[k]
-        px, py = p[i, 0], p[i, 1]
-        if not _beyond(_point_bound(px, py, pc, pr, q), out[i], px, py, pr[q]):
-            out[i] = _mn(out[i], _polygon_clear(px, py, edges, starts[q], ends[q]))
+        out[i] = _mn(out[i], _polygon_clear(p[i, 0], p[i, 1], edges, starts[q], ends[q]))
     return out
 
 
 @entry
-def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts, ends, pc,
-                            pr, pi, pk):  # pragma: no cover - compiled
+def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts, ends, pi,
+                            pk):  # pragma: no cover - compiled
     """``segment_clearance_all`` over the given pairs only."""
     out = np.empty(a.shape[0])
     for i in range(a.shape[0]):
@@ -342,16 +290,14 @@ def segment_clearance_pairs(a, b, ca, cb, centers, radii, ci, cj, edges, starts,
                                            radii, cj[k]))
     for k in range(pi.shape[0]):
         i, q = pi[k], pk[k]
-        ax, ay, bx, by = a[i, 0], a[i, 1], b[i, 0], b[i, 1]
-        if not _beyond(_segment_bound(ax, ay, bx, by, pc, pr, q), out[i],
-                       abs(ax) + abs(bx), abs(ay) + abs(by), pr[q]):
-            out[i] = _mn(out[i], _polygon_segment(ax, ay, bx, by, edges, starts[q], ends[q]))
+        out[i] = _mn(out[i], _polygon_segment(a[i, 0], a[i, 1], b[i, 0], b[i, 1], edges,
+                                              starts[q], ends[q]))
     return out
 
 
 @entry
-def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pc, pr, pi, pk,
-                  inside, max_range, eps):  # pragma: no cover - compiled
+def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pi, pk, inside,
+                  max_range, eps):  # pragma: no cover - compiled
     """``raycast_all`` over the given pairs only."""
     n, nr = d.shape[0], d.shape[1]
     t = np.empty((n, nr))
@@ -366,10 +312,8 @@ def raycast_pairs(o, d, bounds, centers, radii, ci, cj, edges, starts, ends, pc,
     for k in range(pi.shape[0]):
         i, q = pi[k], pk[k]
         for r in range(nr):
-            ox, oy, dx, dy = o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1]
-            if not _ray_misses(ox, oy, dx, dy, pc, pr, q, t[i, r]):
-                t[i, r] = _mn(t[i, r], _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q],
-                                                    eps))
+            t[i, r] = _mn(t[i, r], _polygon_ray(o[i, 0], o[i, 1], d[i, r, 0], d[i, r, 1],
+                                                edges, starts[q], ends[q], eps))
     for i in range(n):
         for r in range(nr):
             t[i, r] = _finish_ray(t[i, r], inside[i], max_range)

@@ -103,7 +103,7 @@ class World(NearQueries):
             return self._near_clearance(p, float(cap))
         return _kernels().clearance_all(np.ascontiguousarray(p), self._bounds_array,
                                         self.circle_centers, self.circle_radii, self._edges,
-                                        self._poly_starts, *self._poly_args)
+                                        self._poly_starts, self._poly_bounds[2])
 
     def segment_clearance(self, p0, p1, cap: float = np.inf, p0_clearance=None
                           ) -> np.ndarray:
@@ -126,7 +126,7 @@ class World(NearQueries):
         return _kernels().segment_clearance_all(
             a, b, ca, self.clearance(b),
             self.circle_centers, self.circle_radii, self._edges, self._poly_starts,
-            *self._poly_args)
+            self._poly_bounds[2])
 
     def swept_free(self, p0, p1, radius: float) -> np.ndarray:
         """(N,) bool: a disk of ``radius`` translating p0 -> p1 touches nothing."""
@@ -145,7 +145,7 @@ class World(NearQueries):
             return self._near_raycast(o, d, float(max_range))
         return _kernels().raycast_all(np.ascontiguousarray(o), d, self._bounds_array,
                                       self.circle_centers, self.circle_radii, self._edges,
-                                      self._poly_starts, *self._poly_args,
+                                      self._poly_starts, self._poly_bounds[2],
                                       self.clearance(o) < 0, float(max_range), RAY_EPS)
 
     def nearby(self, center, radius: float) -> World:

@@ -102,13 +102,6 @@ class NearQueries:
         return center, radius, ends
 
     @cached_property
-    def _poly_args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """What the kernels take of the polygons after their edge starts: the ends of
-        their edges, their bounding circles' centres and radii (``kernels.BOUND_RTOL``)."""
-        center, radius, ends = self._poly_bounds
-        return ends, center, radius
-
-    @cached_property
     def _trees(self):
         """Per kind (circles, polygons): its size classes (``size_classes``), each as
         (obstacle indices, k-d tree of their centres, largest radius)."""
@@ -160,7 +153,7 @@ class NearQueries:
         pi, pk = self._near_polygons(p, cap, ptree)
         return _kernels().clearance_pairs(p, self._bounds_array, self.circle_centers,
                                           self.circle_radii, ci, cj, self._edges,
-                                          self._poly_starts, *self._poly_args, pi, pk)
+                                          self._poly_starts, self._poly_bounds[2], pi, pk)
 
     def _near_segment_clearance(self, a, b, cap: float, a_clearance=None) -> np.ndarray:
         a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
@@ -173,7 +166,7 @@ class NearQueries:
         pi, pk = self._near_polygons(mid, cap + half, ptree)
         return _kernels().segment_clearance_pairs(
             a, b, ca, cb, self.circle_centers,
-            self.circle_radii, ci, cj, self._edges, self._poly_starts, *self._poly_args,
+            self.circle_radii, ci, cj, self._edges, self._poly_starts, self._poly_bounds[2],
             pi, pk)
 
     def _near_raycast(self, o: np.ndarray, d: np.ndarray, max_range: float) -> np.ndarray:
@@ -184,5 +177,5 @@ class NearQueries:
         inside = self._near_clearance(o, 0.0, ptree) < 0
         return _kernels().raycast_pairs(o, np.ascontiguousarray(d), self._bounds_array,
                                         self.circle_centers, self.circle_radii, ci, cj,
-                                        self._edges, self._poly_starts, *self._poly_args,
+                                        self._edges, self._poly_starts, self._poly_bounds[2],
                                         pi, pk, inside, float(max_range), RAY_EPS)
