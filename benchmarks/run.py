@@ -272,8 +272,8 @@ def profile_run(kind: str, n: int, top: int = 12) -> str:
 
 
 def render(m: dict, sections: dict, opts: dict) -> str:
-    narrowed = " ".join(f"`--{k} {opts[k]}`" for k in ("skip", "planners", "scenes", "sizes")
-                        if opts.get(k))
+    narrowed = " ".join(f"`--{k} {v}`" if v is not True else f"`--{k}`"
+                        for k, v in opts.get("given", {}).items())
     skipped = (f" (that run: {narrowed}; what it left out is from earlier runs, its rows "
                f"marked so)" if narrowed else "")
     out = ["# Benchmarks", "",
@@ -411,8 +411,13 @@ def main(argv=None) -> int:
     seeds = parse_sizes(args.seeds, 0, "--seeds") if args.seeds else ((0,) if args.quick else SEEDS)
     opts = {"calls": 20 if args.quick else 200, "repeats": 3 if args.quick else 7,
             "kernel_repeats": 3 if args.quick else 5,
-            "budget": args.budget, "seeds": seeds, "skip": ",".join(sorted(skip)),
-            "planners": args.planners, "scenes": args.scenes, "sizes": args.sizes}
+            "budget": args.budget, "seeds": seeds}
+    # the options that narrowed this run (named in the file's first line): the sections,
+    # rows and settings that came from it, against those kept from earlier runs
+    defaults = {"skip": "", "planners": None, "scenes": None, "sizes": None, "seeds": None,
+                "scale": SCALE_N, "budget": 1800.0, "quick": False}
+    opts["given"] = {k: (",".join(sorted(skip)) if k == "skip" else getattr(args, k))
+                     for k, d in defaults.items() if getattr(args, k) != d}
     m = machine()
     say("machine: " + ", ".join(f"{k} {v}" for k, v in m.items()))
     sec: dict[str, str] = {}

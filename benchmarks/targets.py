@@ -122,9 +122,11 @@ def linear_rows(whole) -> list[dict]:
         orca = (f"; ORCA x{ob['us/robot-step'] / oa['us/robot-step']:.2f}"
                 if oa and ob and oa["us/robot-step"] and ob["us/robot-step"] else "")
         part = bool(top.get("partial") or base.get("partial"))
-        rows.append({"target": f"{kind}: whole-run cost linear in N to {big:,} (per "
-                               f"robot-step within x{LINEAR_TOL:g} of N = 1,000)",
-                     "measured": f"x{g:.2f} per robot-step ({base['us/robot-step']:,.0f} -> "
+        # the key names no N: a run to another largest N replaces the row, not adds one
+        rows.append({"target": f"{kind}: whole-run cost linear in N (per robot-step at the "
+                               f"largest N within x{LINEAR_TOL:g} of N = 1,000)",
+                     "measured": f"to {big:,} robots: x{g:.2f} per robot-step "
+                                 f"({base['us/robot-step']:,.0f} -> "
                                  f"{top['us/robot-step']:,.0f} us){orca}"
                                  + (" (partial)" if part else ""),
                      "met": "no" if part or g > LINEAR_TOL else "yes"})

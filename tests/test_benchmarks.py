@@ -98,9 +98,10 @@ def test_linear_target_compares_the_largest_n_with_1000_robots():
             _whole("fahp-cgt", 5000, 100.0, 2.0, 300.0, 60.0, 4.0),
             _whole("orca", 5000, 98.0, 1.5, None, 15.0)]
     met = _met(run.summary_text(rows, None, None, None))
-    measured, ok = met["random-swap: whole-run cost linear in N to 5,000 (per robot-step "
-                       "within x1.1 of N = 1,000)"]
-    assert ok == "no" and "x1.20 per robot-step" in measured and "ORCA x1.50" in measured
+    measured, ok = met["random-swap: whole-run cost linear in N (per robot-step at the "
+                       "largest N within x1.1 of N = 1,000)"]
+    assert ok == "no" and "to 5,000 robots: x1.20 per robot-step" in measured
+    assert "ORCA x1.50" in measured
     rows[2]["us/robot-step"] = 52.5
     met = _met(run.summary_text(rows, None, None, None))
     assert [v for k, v in met.items() if "linear" in k][0][1] == "yes"
@@ -254,3 +255,15 @@ def test_every_table_of_a_section_merges_by_its_own_key_and_alignment_survives()
     gen = runs[3:]
     assert gen[0].startswith("| rs | 100 | 0.3 |") and gen[1].startswith("| wh | 100 |")
     assert dm.KEPT.strip() in gen[1] and dm.KEPT.strip() not in gen[0]
+
+
+def test_the_first_line_names_the_options_that_narrowed_the_run():
+    """A `--planners hrvo --skip ...` run's file must say so: its sections and rows came
+    from a narrowed run, the rest from earlier ones (the review: seeds, scale, budget and
+    --quick went unnamed)."""
+    run = harness()
+    m = {"platform": "p", "cpu": "c", "cores": 2, "python": "3", "numpy": "n", "scipy": "s",
+         "pyrvo": "y"}
+    head = run.render(m, {}, {"given": {"planners": "hrvo", "seeds": "0", "quick": True}})
+    assert "(that run: `--planners hrvo` `--seeds 0` `--quick`;" in head.splitlines()[2]
+    assert "(that run" not in run.render(m, {}, {"given": {}})
