@@ -3,6 +3,7 @@ failure or a bug (one line; ``--debug`` for the traceback); ``--version``; bare
 ``fahpnav``; every subcommand's help."""
 
 import errno
+import sys
 
 import pytest
 
@@ -214,3 +215,27 @@ def test_a_directory_given_as_a_scenario_and_an_uncreatable_output_are_named(cli
     with pytest.raises(OSError) as exc, atomic_write(where) as fh:
         fh.write("x")
     assert exc.value.filename == str(where) and ".tmp" not in str(exc.value)
+    (tmp_path / "d").mkdir()  # the rename onto a directory fails: named, nothing left
+    with pytest.raises(OSError) as exc, atomic_write(tmp_path / "d") as fh:
+        fh.write("x")
+    assert exc.value.filename == str(tmp_path / "d") and ".tmp" not in str(exc.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d"]
+
+
+def test_only_a_gone_stdout_is_quiet(monkeypatch, tmp_path, capsys):
+    """A broken pipe of stdout's reader ends quietly; one from elsewhere (a child process's
+    pipe) is said as an error (the review: every BrokenPipeError was silenced)."""
+    import os
+
+    r, w = os.pipe()
+    with open(w, "w") as out, open(tmp_path / "f", "w") as plain:
+        monkeypatch.setattr(sys, "stdout", plain)
+        assert not cli._stdout_gone()
+        monkeypatch.setattr(sys, "stdout", out)
+        assert not cli._stdout_gone()  # its reader still there
+        os.close(r)
+        assert cli._stdout_gone()
+        monkeypatch.setattr(sys, "stdout", plain)
+        _patch(monkeypatch, BrokenPipeError(32, "Broken pipe"))
+        assert cli.main(["scenarios"]) == 1
+        assert capsys.readouterr().err == "fahpnav: error: Broken pipe\n"

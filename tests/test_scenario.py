@@ -62,6 +62,9 @@ def test_round_trip_is_identical():
     (lambda d: d["robot"].update(radius=-1), "f.yaml: robot.radius: must be > 0"),
     (lambda d: d["robot"].update(max_speed=0), "f.yaml: robot.max_speed: must be > 0"),
     (lambda d: d["robot"].update(lidar={"range": 0}), "f.yaml: robot.lidar.range: must be > 0"),
+    # ... also when each robot gives its own radius (the review: only checked with one)
+    (lambda d: d.update(robot={"max_speed": 0}) or [r.update(radius=20) for r in d["robots"]],
+     "f.yaml: robot.max_speed: must be > 0"),
     (lambda d: d["robot"].update(lidar={"rang": 5}), "did you mean 'range'?"),
     (lambda d: d["robots"][0].update(start=[300, 300]), "overlaps an obstacle"),
     (lambda d: d["robots"][0].update(goal=[900, 140]), "outside the bounds"),

@@ -43,7 +43,11 @@ def main(argv=None) -> int:
         code = args.func(args)
         sys.stdout.flush()  # here, so that a reader gone (``| head``) is caught below
         return code
-    except BrokenPipeError:
+    except BrokenPipeError as exc:
+        if not _stdout_gone():  # another pipe (a child's): an outside failure, said
+            _trace(debug)
+            _say(f"error: {exc.strerror or exc}")
+            return EXIT_FAILURE
         # the reader of stdout has gone (``fahpnav scenarios | head -1``): stop quietly, as
         # other tools do, and let nothing flush into the closed pipe again at exit (the
         # Python documentation's recipe, its exit code)
@@ -78,6 +82,18 @@ def main(argv=None) -> int:
         _say(f"internal error (a bug in fahpnav, please report it): {type(exc).__name__}: "
              f"{_one_line(exc)}" + ("" if debug else "; rerun with --debug for the traceback"))
         return EXIT_FAILURE
+
+
+def _stdout_gone() -> bool:
+    """stdout is a pipe whose reader has closed it (poll reports an error on it)."""
+    import select
+
+    try:
+        poll = select.poll()
+        poll.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in poll.poll(0))
+    except (OSError, ValueError, AttributeError):  # no pollable stdout: assume it is
+        return True
 
 
 def _quiet_stdout() -> None:

@@ -32,7 +32,10 @@ def atomic_write(path, mode="w", durable: bool = False):
             if durable:
                 fh.flush()
                 os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:  # name the file asked for (a directory there, say)
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
         if durable:
             dfd = os.open(path.parent, os.O_RDONLY)
             try:

@@ -362,9 +362,11 @@ def _parse_robot(merged: dict, where: str) -> RobotSpec:
 
 def _parse_robots(d: dict, source: str) -> list[RobotSpec]:
     base = _keys(d.get("robot") or {}, _ROBOT, f"{source}: robot")
-    if "radius" in base:  # the defaults' own values are checked, and named, as robot.<key>
-        # (a bad robot.radius read "robots[0].radius", a key the user never wrote)
-        _parse_robot({**base, "start": (0.0, 0.0), "goal": (1.0, 0.0)}, f"{source}: robot")
+    if base:  # the defaults' own values are checked, and named, as robot.<key> (a bad
+        # robot.radius read "robots[0].radius", a key the user never wrote); a radius stands
+        # in where each robot gives its own (what depends on it is then each robot's)
+        _parse_robot({"radius": 1.0, **base, "start": (0.0, 0.0), "goal": (1.0, 0.0)},
+                     f"{source}: robot")
     items = d["robots"]
     if not isinstance(items, list) or not items:
         raise ScenarioError(f"{source}: robots: expected a non-empty list")
