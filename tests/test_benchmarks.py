@@ -267,3 +267,19 @@ def test_the_first_line_names_the_options_that_narrowed_the_run():
     head = run.render(m, {}, {"given": {"planners": "hrvo", "seeds": "0", "quick": True}})
     assert "(that run: `--planners hrvo` `--seeds 0` `--quick`;" in head.splitlines()[2]
     assert "(that run" not in run.render(m, {}, {"given": {}})
+
+
+def test_tables_pair_by_their_columns_not_their_place():
+    """A table added by hand before the generation table is not merged with it (the review:
+    tables were paired by position)."""
+    dm = load("docmerge")
+    old = ("| scene | N | planner | x |\n|---|---:|---|---:|\n| rs | 100 | orca | 1 |\n\n"
+           "by hand:\n\n| what | value |\n|---|---|\n| note | kept |\n\n"
+           "| scene | N | s |\n|---|---:|---:|\n| wh | 100 | 0.2 |")
+    new = ("| scene | N | planner | x |\n|---|---:|---|---:|\n| rs | 100 | hrvo | 2 |\n\n"
+           "| scene | N | s |\n|---|---:|---:|\n| rs | 100 | 0.3 |")
+    out = dm.merge_tables(new, old, [(3, -1), (2, -1)])
+    # the generation table merged with its own kind (paired by place, it met the hand one);
+    # a generated section's body is the new one, so hand notes belong in hand sections
+    assert "| wh | 100 | 0.2 |" in out.replace(dm.KEPT, "") and "| what |" not in out
+    assert "| rs | 100 | orca |" in out and "| rs | 100 | hrvo |" in out
