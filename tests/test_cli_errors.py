@@ -239,3 +239,21 @@ def test_only_a_gone_stdout_is_quiet(monkeypatch, tmp_path, capsys):
         _patch(monkeypatch, BrokenPipeError(32, "Broken pipe"))
         assert cli.main(["scenarios"]) == 1
         assert capsys.readouterr().err == "fahpnav: error: Broken pipe\n"
+
+
+def test_the_first_compile_is_announced_only_before_it_happens(tmp_path):
+    """The first run after an install compiles the kernels for about 20 s: said once, then
+    not (a new user's trial waited 19 s without a word)."""
+    cache = tmp_path / "__pycache__"
+    assert cli.first_compile_pending(cache)  # nothing compiled, and writable
+    cache.mkdir()
+    (cache / "kernels.clearance_all-208.py311.nbi").write_bytes(b"")
+    assert not cli.first_compile_pending(cache)
+    (cache / "kernels.clearance_all-208.py311.nbi").unlink()
+    cache.chmod(0o500)
+    try:  # a cache numba cannot write here goes to the user's: this cannot tell
+        import os
+
+        assert cli.first_compile_pending(cache) is (os.geteuid() == 0)
+    finally:
+        cache.chmod(0o700)

@@ -40,6 +40,8 @@ def main(argv=None) -> int:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
         args = parser.parse_args(argv)
+        if args.command in COMPILING and not getattr(args, "quiet", False):
+            _note_first_compile()
         code = args.func(args)
         sys.stdout.flush()  # here, so that a reader gone (``| head``) is caught below
         return code
@@ -82,6 +84,37 @@ def main(argv=None) -> int:
         _say(f"internal error (a bug in fahpnav, please report it): {type(exc).__name__}: "
              f"{_one_line(exc)}" + ("" if debug else "; rerun with --debug for the traceback"))
         return EXIT_FAILURE
+
+
+#: The commands that run simulations, and so compile the kernels on their first use.
+COMPILING = ("run", "compare", "reproduce", "demo", "sweep", "ablate")
+
+
+def first_compile_pending(cache_dir) -> bool:
+    """True where numba's cache beside the package (``cache_dir``, the kernels'
+    ``__pycache__``) is writable and holds no compiled kernel yet: the first run after an
+    install, which compiles them (numba caches where it can write: beside the package,
+    else in the user's cache, where this cannot tell)."""
+    import os
+    from pathlib import Path
+
+    d = Path(cache_dir)
+    where = d if d.exists() else d.parent
+    return os.access(where, os.W_OK) and not any(d.glob("kernels.*.nbi"))
+
+
+def _note_first_compile() -> None:
+    """One line on stderr before the first run after an install: it spends about 20 s
+    compiling the kernels, said nowhere else (a new user's trial waited 19 s unknowing)."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("fahpnav.core.kernels")
+    if spec is None or spec.origin is None:
+        return
+    if first_compile_pending(Path(spec.origin).parent / "__pycache__"):
+        _say("first run after an install: compiling the kernels (about 20 s, once; later "
+             "runs load them)")
 
 
 def _stdout_gone() -> bool:
