@@ -40,7 +40,8 @@ def main(argv=None) -> int:
             parser.print_help(sys.stderr)
             return EXIT_USAGE
         args = parser.parse_args(argv)
-        if args.command in COMPILING and not getattr(args, "quiet", False):
+        if (args.command in COMPILING and not getattr(args, "quiet", False)
+                and sys.stderr.isatty()):  # for a person waiting (a log or a test: no)
             _note_first_compile()
         code = args.func(args)
         sys.stdout.flush()  # here, so that a reader gone (``| head``) is caught below
