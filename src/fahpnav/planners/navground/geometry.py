@@ -46,23 +46,25 @@ class Geometry:
                 self._near_tree(p, reach, self._disc_tree, self._disc_dist))
 
     def _near_dense(self, p, reach):
-        q = p[:, None, :]
-        a, ab = self.segments[None, :, 0], (self.segments[:, 1] - self.segments[:, 0])[None]
-        t = np.clip(np.sum((q - a) * ab, axis=2) / np.maximum(np.sum(ab * ab, axis=2),
-                                                               1e-300), 0.0, 1.0)
-        ds = np.linalg.norm(a + t[..., None] * ab - q, axis=2)
-        dd = np.linalg.norm(self.disc_centers[None] - q, axis=2) - self.disc_radii[None]
+        """Every (point, object) pair, by the same per-pair distances as the tree path."""
+        i = np.repeat(np.arange(len(p)), len(self.segments))
+        ds = self._segment_dist(p[i], np.tile(np.arange(len(self.segments)), len(p)))
+        i = np.repeat(np.arange(len(p)), len(self.disc_radii))
+        dd = self._disc_dist(p[i], np.tile(np.arange(len(self.disc_radii)), len(p)))
+        ds = ds.reshape(len(p), len(self.segments))
+        dd = dd.reshape(len(p), len(self.disc_radii))
         return ([np.flatnonzero(row <= r) for row, r in zip(ds, reach, strict=True)],
                 [np.flatnonzero(row <= r) for row, r in zip(dd, reach, strict=True)])
 
     def _segment_dist(self, p, j):
-        """``_near_dense``'s segment distance of the pairs (p[k], segment j[k])."""
+        """The distance from p[k] to segment j[k], per pair (k)."""
         a, ab = self.segments[j, 0], self.segments[j, 1] - self.segments[j, 0]
         t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1),
                                                                1e-300), 0.0, 1.0)
         return np.linalg.norm(a + t[:, None] * ab - p, axis=1)
 
     def _disc_dist(self, p, j):
+        """The distance from p[k] to disc j[k]'s rim (negative inside), per pair (k)."""
         return np.linalg.norm(self.disc_centers[j] - p, axis=1) - self.disc_radii[j]
 
     @cached_property
