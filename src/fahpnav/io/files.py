@@ -12,6 +12,16 @@ __all__ = ["atomic_write", "write_json", "jsonable"]
 
 
 @contextlib.contextmanager
+def _named(path):
+    """An ``OSError`` inside names ``path``, the file asked for, not the temporary file
+    beside it that the error was about."""
+    try:
+        yield
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+
+
+@contextlib.contextmanager
 def atomic_write(path, mode="w", durable: bool = False):
     """Write to a temporary file beside ``path`` and rename it into place on success.
 
@@ -19,10 +29,8 @@ def atomic_write(path, mode="w", durable: bool = False):
     once this returns the file survives a crash or power loss (the sweep's per-run parts).
     """
     path = Path(path)
-    try:
+    with _named(path):
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as exc:  # name the file asked for, not the temporary beside it
-        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; outputs get ordinary permissions
@@ -32,10 +40,8 @@ def atomic_write(path, mode="w", durable: bool = False):
             if durable:
                 fh.flush()
                 os.fsync(fh.fileno())
-        try:
+        with _named(path):  # a directory there, say
             os.replace(tmp, path)
-        except OSError as exc:  # name the file asked for (a directory there, say)
-            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
         if durable:
             dfd = os.open(path.parent, os.O_RDONLY)
             try:
