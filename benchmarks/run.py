@@ -414,10 +414,9 @@ def main(argv=None) -> int:
             "budget": args.budget, "seeds": seeds}
     # the options that narrowed this run (named in the file's first line): the sections,
     # rows and settings that came from it, against those kept from earlier runs
-    defaults = {"skip": "", "planners": None, "scenes": None, "sizes": None, "seeds": None,
-                "scale": SCALE_N, "budget": 1800.0, "quick": False}
+    narrowing = ("skip", "planners", "scenes", "sizes", "seeds", "scale", "budget", "quick")
     opts["given"] = {k: (",".join(sorted(skip)) if k == "skip" else getattr(args, k))
-                     for k, d in defaults.items() if getattr(args, k) != d}
+                     for k in narrowing if getattr(args, k) != ap.get_default(k)}
     m = machine()
     say("machine: " + ", ".join(f"{k} {v}" for k, v in m.items()))
     sec: dict[str, str] = {}
