@@ -377,3 +377,50 @@ def test_a_planner_reset_uses_the_shared_roadmap_and_drives_the_same():
     assert route.Roadmap.shared.cache_info().misses == misses  # nothing built again
     assert second.planner.routes.rm is first.planner.routes.rm
     assert np.array_equal(a.trajectories, b.trajectories)
+
+
+def _advance_numpy(p, idx, cur, end, P, A, tube, rounds):
+    """The numpy loop ``route_kernels.advance`` replaced (``Routes.waypoints`` before it),
+    the reference: rounds over all robots at once."""
+    cur = cur.copy()
+    seg_dist = route_geometry.seg_dist
+    for _ in range(rounds):
+        i = idx[cur[idx] + 1 < end[idx]]
+        c = cur[i]
+        ok = seg_dist(p[i], P[c], P[c + 1]) <= tube[c + 1]
+        cur[i[ok]] += 1
+        if not ok.any():
+            break
+    c = cur[idx]
+    return cur, seg_dist(p[idx], A[c], P[c]) > tube[c]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_advance_matches_the_numpy_loop_bit_for_bit(seed):
+    """Random routes (repeated vertices: zero-length edges; robots on their last entry;
+    tubes of zero; a NaN position) and robots near them: the compiled step moves every
+    robot to the same entry and finds the same robots off their tube as numpy's rounds."""
+    from fahpnav.planners.route_kernels import advance
+
+    rng = np.random.default_rng(seed)
+    n, m = 40, 200
+    P = np.cumsum(rng.normal(0, 1, (m, 2)), axis=0)  # routes: walks of short edges
+    rep = rng.integers(1, m, 20)
+    P[rep] = P[rep - 1]  # some zero-length edges
+    A = P + rng.normal(0, 1, (m, 2))
+    A[rng.random(m) < 0.2] = P[rng.random(m) < 0.2][:1]
+    tube = rng.choice([0.0, 0.5, 2.0, 8.0], m, p=[0.1, 0.2, 0.2, 0.5])
+    beg = np.sort(rng.choice(m, n, replace=False))
+    end = np.minimum(beg + rng.integers(1, 16, n), m)
+    cur = np.minimum(beg + rng.integers(0, 3, n), end - 1).astype(np.intp)
+    p = P[np.minimum(cur + rng.integers(0, 3, n), end - 1)] + rng.normal(0, 1.5, (n, 2))
+    p[rng.integers(n)] = np.nan
+    idx = np.flatnonzero(rng.random(n) < 0.8).astype(np.intp)
+    want_cur, want_off = _advance_numpy(p, idx, cur, end, P, A, tube, route.ADVANCE)
+    got_cur = cur.copy()
+    got_off = advance(p, idx, got_cur, end, P, A, tube, route.ADVANCE)
+    # exercised: robots that pass one vertex, several, and the most a cycle; on and off
+    assert {1, 2, route.ADVANCE} <= set((got_cur - cur).tolist())
+    assert want_off.any() and not want_off.all()
+    np.testing.assert_array_equal(got_cur, want_cur)
+    np.testing.assert_array_equal(got_off, want_off)

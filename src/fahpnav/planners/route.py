@@ -31,6 +31,7 @@ from scipy.spatial import cKDTree
 
 from .route_blockers import Blockers
 from .route_geometry import inflated_corners, ramp, seg_dist, tangent
+from .route_kernels import advance
 
 #: A sweep is free when its clearance is >= need (1 - VIS_RTOL): an edge along an inflated
 #: face lies exactly rho from it and rounding must not drop it (1e-9 >> float64 ulps).
@@ -408,15 +409,11 @@ class Routes:
             self._plan(new, p[new])
         idx = idx[~self.blind[idx]]
         self.stats["queries"] += len(idx)
-        for _ in range(ADVANCE):  # into the tube of the next edge: its end is in reach
-            i = idx[self.cur[idx] + 1 < self.end[idx]]
-            c = self.cur[i]
-            ok = seg_dist(p[i], self.P[c], self.P[c + 1]) <= self.tube[c + 1]
-            self.cur[i[ok]] += 1
-            if not ok.any():
-                break
+        # into the tube of the next edge (its end is in reach), ADVANCE vertices at most;
+        # then off the tube of the edge it is on: compiled (route_kernels)
+        off = (advance(p, idx, self.cur, self.end, self.P, self.A, self.tube, ADVANCE)
+               if len(idx) else np.zeros(0, bool))
         c = self.cur[idx]
-        off = seg_dist(p[idx], self.A[c], self.P[c]) > self.tube[c]
         due = ((idx + self.cycle) % PERIOD == 0) & ~off
         if self.blockers.tree is not None and due.any():  # a robot parked across the way since
             off[due] = self.blockers.blocked(p[idx[due]], self.P[c[due]], idx[due],
