@@ -165,3 +165,15 @@ def test_benefits_refuse_inconsistent_shapes():
     args[6] = args[6][:2]  # radii of two robots for three
     with pytest.raises(ValueError, match="shapes"):
         candidates.benefits(*args, 0.05)
+
+
+def test_benefits_take_the_directions_given_and_refuse_a_wrong_shape():
+    """``dirs`` (``evaluate`` computes them once for the candidates and the benefits): the
+    same benefits as computed inside; one direction short is refused, not read past."""
+    args = list(_robots(np.random.default_rng(0), 3))
+    dirs = candidates.ray_directions(args[5])
+    for got, want in zip(candidates.benefits(*args, 0.05, dirs),
+                         candidates.benefits(*args, 0.05), strict=True):
+        np.testing.assert_array_equal(got, want)
+    with pytest.raises(ValueError, match="dirs"):
+        candidates.benefits(*args, 0.05, dirs[:, :-1])

@@ -39,7 +39,8 @@ from ..core.spatial import near_pairs
 from ..sim.world import World
 from . import scoring
 
-__all__ = ["Candidates", "candidate_points", "evaluate", "benefits", "choose_moves",
+__all__ = ["Candidates", "candidate_points", "evaluate", "benefits", "ray_directions",
+           "choose_moves",
            "disks_clear",
            "swept_clear",
            "turn_in_place", "SWEEP_MARGIN"]
@@ -70,15 +71,16 @@ class Candidates:
     reaches_goal: np.ndarray  # (N,) bool: candidate 0 is the goal itself
 
 
-def candidate_points(est, headings, goals, steps, angles, goal_tol):
-    """Move end points (N, 1 + R, 2): goal-ward first, then the rays; and 'reaches goal'."""
+def candidate_points(est, headings, goals, steps, angles, goal_tol, dirs=None):
+    """Move end points (N, 1 + R, 2): goal-ward first, then the rays; and 'reaches goal'.
+    ``dirs``: the rays' directions (N, R, 2) (``ray_directions``), if the caller has them."""
     to_goal = goals - est
     dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
     reach = dist <= steps
     unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal), where=dist[:, None] > 0)
     goalward = np.where(reach[:, None], goals, est + unit * steps[:, None])
-    rays = est[:, None, :] + steps[:, None, None] * np.stack([np.cos(angles),
-                                                              np.sin(angles)], axis=-1)
+    dirs = ray_directions(angles) if dirs is None else dirs
+    rays = est[:, None, :] + steps[:, None, None] * dirs
     pts = np.concatenate([goalward[:, None, :], rays], axis=1)
     return pts, reach
 
@@ -165,7 +167,8 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     """
     est = np.asarray(est, float)
     n = len(est)
-    pts, reach = candidate_points(est, headings, goals, steps, angles, goal_tol)
+    dirs = ray_directions(angles)  # once for the candidates and their benefits
+    pts, reach = candidate_points(est, headings, goals, steps, angles, goal_tol, dirs)
     k = pts.shape[1]
     if ray_test:
         feas = np.empty((n, k), dtype=bool)
@@ -177,7 +180,7 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
         feas[:, 0] &= reach
 
     b, wc, hold_w = benefits(est, pts, goals, headings, readings, angles, radii, ranges,
-                             steps, feas, goal_tol)
+                             steps, feas, goal_tol, dirs)
     scores = np.where(feas, wc @ np.asarray(w_obj, float), 0.0)
     hold = hold_w @ np.asarray(w_obj, float)
     # the paper: "when the goal is within one step it goes to the goal" -- the goal-ward
@@ -187,8 +190,13 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     return Candidates(est, pts, feas, b[:, :k], scores, hold, reach)
 
 
+def ray_directions(angles) -> np.ndarray:
+    """(..., 2) the unit vectors of ``angles``, numpy's cosine and sine."""
+    return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+
+
 def benefits(est, pts, goals, headings, readings, angles, radii, ranges, steps, feas,
-             goal_tol):
+             goal_tol, dirs=None):
     """``evaluate``'s benefits (N, K + 1, 3) of the moves ``pts`` and of holding (last),
     W_candi of the feasible moves (N, K, 3) and the hold's weights (N, 3): the compiled
     ``scoring.benefits``, with numpy's arc tangents (which need not round as the C
@@ -206,7 +214,9 @@ def benefits(est, pts, goals, headings, readings, angles, radii, ranges, steps, 
     all_pts = np.concatenate([pts, est[:, None, :]], axis=1)  # moves + hold
     move = all_pts - est[:, None, :]
     face = goals[:, None, :] - all_pts
-    dirs = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    dirs = ray_directions(angles) if dirs is None else np.asarray(dirs, float)
+    if dirs.shape != readings.shape + (2,):
+        raise ValueError("benefits: dirs must be (N, R, 2), one per reading")
     return scoring.benefits(
         est, pts, goals, np.asarray(headings, float), readings, dirs,
         np.asarray(radii, float), np.asarray(ranges, float), np.asarray(steps, float), feas,

@@ -12,6 +12,8 @@ collisions on the true state. All randomness comes from an explicit ``numpy.rand
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..core.geometry import raycast_disks
@@ -22,8 +24,16 @@ __all__ = ["ray_angles", "scan", "noisy_positions"]
 
 def ray_angles(headings, rays: int, fov: float) -> np.ndarray:
     """Absolute ray angles (N, rays) in radians, ordered from right (-fov/2) to left."""
+    return np.asarray(headings, dtype=float)[:, None] + _offsets(rays, fov)[None, :]
+
+
+@functools.lru_cache(maxsize=16)
+def _offsets(rays: int, fov: float) -> np.ndarray:
+    """The rays' angles from the heading (read-only): made once per LiDAR, not every
+    decision (``linspace`` was a few percent of one robot's)."""
     rel = np.linspace(-fov / 2, fov / 2, rays) if rays > 1 else np.zeros(1)
-    return np.asarray(headings, dtype=float)[:, None] + rel[None, :]
+    rel.flags.writeable = False
+    return rel
 
 
 def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
