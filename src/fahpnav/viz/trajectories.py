@@ -22,6 +22,7 @@ from matplotlib.image import imsave
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.ticker import MaxNLocator
 
 from ..io.files import atomic_write
 from ..sim.obstacles import Circle, Rect
@@ -43,10 +44,18 @@ CROWD = 40
 LABEL_OUTLINE = [patheffects.withStroke(linewidth=0.7, foreground="0.3")]
 
 
+#: Ticks per axis at most (``MaxNLocator``'s bins, round steps): matplotlib's default put
+#: 7-8 on a 3-inch panel, each tick three lines and two texts to make and draw, a third of
+#: a 7-panel figure's time (docs/benchmarks.md, "Fewer ticks").
+TICK_BINS = 5
+
+
 def label_axes(ax, scenario) -> None:
     u = units(scenario)
     ax.set_xlabel(f"x ({u})", fontsize=9)
     ax.set_ylabel(f"y ({u})", fontsize=9)
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(MaxNLocator(TICK_BINS, steps=[1, 2, 2.5, 5, 10]))
     ax.tick_params(labelsize=8)
 
 
