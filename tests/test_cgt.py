@@ -104,6 +104,27 @@ def test_inexact_solves_count_the_games_that_grew():
     assert default == (0, 0)
 
 
+def test_jams_get_their_own_budget_and_smaller_games_keep_theirs():
+    """A game of more than ``jam_robots`` robots is searched within ``jam_node_limit``
+    nodes, a smaller one within ``dfs_node_limit``: sim2-8 (seed 0's noise) with a 10-node
+    budget stops searches (the test above); the same 10 nodes for jams only stop them when
+    its games are jams (jam_robots 1), and none when they are not (jam_robots 8: its games
+    have at most 8 robots), and a 10-node budget for the rest then stops them again."""
+    def stops(**cfg):
+        s = load_scenario("sim2-8")
+        p = planner_for(s, "fahp-cgt", **cfg)
+        simulate(s, p, seed=0)
+        return p.stats["inexact_solves"]
+
+    small = stops(dfs_node_limit=10)
+    assert small > 0
+    assert stops(jam_robots=1, jam_node_limit=10) == small
+    assert stops(jam_robots=8, jam_node_limit=10) == 0
+    assert stops(jam_robots=8, jam_node_limit=10, dfs_node_limit=10) == small
+    jam = make_planner("fahp-cgt", {"jam_robots": 5, "jam_node_limit": 9}).config.jam()
+    assert jam[0] == 5 and jam[1].dfs_node_limit == 9
+
+
 @pytest.mark.parametrize("seed", range(0, 200, 10))
 def test_anytime_games_never_overlap(seed):
     """With every game of 3+ robots sent to the anytime method, random scenes still never
@@ -260,7 +281,8 @@ def test_a_robot_alone_does_not_depend_on_the_games_settings():
     solo = s.with_(robots=s.robots[:1])
     changed = {"rule": "nash-loss", "batch_robots": 1, "batch_elems": 7, "node_limit": 3,
                "enumerate_limit": 0, "bucket_limit": 0, "max_exact_robots": 1,
-               "dfs_node_limit": 0, "dfs_cache_bits": 1}
+               "dfs_node_limit": 0, "dfs_cache_bits": 1, "jam_robots": 0,
+               "jam_node_limit": 1}
     assert set(changed) == FahpCgtConfig.GAME_ONLY
     base = Simulation(solo, planner_for(solo, "fahp-cgt")).run(0)
     for key, value in changed.items():

@@ -32,7 +32,7 @@ conflict over the horizon, which contains the one step actually taken.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -48,6 +48,9 @@ from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
 
 #: The planner's budget of the compiled game search (``FahpCgtConfig.dfs_node_limit``).
 DFS_NODE_LIMIT = 100_000
+#: A game of more robots than JAM_ROBOTS is a jam, searched within JAM_NODE_LIMIT nodes
+#: (``FahpCgtConfig.jam_robots``, ``jam_node_limit``).
+JAM_ROBOTS, JAM_NODE_LIMIT = 12, 20_000
 
 __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 
@@ -67,7 +70,8 @@ class FahpCgtConfig(FahpConfig):
     PROFILES = {"fahpnav": {}, "paper": PAPER_CGT}
     GAME_ONLY = frozenset({"rule", "batch_robots", "batch_elems", "node_limit",
                            "enumerate_limit", "bucket_limit", "max_exact_robots",
-                           "dfs_node_limit", "dfs_cache_bits"})
+                           "dfs_node_limit", "dfs_cache_bits", "jam_robots",
+                           "jam_node_limit"})
 
     safety: str = param(
         "static", "what the safety objective keeps clear of: 'all' the LiDAR sees (the "
@@ -164,7 +168,20 @@ class FahpCgtConfig(FahpConfig):
         "past it: its best choice, counted inexact; 0: off, the Python searches instead): "
         "1e5, not the solver's 1e6, bounds the jams of a big crowd (5,000-robot random swap: "
         "the search 43 -> 15 us per robot-step, 99.82% arrived, no collision; 15 of 18 runs "
-        "of 100-1,000 robots identical, the other 3 as good: docs/benchmarks.md)", "int",
+        "of 100-1,000 robots identical, the other 3 as good: docs/benchmarks.md); games of "
+        "more than jam_robots get jam_node_limit instead", "int", lo=0)
+    jam_robots: int = param(
+        JAM_ROBOTS, "a game of more robots than this is a jam: its compiled search gets "
+        "jam_node_limit nodes, not dfs_node_limit. 12: every game of the paper's scenes "
+        "(at most 12 robots, sim2-12's all in one) keeps the full budget, which its "
+        "nash-loss searches need (seed 0: 2 games inexact at 2e4, its path +0.2 points); "
+        "the 24-47-robot jams of a big crowd are bounded", "int", lo=0)
+    jam_node_limit: int = param(
+        JAM_NODE_LIMIT, "search-node budget of a jam's compiled search (past it: its best "
+        "choice, counted inexact): 2e4 by measurement (5,000-robot random swap, seed 0, "
+        "against 1e5: the search 20.2 -> 13.0 us per robot-step, 4,991 -> 4,997 arrived, no "
+        "collision, path +4.73 -> +4.76%; greedy games above 24 robots instead: 4,952; at "
+        "1,000 robots 999 -> 1,000 arrived; docs/benchmarks.md, 'Bounded games')", "int",
         lo=0)
     dfs_cache_bits: int = param(
         game.LIMITS.dfs_cache_bits, "the compiled search caches 2 ** this many "
@@ -173,6 +190,10 @@ class FahpCgtConfig(FahpConfig):
     def limits(self) -> game.Limits:
         return game.Limits(self.node_limit, self.enumerate_limit, self.bucket_limit,
                            self.max_exact_robots, self.dfs_node_limit, self.dfs_cache_bits)
+
+    def jam(self) -> tuple[int, game.Limits]:
+        """(jam_robots, the solver's limits for a jam: ``limits()`` with the jam's budget)."""
+        return self.jam_robots, replace(self.limits(), dfs_node_limit=self.jam_node_limit)
 
     def resolve(self, scenario) -> FahpCgtConfig:
         rmax = float(scenario.radii().max())
@@ -307,7 +328,7 @@ class FahpCgtPlanner(FahpPlanner):
         if lasts is not None and np.isfinite(lasts).any() and cfg.conflict == "swept":
             extent = lasts if extent is None else np.minimum(extent, lasts)  # braking
         ctx = Round(c.origin, moves, strat, self.radii[idx], pairs, sides, pay, cfg.d_min,
-                    float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems,
+                    float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems, jam=cfg.jam(),
                     endpoints=cfg.conflict == "end-points", extent=extent, first=first)
         solved: dict[tuple, tuple] = {}
         while True:

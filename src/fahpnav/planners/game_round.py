@@ -140,7 +140,7 @@ class Round:
 
     def __init__(self, origin, step, strat, radii, pairs, sides, pay, d_min, horizon, rule,
                  limits=game.LIMITS, batch_elems=BATCH_ELEMS, endpoints=False, extent=None,
-                 first=None):
+                 first=None, jam=None):
         self.origin, self.step, self.strat, self.radii = origin, step, strat, radii
         self.pairs, self.sides, self.pay = pairs, sides, pay
         self.d_min, self.rule = d_min, rule
@@ -148,6 +148,7 @@ class Round:
         self.h = np.broadcast_to(np.asarray(1.0 if endpoints else horizon, float),
                                  (len(pairs),))
         self.limits, self.batch_elems, self.endpoints = limits, batch_elems, endpoints
+        self.jam = jam  # (robots, limits): a game of more robots is solved within those
         self.extent = extent  # (n, S) cycles each strategy can go on before the world
         # (n, S, 2) each strategy's stopping path where it differs from ``step`` (a
         # unicycle's chord this cycle, then braking to rest): checked too, as one straight
@@ -242,8 +243,10 @@ class Round:
         inn = np.zeros(len(self.strat), bool)
         inn[members] = True
         ps = np.flatnonzero(inn[self.pairs[:, 0]] & inn[self.pairs[:, 1]])
+        limits = (self.jam[1] if self.jam is not None and len(members) > self.jam[0]
+                  else self.limits)
         cols, exact = _settle(members, self.pairs[ps], self.forbidden(ps), self.strat,
-                              self.pay, self.rule, self.limits)
+                              self.pay, self.rule, limits)
         if cols is not None:
             return cols, exact, False
         return np.full(len(members), self.step.shape[1] - 1), True, True
