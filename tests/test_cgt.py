@@ -119,10 +119,13 @@ def test_jams_get_their_own_budget_and_smaller_games_keep_theirs():
     small = stops(dfs_node_limit=10)
     assert small > 0
     assert stops(jam_robots=1, jam_node_limit=10) == small
+    assert stops(jam_robots=7, jam_node_limit=10) > 0  # its 8-robot games: jams
     assert stops(jam_robots=8, jam_node_limit=10) == 0
     assert stops(jam_robots=8, jam_node_limit=10, dfs_node_limit=10) == small
     jam = make_planner("fahp-cgt", {"jam_robots": 5, "jam_node_limit": 9}).config.jam()
-    assert jam[0] == 5 and jam[1].dfs_node_limit == 9
+    assert jam is not None and jam[0] == 5 and jam[1].dfs_node_limit == 9
+    # the other rules' searches go on in Python past the compiled budget: no jam budget
+    assert make_planner("fahp-cgt", {"rule": "nash-loss"}).config.jam() is None
 
 
 @pytest.mark.parametrize("seed", range(0, 200, 10))

@@ -172,7 +172,8 @@ class FahpCgtConfig(FahpConfig):
         "more than jam_robots get jam_node_limit instead", "int", lo=0)
     jam_robots: int = param(
         JAM_ROBOTS, "a game of more robots than this is a jam: its compiled search gets "
-        "jam_node_limit nodes, not dfs_node_limit. 12: every game of the paper's scenes "
+        "jam_node_limit nodes, not dfs_node_limit (utilitarian; the other rules' searches "
+        "go on in Python past the compiled budget). 12: every game of the paper's scenes "
         "(at most 12 robots, sim2-12's all in one) keeps the full budget, which its "
         "nash-loss searches need (seed 0: 2 games inexact at 2e4, its path +0.2 points); "
         "the 24-47-robot jams of a big crowd are bounded", "int", lo=0)
@@ -182,7 +183,7 @@ class FahpCgtConfig(FahpConfig):
         "against 1e5: the search 20.2 -> 13.0 us per robot-step, 4,991 -> 4,997 arrived, no "
         "collision, path +4.73 -> +4.76%; greedy games above 24 robots instead: 4,952; at "
         "1,000 robots 999 -> 1,000 arrived; docs/benchmarks.md, 'Bounded games')", "int",
-        lo=0)
+        lo=1)
     dfs_cache_bits: int = param(
         game.LIMITS.dfs_cache_bits, "the compiled search caches 2 ** this many "
         "sub-problems (12 / 14 / 16: 7.1 / 6.3 / 7.6 s for those games)", "int", lo=1, hi=20)
@@ -191,8 +192,12 @@ class FahpCgtConfig(FahpConfig):
         return game.Limits(self.node_limit, self.enumerate_limit, self.bucket_limit,
                            self.max_exact_robots, self.dfs_node_limit, self.dfs_cache_bits)
 
-    def jam(self) -> tuple[int, game.Limits]:
-        """(jam_robots, the solver's limits for a jam: ``limits()`` with the jam's budget)."""
+    def jam(self) -> tuple[int, game.Limits] | None:
+        """(jam_robots, the solver's limits for a jam: ``limits()`` with the jam's budget);
+        None for a rule other than utilitarian, whose searches past the compiled budget go
+        on in Python (nash-loss's bounded searches), so a smaller budget would cost more."""
+        if self.rule != "utilitarian":
+            return None
         return self.jam_robots, replace(self.limits(), dfs_node_limit=self.jam_node_limit)
 
     def resolve(self, scenario) -> FahpCgtConfig:
@@ -223,6 +228,7 @@ class FahpCgtPlanner(FahpPlanner):
         super().reset(scenario)
         s = scenario
         self.limits = self.config.limits()
+        self.jam = self.config.jam()
         self.held = np.zeros(s.n, dtype=int)
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
@@ -328,7 +334,7 @@ class FahpCgtPlanner(FahpPlanner):
         if lasts is not None and np.isfinite(lasts).any() and cfg.conflict == "swept":
             extent = lasts if extent is None else np.minimum(extent, lasts)  # braking
         ctx = Round(c.origin, moves, strat, self.radii[idx], pairs, sides, pay, cfg.d_min,
-                    float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems, jam=cfg.jam(),
+                    float(cfg.horizon), cfg.rule, self.limits, cfg.batch_elems, jam=self.jam,
                     endpoints=cfg.conflict == "end-points", extent=extent, first=first)
         solved: dict[tuple, tuple] = {}
         while True:

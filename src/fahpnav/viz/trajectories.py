@@ -44,9 +44,10 @@ CROWD = 40
 LABEL_OUTLINE = [patheffects.withStroke(linewidth=0.7, foreground="0.3")]
 
 
-#: Ticks per axis at most (``MaxNLocator``'s bins, round steps): matplotlib's default put
-#: 7-8 on a 3-inch panel, each tick three lines and two texts to make and draw, a third of
-#: a 7-panel figure's time (docs/benchmarks.md, "Fewer ticks").
+#: Intervals between ticks per axis at most (``MaxNLocator``'s bins, round steps: so at
+#: most 6 ticks, 4-5 on our panels): matplotlib's default put 7-8 on a 3-inch panel, each
+#: tick three lines and two texts to make and draw, a third of a 7-panel figure's time
+#: (docs/benchmarks.md, "Fewer ticks").
 TICK_BINS = 5
 
 
