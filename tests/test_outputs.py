@@ -112,12 +112,14 @@ def test_a_sweep_stopped_before_its_first_run_leaves_no_directory(monkeypatch, t
 
 
 def test_ctrl_c_during_a_long_run_leaves_no_directory(tmp_path):
-    scene = tmp_path / "c40.yaml"
-    scene.write_text(scenario_yaml(generate.circle(40)))
+    # a 1,000-robot random swap runs for a minute or more (the 40-robot circle this used took
+    # minutes until the bounded games, 10 s since: too close to the 4 s below)
+    scene = tmp_path / "rs1000.yaml"
+    scene.write_text(scenario_yaml(generate.random_swap(1000, 200)))
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "fahpnav.cli", "run", str(scene), "--out",
                           str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)  # imported and simulating (the whole run takes minutes)
+    time.sleep(4.0)  # imported and simulating (the whole run takes a minute or more)
     assert p.poll() is None
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
