@@ -299,3 +299,29 @@ def test_a_robot_alone_does_not_depend_on_the_games_settings():
     assert FahpCgtConfig.from_params({"profile": "paper"}).solo_key() != base_key
     assert OrcaConfig().solo_key() == tuple((k, repr(v)) for k, v in
                                             OrcaConfig().to_dict().items())  # no game fields
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_games_pairs_are_those_a_scan_of_every_pair_finds(seed):
+    """``Round.within`` finds a game's pairs through its members' own pairs; the reference
+    is the scan of every pair of the cycle it replaced (both robots among the members),
+    on random pair sets (a k-d tree's, as ``_pairs`` gives them) and member sets, sorted
+    or not, with and without pairs."""
+    from scipy.spatial import cKDTree
+
+    from fahpnav.planners.game_round import Round
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(5, 60))
+    pairs = cKDTree(rng.uniform(0, 10, (n, 2))).query_pairs(2.5, output_type="ndarray")
+    strat = np.ones((n, 3), bool)
+    ctx = Round(np.zeros((n, 2)), np.zeros((n, 3, 2)), strat, np.ones(n), pairs,
+                np.zeros(len(pairs)), np.zeros((n, 3)), 2.0, 1.0, "utilitarian")
+    for _ in range(30):
+        members = rng.choice(n, int(rng.integers(1, n + 1)), replace=False)
+        inn = np.zeros(n, bool)
+        inn[members] = True
+        scan = np.flatnonzero(inn[pairs[:, 0]] & inn[pairs[:, 1]])
+        got = ctx.within(members if rng.random() < 0.5 else np.sort(members))
+        np.testing.assert_array_equal(got, scan)
+    assert len(pairs)  # the seeds give pairs to find

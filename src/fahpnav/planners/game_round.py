@@ -160,6 +160,10 @@ class Round:
         self.known = np.zeros(len(pairs), bool)
         self.code = pairs[:, 0] * len(strat) + pairs[:, 1]  # a pair's key, and their order
         self.order = np.argsort(self.code)
+        self.sorted_code = self.code[self.order]
+        # the pairs whose lower robot is i: self.order[by_first[i]:by_first[i + 1]]
+        self.by_first = np.searchsorted(self.sorted_code,
+                                        np.arange(len(strat) + 1) * len(strat))
 
     def set_horizon(self, horizon) -> None:
         """New horizons per pair (P,): the tables of the pairs whose horizon changed are
@@ -214,8 +218,25 @@ class Round:
         """Indices into ``pairs`` of robot pairs (i, j), i < j; -1 where not a pair."""
         code, order = self.code, self.order
         want = i * len(self.strat) + j
-        at = order[np.minimum(np.searchsorted(code[order], want), len(code) - 1)]
+        at = order[np.minimum(np.searchsorted(self.sorted_code, want), len(code) - 1)]
         return np.where(code[at] == want, at, -1)
+
+    def within(self, members) -> np.ndarray:
+        """Indices into ``pairs`` of the pairs with both robots among ``members``,
+        ascending. Found through each member's own pairs (those where it is the lower
+        robot), not by a pass over every pair of the cycle: that pass, once per game, grew
+        with the crowd (2.2% of a 3,000-robot random swap's planning; docs/benchmarks.md,
+        "Games found by their members")."""
+        m = np.asarray(members, np.intp)
+        lo, cnt = self.by_first[m], self.by_first[m + 1] - self.by_first[m]
+        total = int(cnt.sum())
+        if not total:
+            return np.zeros(0, np.intp)
+        at = np.repeat(lo - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
+        cand = self.order[at]
+        second, ms = self.pairs[cand, 1], np.sort(m)
+        keep = ms[np.minimum(np.searchsorted(ms, second), len(ms) - 1)] == second
+        return np.sort(cand[keep])
 
     def settle_batch(self, games) -> dict:
         """``settle`` for many games of the same size at once (utilitarian:
@@ -240,9 +261,7 @@ class Round:
     def settle(self, members):
         """(columns, exact, infeasible) of the game of ``members``; everybody holds if it has
         no feasible joint choice."""
-        inn = np.zeros(len(self.strat), bool)
-        inn[members] = True
-        ps = np.flatnonzero(inn[self.pairs[:, 0]] & inn[self.pairs[:, 1]])
+        ps = self.within(members)
         limits = (self.jam[1] if self.jam is not None and len(members) > self.jam[0]
                   else self.limits)
         cols, exact = _settle(members, self.pairs[ps], self.forbidden(ps), self.strat,
