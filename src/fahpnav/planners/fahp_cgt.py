@@ -376,9 +376,14 @@ class FahpCgtPlanner(FahpPlanner):
         cur = zero_loss(np.where(strat, pay, -np.inf), group)
         label = np.full(n, -1)  # the game each robot is in
         a, b = pairs[:, 0], pairs[:, 1]
+        # robots whose strategy changed since their pairs were last tested: a pair outside
+        # every game that did not clash then cannot clash now unless one of its robots
+        # changed (a pair that clashed joined a game, and a game's pairs stay inside as it
+        # grows), so only those pairs are tested again, not every pair each round
+        changed = np.ones(n, bool)
         while True:
             inside = (label[a] >= 0) & (label[a] == label[b])
-            ps = np.flatnonzero(~inside)
+            ps = np.flatnonzero(~inside & (changed[a] | changed[b]))
             clash = ctx.clash(ps, cur)
             if not clash.any():
                 break
@@ -400,9 +405,11 @@ class FahpCgtPlanner(FahpPlanner):
                 # game that then grew: its choice decided who joined (``inexact_games``
                 # counts the final games only)
                 self.stats["inexact_solves"] += not solved[key][1]
+            before = cur.copy()
             for members in games:
                 key = tuple(members.tolist())
                 cur[members] = solved[key][0]
+            changed = cur != before
         return cur, label, solved
 
     def _apply(self, k, idx, choice, disp, pairs, step, cur, label, solved, kk, hold):
