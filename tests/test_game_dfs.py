@@ -14,7 +14,15 @@ import numpy as np
 import pytest
 from test_game import dense_swap, outcome, random_game, recorded_ring
 
-from fahpnav.core.game import RULES, Game, InfeasibleGame, Limits, solve, solve_brute_force
+from fahpnav.core.game import (
+    LIMITS,
+    RULES,
+    Game,
+    InfeasibleGame,
+    Limits,
+    solve,
+    solve_brute_force,
+)
 
 COMPILED = Limits(enumerate_limit=0)
 PYTHON = replace(COMPILED, dfs_node_limit=0)
@@ -80,6 +88,21 @@ def test_compiled_budget_before_any_choice_hands_over_to_python():
     g = dense_swap()
     s = solve(g, limits=Limits(dfs_node_limit=1))
     assert s.exact and s.choice == solve(g, limits=PYTHON).choice
+
+
+def test_a_compiled_search_that_met_no_choice_runs_again_within_the_retry_budget():
+    """``Limits.dfs_retry_limit`` (the planner's jams): one node meets no choice, the
+    second compiled run within the full budget solves the game exactly, with the full
+    search's answer and node count (so the Python searches, given one node here, which
+    would stop them inexact, did not run); without a retry, or with one no larger than
+    the first budget, they do."""
+    g = dense_swap()
+    full = solve(g)
+    tight = Limits(node_limit=1, dfs_node_limit=1)
+    s = solve(g, limits=replace(tight, dfs_retry_limit=LIMITS.dfs_node_limit))
+    assert s.exact and s.choice == full.choice and s.nodes == full.nodes
+    assert not solve(g, limits=tight).exact  # no retry: the Python searches' one node
+    assert solve(g, limits=replace(tight, dfs_retry_limit=1)).nodes != full.nodes  # not more
 
 
 def test_more_strategies_than_a_mask_holds_go_to_python():

@@ -179,7 +179,8 @@ class FahpCgtConfig(FahpConfig):
         "the 24-47-robot jams of a big crowd are bounded", "int", lo=0)
     jam_node_limit: int = param(
         JAM_NODE_LIMIT, "search-node budget of a jam's compiled search (past it: its best "
-        "choice, counted inexact): 2e4 by measurement (5,000-robot random swap, seed 0, "
+        "choice, counted inexact; none met: dfs_node_limit, then the Python searches): 2e4 "
+        "by measurement (5,000-robot random swap, seed 0, "
         "against 1e5: the search 20.2 -> 13.0 us per robot-step, 4,991 -> 4,997 arrived, no "
         "collision, path +4.73 -> +4.76%; greedy games above 24 robots instead: 4,952; at "
         "1,000 robots 999 -> 1,000 arrived; docs/benchmarks.md, 'Bounded games')", "int",
@@ -198,7 +199,10 @@ class FahpCgtConfig(FahpConfig):
         on in Python (nash-loss's bounded searches), so a smaller budget would cost more."""
         if self.rule != "utilitarian":
             return None
-        return self.jam_robots, replace(self.limits(), dfs_node_limit=self.jam_node_limit)
+        # a jam whose small budget met no choice at all gets the full one before the
+        # Python searches (``Limits.dfs_retry_limit``)
+        return self.jam_robots, replace(self.limits(), dfs_node_limit=self.jam_node_limit,
+                                        dfs_retry_limit=self.dfs_node_limit)
 
     def resolve(self, scenario) -> FahpCgtConfig:
         rmax = float(scenario.radii().max())

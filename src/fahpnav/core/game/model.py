@@ -55,6 +55,13 @@ class Limits:
 
     ``dfs_cache_bits``: the compiled search's sub-problem cache holds 2 ** this many
     entries (lossy beyond: an entry may be overwritten, never misread).
+
+    ``dfs_retry_limit``: a compiled search that met no choice at all within
+    ``dfs_node_limit`` nodes runs again within this many (if more) before the searches
+    above: the planner's jams get a small budget and this, its full one, only when the
+    small one found nothing (38 of about 10,000 jams of a 3,000-robot random swap, whose
+    Python searches cost 0.3 s each; docs/benchmarks.md, "Games found by their members").
+    0: no second run.
     """
 
     node_limit: int = 20_000
@@ -63,10 +70,11 @@ class Limits:
     max_exact_robots: int = 48
     dfs_node_limit: int = 1_000_000
     dfs_cache_bits: int = 14
+    dfs_retry_limit: int = 0
 
     def __post_init__(self) -> None:
         for name in ("node_limit", "enumerate_limit", "bucket_limit", "max_exact_robots",
-                     "dfs_node_limit", "dfs_cache_bits"):
+                     "dfs_node_limit", "dfs_cache_bits", "dfs_retry_limit"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"solver limit {name} must be an integer >= 0, got {v!r}")

@@ -174,6 +174,9 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
     spent = 0
     if mode == "sum" and limits.dfs_node_limit:
         out = _compiled(game, allowed, qz, limits)
+        if out is None and limits.dfs_retry_limit > limits.dfs_node_limit:
+            out = _compiled(game, allowed, qz,
+                            replace(limits, dfs_node_limit=limits.dfs_retry_limit))
         if out is not None and bound is None:
             return out
         if out is not None and bound is not None and out[2] == _EXACT:
