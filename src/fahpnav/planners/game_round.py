@@ -164,6 +164,7 @@ class Round:
         # the pairs whose lower robot is i: self.order[by_first[i]:by_first[i + 1]]
         self.by_first = np.searchsorted(self.sorted_code,
                                         np.arange(len(strat) + 1) * len(strat))
+        self._mark = np.zeros(len(strat), bool)  # ``within``'s scratch, all False
 
     def set_horizon(self, horizon) -> None:
         """New horizons per pair (P,): the tables of the pairs whose horizon changed are
@@ -228,14 +229,15 @@ class Round:
         with the crowd (2.2% of a 3,000-robot random swap's planning; docs/benchmarks.md,
         "Games found by their members")."""
         m = np.asarray(members, np.intp)
-        lo, cnt = self.by_first[m], self.by_first[m + 1] - self.by_first[m]
-        total = int(cnt.sum())
-        if not total:
+        lo, hi = self.by_first[m].tolist(), self.by_first[m + 1].tolist()
+        parts = [self.order[a:b] for a, b in zip(lo, hi, strict=True) if b > a]
+        if not parts:
             return np.zeros(0, np.intp)
-        at = np.repeat(lo - (np.cumsum(cnt) - cnt), cnt) + np.arange(total)
-        cand = self.order[at]
-        second, ms = self.pairs[cand, 1], np.sort(m)
-        keep = ms[np.minimum(np.searchsorted(ms, second), len(ms) - 1)] == second
+        cand = np.concatenate(parts)
+        mark = self._mark  # members marked for the look-up, unmarked at once
+        mark[m] = True
+        keep = mark[self.pairs[cand, 1]]
+        mark[m] = False
         return np.sort(cand[keep])
 
     def settle_batch(self, games) -> dict:
