@@ -325,3 +325,21 @@ def test_a_games_pairs_are_those_a_scan_of_every_pair_finds(seed):
         got = ctx.within(members if rng.random() < 0.5 else np.sort(members))
         np.testing.assert_array_equal(got, scan)
     assert len(pairs)  # the seeds give pairs to find
+
+
+def test_groups_lists_each_labels_members_ascending_by_smallest_member():
+    """``groups``: the reference is the definition, by sets and a plain sort: for each
+    label >= 0 its members ascending, the groups ordered by their smallest member; -1 is
+    in no group."""
+    from fahpnav.planners.game_round import groups
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        n = int(rng.integers(1, 120))
+        label = np.where(rng.random(n) < 0.6, -1, rng.integers(0, 15, n))
+        want = sorted((sorted(np.flatnonzero(label == v).tolist())
+                       for v in set(label.tolist()) - {-1}), key=lambda m: m[0])
+        got = groups(label)
+        assert [m.tolist() for m in got] == want
+        assert all(m.dtype.kind == "i" for m in got)
+    assert groups(np.full(4, -1)) == []

@@ -122,12 +122,15 @@ def zero_loss(pay, group) -> np.ndarray:
 
 def groups(label) -> list[np.ndarray]:
     """Members (sorted) of each label >= 0, by smallest member."""
-    order = np.argsort(label, kind="stable")
-    order = order[label[order] >= 0]
+    idx = np.flatnonzero(label >= 0)  # sorted among the robots in games only, not all
+    order = idx[np.argsort(label[idx], kind="stable")]
     if not len(order):
         return []
     cuts = np.flatnonzero(np.diff(label[order])) + 1
-    return sorted(np.split(order, cuts), key=lambda m: int(m[0]))
+    bounds = [0, *cuts.tolist(), len(order)]
+    # each label's members ascending (a stable sort), so its first is its smallest
+    firsts = order[bounds[:-1]]
+    return [order[bounds[k]:bounds[k + 1]] for k in np.argsort(firsts).tolist()]
 
 
 class Round:
