@@ -124,6 +124,8 @@ def test_jams_get_their_own_budget_and_smaller_games_keep_theirs():
     assert stops(jam_robots=8, jam_node_limit=10, dfs_node_limit=10) == small
     jam = make_planner("fahp-cgt", {"jam_robots": 5, "jam_node_limit": 9}).config.jam()
     assert jam is not None and jam[0] == 5 and jam[1].dfs_node_limit == 9
+    # a jam that met no choice within its budget gets the full one (Limits.dfs_retry_limit)
+    assert jam[1].dfs_retry_limit == cgt.FahpCgtConfig().dfs_node_limit
     # the other rules' searches go on in Python past the compiled budget: no jam budget
     assert make_planner("fahp-cgt", {"rule": "nash-loss"}).config.jam() is None
 
@@ -306,7 +308,7 @@ def test_a_games_pairs_are_those_a_scan_of_every_pair_finds(seed):
     """``Round.within`` finds a game's pairs through its members' own pairs; the reference
     is the scan of every pair of the cycle it replaced (both robots among the members),
     on random pair sets (a k-d tree's, as ``_pairs`` gives them) and member sets, sorted
-    or not, with and without pairs."""
+    or not."""
     from scipy.spatial import cKDTree
 
     from fahpnav.planners.game_round import Round
@@ -343,3 +345,62 @@ def test_groups_lists_each_labels_members_ascending_by_smallest_member():
         assert [m.tolist() for m in got] == want
         assert all(m.dtype.kind == "i" for m in got)
     assert groups(np.full(4, -1)) == []
+
+
+def _grow_every_pair(planner, ctx, pairs, group, strat, pay, solved):
+    """The reference for ``_grow``: its loop as it was before bfecb1d, which tested every
+    pair outside the games each round (the stats left out)."""
+    from fahpnav.core.spatial import component_labels
+    from fahpnav.planners.game_round import groups, zero_loss
+
+    cfg, n = planner.config, len(strat)
+    cur = zero_loss(np.where(strat, pay, -np.inf), group)
+    label = np.full(n, -1)
+    a, b = pairs[:, 0], pairs[:, 1]
+    while True:
+        inside = (label[a] >= 0) & (label[a] == label[b])
+        ps = np.flatnonzero(~inside)
+        clash = ctx.clash(ps, cur)
+        if not clash.any():
+            return cur, label, solved
+        edges = np.vstack([pairs[ps[clash]], pairs[inside]])
+        in_game = np.zeros(n, bool)
+        in_game[edges.ravel()] = True
+        label = np.where(in_game, component_labels(n, edges), -1)
+        games = groups(label)
+        fresh = [m for m in games if tuple(m.tolist()) not in solved]
+        if cfg.rule == "utilitarian":
+            for size in range(2, min(cfg.batch_robots, planner.limits.max_exact_robots) + 1):
+                solved.update(ctx.settle_batch([m for m in fresh if len(m) == size]))
+        for members in fresh:
+            key = tuple(members.tolist())
+            if key not in solved:
+                solved[key] = ctx.settle(members)
+        for members in games:
+            cur[members] = solved[tuple(members.tolist())][0]
+
+
+@pytest.mark.parametrize("name", ["sim2-12", "sim2-8", "random-swap-60"])
+def test_rounds_that_retest_only_changed_pairs_grow_the_same_games(name):
+    """``_grow`` tests again only the pairs a changed strategy touches: on every call of
+    whole runs, the same strategies, games and settled games as the loop that tests every
+    pair outside the games each round (``_grow_every_pair``), on the same round."""
+    from fahpnav.sim import generate
+
+    s = (from_dict(generate.random_swap(60, obstacles=12, seed=1)) if name.startswith("random")
+         else load_scenario(name))
+    calls = []
+
+    class Both(cgt.FahpCgtPlanner):
+        def _grow(self, ctx, pairs, group, strat, pay, solved):
+            ref = _grow_every_pair(self, ctx, pairs, group, strat, pay, dict(solved))
+            cur, label, got = super()._grow(ctx, pairs, group, strat, pay, solved)
+            np.testing.assert_array_equal(cur, ref[0])
+            np.testing.assert_array_equal(label, ref[1])
+            assert got.keys() == ref[2].keys()
+            calls.append((label >= 0).sum())
+            return cur, label, got
+
+    res = Simulation(s, Both(planner_for(s, "fahp-cgt").base)).run(0)
+    assert res.arrived.all()
+    assert len(calls) > 20 and max(calls) >= 3  # games of several robots were grown

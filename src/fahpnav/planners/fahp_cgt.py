@@ -172,7 +172,8 @@ class FahpCgtConfig(FahpConfig):
         "more than jam_robots get jam_node_limit instead", "int", lo=0)
     jam_robots: int = param(
         JAM_ROBOTS, "a game of more robots than this is a jam: its compiled search gets "
-        "jam_node_limit nodes, not dfs_node_limit (utilitarian; the other rules' searches "
+        "jam_node_limit nodes, not dfs_node_limit (that only if it met no choice at all; "
+        "utilitarian; the other rules' searches "
         "go on in Python past the compiled budget). 12: every game of the paper's scenes "
         "(at most 12 robots, sim2-12's all in one) keeps the full budget, which its "
         "nash-loss searches need (seed 0: 2 games inexact at 2e4, its path +0.2 points); "
@@ -183,7 +184,9 @@ class FahpCgtConfig(FahpConfig):
         "by measurement (5,000-robot random swap, seed 0, "
         "against 1e5: the search 20.2 -> 13.0 us per robot-step, 4,991 -> 4,997 arrived, no "
         "collision, path +4.73 -> +4.76%; greedy games above 24 robots instead: 4,952; at "
-        "1,000 robots 999 -> 1,000 arrived; docs/benchmarks.md, 'Bounded games')", "int",
+        "1,000 robots 999 -> 1,000 arrived; docs/benchmarks.md, 'Bounded games'; with the "
+        "second budget for a jam that met no choice since, 4,990 arrived, 95 inexact: 'Games "
+        "found by their members')", "int",
         lo=1)
     dfs_cache_bits: int = param(
         game.LIMITS.dfs_cache_bits, "the compiled search caches 2 ** this many "
@@ -383,7 +386,8 @@ class FahpCgtPlanner(FahpPlanner):
         # robots whose strategy changed since their pairs were last tested: a pair outside
         # every game that did not clash then cannot clash now unless one of its robots
         # changed (a pair that clashed joined a game, and a game's pairs stay inside as it
-        # grows), so only those pairs are tested again, not every pair each round
+        # grows), so only those pairs are tested again, not every pair each round (the
+        # pairs' horizons, ``ctx.h``, change only between calls of ``_grow``)
         changed = np.ones(n, bool)
         while True:
             inside = (label[a] >= 0) & (label[a] == label[b])

@@ -226,11 +226,11 @@ class Round:
         return np.where(code[at] == want, at, -1)
 
     def within(self, members) -> np.ndarray:
-        """Indices into ``pairs`` of the pairs with both robots among ``members``,
-        ascending. Found through each member's own pairs (those where it is the lower
-        robot), not by a pass over every pair of the cycle: that pass, once per game, grew
-        with the crowd (2.2% of a 3,000-robot random swap's planning; docs/benchmarks.md,
-        "Games found by their members")."""
+        """Indices into ``pairs`` of the pairs with both robots among ``members``
+        (distinct robots, as ``groups`` gives them), ascending. Found through each member's
+        own pairs (those where it is the lower robot), not by a pass over every pair of the
+        cycle: that pass, once per game, grew with the crowd (2.2% of a 3,000-robot random
+        swap's planning; docs/benchmarks.md, "Games found by their members")."""
         m = np.asarray(members, np.intp)
         lo, hi = self.by_first[m].tolist(), self.by_first[m + 1].tolist()
         parts = [self.order[a:b] for a, b in zip(lo, hi, strict=True) if b > a]

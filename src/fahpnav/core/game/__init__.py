@@ -53,7 +53,8 @@ The sum searches without a bound (the utilitarian rule's one search, nash-bargai
 fallback, nash-loss's first) run that branch and bound compiled instead (``dfs``, numba),
 on int64 sums with the tie-breaks compared as vectors: the same optimum, several times
 faster, within ``Limits.dfs_node_limit`` nodes (past them: its best choice so far,
-``exact=False``; if it met none, the Python searches above).
+``exact=False``; if it met none, a second run within ``Limits.dfs_retry_limit`` if that is
+larger, then the Python searches above).
 
 Small games skip the searches: up to ``Limits.enumerate_limit`` joint choices ``solve`` compares
 them all at once in numpy (``_enumerate``, the same keys), and ``solve_batch`` does so for

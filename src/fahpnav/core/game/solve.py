@@ -165,7 +165,9 @@ def _search(game: Game, allowed: list[np.ndarray], qz: _Quantised, mode: str,
     of all, which is below the bound or shows that nothing is (the same choice as the
     bounded Python search; its node count is the compiled search's). Reduction and the
     Python searches serve the rest: the product modes, a compiled search that met no
-    choice at all, or, with a bound, one stopped by its budget (whose nodes are counted
+    choice at all (after its second run within ``limits.dfs_retry_limit``, if that is
+    larger; the nodes of a run that met none are not counted), or, with a bound, one
+    stopped by its budget (whose nodes are counted
     with theirs: in a game too big for the budget, each of nash-loss's bounded searches
     pays for a compiled attempt first, a cost only the nash-loss rule bears).
     """
