@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import wrap_angle
+from ..core.geometry import _directions, wrap_angle
 from ..core.spatial import near_pairs
 from ..sim.world import World
 from . import scoring
@@ -191,8 +191,9 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
 
 
 def ray_directions(angles) -> np.ndarray:
-    """(..., 2) the unit vectors of ``angles``, numpy's cosine and sine."""
-    return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    """(N, R, 2) the unit vectors of ``angles`` (N, R): the ray casts' own
+    (``core.geometry._directions``, numpy's cosine and sine), not a second copy."""
+    return _directions(angles, np.shape(angles)[0])
 
 
 def benefits(est, pts, goals, headings, readings, angles, radii, ranges, steps, feas,
