@@ -326,3 +326,29 @@ def test_robot_numbers_have_a_dark_rim_for_the_pale_colours(swap):
     for t in numbers:
         effects = t.get_path_effects()
         assert any(isinstance(e, patheffects.withStroke) for e in effects)
+
+
+def test_the_map_is_drawn_as_one_collection_of_every_obstacle_in_place():
+    """Every obstacle (circles, rectangles, polygons) is in the map's one collection, in
+    its place: each drawn outline's extent is the obstacle's bounding box (the scenario's
+    own geometry), in the world's grey."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.figure import Figure
+
+    from fahpnav.sim.obstacles import Circle, Polygon, Rect
+    from fahpnav.viz.trajectories import WORLD_FACE, draw_world
+
+    s = fahpnav.load_scenario("sim3-3")
+    obstacles = (*s.world.obstacles, Circle((3.0, 4.0), 1.5),
+                 Polygon(((10.0, 1.0), (12.0, 1.0), (11.0, 3.0))))
+    world = s.world.__class__(s.world.bounds, obstacles)
+    assert {type(o) for o in world.obstacles} >= {Circle, Rect, Polygon}
+    ax = Figure().add_subplot()
+    draw_world(ax, world)
+    (coll,) = [c for c in ax.collections if isinstance(c, PatchCollection)]
+    paths = coll.get_paths()
+    assert len(paths) == len(world.obstacles)
+    for path, o in zip(paths, world.obstacles, strict=True):
+        ext = path.get_extents(coll.get_transform() - ax.transData)  # in data units
+        assert np.allclose([ext.x0, ext.y0, ext.x1, ext.y1], o.bbox, atol=1e-6), o
+    assert np.allclose(coll.get_facecolor()[0, :3], to_rgb(WORLD_FACE))

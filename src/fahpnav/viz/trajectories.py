@@ -68,19 +68,21 @@ def draw_world(ax, world) -> None:
     x0, y0, x1, y1 = world.bounds
     ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.5, color="0.2"))
     fc, ec = WORLD_FACE, WORLD_EDGE
+    patches: list[Patch] = []
     for o in world.obstacles:
-        # colours given to the constructor by name (fc and ec are applied after it): a patch
-        # made without resolves matplotlib's default face colour "C0" through the property
-        # cycle, uncached (60 us each; 540 patches in sim2-12's figure)
-        p: Patch
+        # colours given to the constructor by name: a patch made without resolves
+        # matplotlib's default face colour "C0" through the property cycle, uncached (60 us
+        # each; 540 patches in sim2-12's figure), even though the collection recolours it
         if isinstance(o, Circle):
-            p = CirclePatch(o.center, o.radius, facecolor=fc, edgecolor=ec)
+            patches.append(CirclePatch(o.center, o.radius, facecolor=fc, edgecolor=ec))
         elif isinstance(o, Rect):
-            p = Rectangle(o.min, o.max[0] - o.min[0], o.max[1] - o.min[1], facecolor=fc,
-                          edgecolor=ec)
+            patches.append(Rectangle(o.min, o.max[0] - o.min[0], o.max[1] - o.min[1],
+                                     facecolor=fc, edgecolor=ec))
         else:
-            p = PolygonPatch(np.array(o.vertices), closed=True, facecolor=fc, edgecolor=ec)
-        ax.add_patch(p)
+            patches.append(PolygonPatch(np.array(o.vertices), closed=True, facecolor=fc,
+                                        edgecolor=ec))
+    if patches:  # one artist for the map: a Sim III figure drew 20% faster than patch by patch
+        ax.add_collection(PatchCollection(patches, facecolor=fc, edgecolor=ec), autolim=False)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
