@@ -184,26 +184,34 @@ def test_waypoints_reachable_while_following_and_pushed():
     assert rt.stats["rechecks"] > 0
 
 
-def test_many_robots_reachable_random_swap():
-    s = from_dict(generate.random_swap(60, obstacles=30, seed=4))
-    rad = float(s.radii()[0])
-    rm = route.Roadmap.build(s.world, rad, 0.5)
-    rt = route.Routes(rm, s.goals(), s.starts())
-    rng = np.random.default_rng(0)
-    p = s.starts().copy()
-    eu = np.hypot(*(s.goals() - p).T)
-    w, rem = rt.waypoints(p)
-    assert (np.hypot(*(w - p).T) + rem >= eu - 1e-9).all()  # geodesic >= straight line
-    for _ in range(150):
+def _drive(rt, s, cycles=120, seed=0):
+    """(position, waypoint, remaining) per cycle of ``rt``'s robots over ``cycles`` noisy
+    steps toward their waypoints (a step that would touch the world is not taken)."""
+    rng, p, rad, out = np.random.default_rng(seed), s.starts().copy(), s.radii()[0], []
+    for _ in range(cycles):
         w, rem = rt.waypoints(p)
-        c = s.world.segment_clearance(p, w)
-        assert (c >= rt.need * (1 - 1e-6)).all()
+        out.append((p.copy(), w.copy(), rem.copy()))
         d = w - p
         n = np.hypot(*d.T)[:, None]
         q = p + d / np.maximum(n, 1e-12) * np.minimum(n, rad / 2) + rng.normal(0, rad / 4,
                                                                               p.shape)
         ok = s.world.segment_clearance(p, q) >= rt.need
         p[ok] = q[ok]
+    return out
+
+
+def test_many_robots_reachable_random_swap():
+    s = from_dict(generate.random_swap(60, obstacles=30, seed=4))
+    rad = float(s.radii()[0])
+    rm = route.Roadmap.build(s.world, rad, 0.5)
+    rt = route.Routes(rm, s.goals(), s.starts())
+    p = s.starts()
+    eu = np.hypot(*(s.goals() - p).T)
+    w, rem = route.Routes(rm, s.goals(), s.starts()).waypoints(p)
+    assert (np.hypot(*(w - p).T) + rem >= eu - 1e-9).all()  # geodesic >= straight line
+    for p, w, _ in _drive(rt, s, 150):
+        c = s.world.segment_clearance(p, w)
+        assert (c >= rt.need * (1 - 1e-6)).all()
 
 
 # ------------------------------------------------------------------ warehouse
@@ -424,3 +432,35 @@ def test_compiled_advance_matches_the_numpy_loop_bit_for_bit(seed):
     assert want_off.any() and not want_off.all()
     np.testing.assert_array_equal(got_cur, want_cur)
     np.testing.assert_array_equal(got_off, want_off)
+
+
+def test_a_first_plan_kept_on_the_roadmap_is_the_plan_made_anew():
+    """The second ``Routes`` of the same robots on a roadmap starts from the first plan it
+    kept (``Roadmap.first``): the same state as a plan made on a new roadmap, the same
+    waypoints cycle after cycle, and a run that moved its robots on (and replanned) leaves
+    the kept plan as it was."""
+    s = from_dict(generate.random_swap(60, obstacles=30, seed=4))
+    rad = float(s.radii()[0])
+    kept = route.Roadmap.build(s.world, rad, 0.5)
+    first = route.Routes(kept, s.goals(), s.starts())
+    assert len(kept.first) == 1
+    ref = _drive(first, s)  # moves the first one's robots on: must not reach the kept plan
+    assert first.stats["plans"] > len(first.goals) or first.stats["pulls"] > 0
+    for _ in range(2):
+        again = route.Routes(kept, s.goals(), s.starts())
+        anew = route.Routes(route.Roadmap.build(s.world, rad, 0.5), s.goals(), s.starts())
+        for k in route.FIRST_STATE:
+            a, b = getattr(again, k), getattr(anew, k)
+            if k == "glinks":
+                assert all(np.array_equal(x, y) for p, q in zip(a, b, strict=True)
+                           for x, y in zip(p, q, strict=True))
+            elif isinstance(a, dict):
+                assert a == b, k
+            else:
+                assert np.array_equal(a, b), k
+        got = _drive(again, s)
+        assert all(all(map(np.array_equal, a, b)) for a, b in zip(got, ref, strict=True))
+    # other robots, another plan; only FIRST_PLANS kept
+    for k in range(route.FIRST_PLANS + 3):
+        route.Routes(kept, s.goals()[:1], s.starts()[k:k + 1])
+    assert len(kept.first) == route.FIRST_PLANS

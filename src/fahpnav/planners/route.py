@@ -19,6 +19,7 @@ else a re-plan (appended: storage grows with re-plans, ~0.1 % of robot-cycles).
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 from dataclasses import dataclass, field
@@ -60,6 +61,10 @@ TUBE_CAP = 2.0  # tubes measured by exact tests: at most this many radii of slac
 #: detours average ~5 %), x DETOUR_GROW until found or the ellipse holds all.
 DETOUR0, DETOUR_MIN, DETOUR_GROW = 0.1, 10.0, 3.0
 SHARED = 4  # roadmaps ``Roadmap.shared`` keeps (worlds x radii x margins in use)
+#: First plans a roadmap keeps for the next run of the same robots (``Routes``; reproduce
+#: resets a Sim III planner hundreds of times: 8 ms of its 9-12), and what they keep.
+FIRST_PLANS = 32
+FIRST_STATE = ("glinks", "P", "A", "rem", "tube", "beg", "end", "cur", "blind", "cycle", "stats")
 
 
 class Raster:
@@ -203,6 +208,8 @@ class Roadmap:
     tree: cKDTree = field(repr=False)
     raster: Raster = field(repr=False)
     stats: dict = field(default_factory=dict)
+    #: ``Routes``' first plans on it, by (goals, starts, need): ``Routes.__init__``
+    first: dict = field(default_factory=dict, repr=False, compare=False)
 
     @classmethod
     def build(cls, world, radius: float, margin: float = 1.0, nearest: int = NEAREST):
@@ -293,8 +300,14 @@ class Routes:
         self.slack = rm.rho - self.need  # the tube around roadmap edges
         self.span = float(np.hypot(*np.ptp(rm.points, axis=0))) if len(rm.points) else 0.0
         self.ugoal, self.gid = np.unique(self.goals, axis=0, return_inverse=True)
+        key = starts is not None and (self.goals.tobytes(), self.need,
+                                      np.asarray(starts, float).tobytes())
+        if key in rm.first:  # planned before on this roadmap (no blockers yet): a copy
+            self.__dict__.update({k: copy.copy(v) for k, v in rm.first[key].items()})
+            self.blockers = Blockers(self.need, n, self.__dict__["stats"])
+            return
         r, v, w = rm.connect(self.ugoal, self._need_at(self.ugoal))
-        self.glinks = _group(r, len(self.ugoal), v, w)
+        self.glinks = _group(r, len(self.ugoal), v, w)  # read only
         # per route entry: point, geodesic left, anchor (point before), tube slack
         self.P, self.A = np.zeros((0, 2)), np.zeros((0, 2))
         self.rem: np.ndarray | list = []
@@ -308,6 +321,9 @@ class Routes:
         self.blockers = Blockers(self.need, n, self.stats)
         if starts is not None:
             self._plan(np.arange(n), np.asarray(starts, float).reshape(-1, 2))
+            if len(rm.first) >= FIRST_PLANS:  # the oldest goes
+                del rm.first[next(iter(rm.first))]
+            rm.first[key] = {k: copy.copy(getattr(self, k)) for k in FIRST_STATE}
 
     def set_blockers(self, centers, radii, aware) -> None:
         """Robots parked at their goals (or as stuck) that the routes of the ``aware``
