@@ -287,6 +287,30 @@ def test_registered_and_runs_from_the_cli(cli):
     assert "planner hrvo" in out and "arrived 8/8" in out
 
 
+def test_dense_distances_are_the_per_pair_formulas_bit_for_bit():
+    """``_dense_distances`` (broadcast) gives ``_segment_dist`` and ``_disc_dist`` (each pair
+    gathered, the tree path's) bit for bit: zero-length and tiny segments, points on a
+    segment's end and a disc's centre, across scales."""
+    from fahpnav.planners.navground.geometry import Geometry
+
+    rng = np.random.default_rng(11)
+    for scale in (1e-6, 1.0, 500.0, 1e7):
+        seg = rng.uniform(0, scale, (30, 2, 2))
+        seg[:3, 1] = seg[:3, 0]  # zero length
+        seg[3, 1] = seg[3, 0] + 1e-160
+        centers, radii = rng.uniform(0, scale, (40, 2)), rng.uniform(0, scale / 50, 40)
+        g = Geometry(seg, centers, radii, 10.0)
+        p = rng.uniform(0, scale, (25, 2))
+        p[0], p[1] = seg[5, 1], centers[2]
+        ds, dd = g._dense_distances(p)
+        i, j = np.repeat(np.arange(25), 30), np.tile(np.arange(30), 25)
+        ref_s = g._segment_dist(p[i], j).reshape(25, 30)
+        i, j = np.repeat(np.arange(25), 40), np.tile(np.arange(40), 25)
+        ref_d = g._disc_dist(p[i], j).reshape(25, 40)
+        assert ds.view(np.int64).tolist() == ref_s.view(np.int64).tolist()
+        assert dd.view(np.int64).tolist() == ref_d.view(np.int64).tolist()
+
+
 def test_near_all_k_d_tree_finds_the_same_objects_as_every_pair():
     """Above DENSE_PAIRS the k-d tree path gives every point the same segment and disc
     indices, ascending, as measuring every pair (objects exactly at the reach included: a

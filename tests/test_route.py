@@ -460,7 +460,15 @@ def test_a_first_plan_kept_on_the_roadmap_is_the_plan_made_anew():
                 assert np.array_equal(a, b), k
         got = _drive(again, s)
         assert all(all(map(np.array_equal, a, b)) for a, b in zip(got, ref, strict=True))
-    # other robots, another plan; only FIRST_PLANS kept
+    # the kept plan is what a later Routes starts from (marked, the mark comes back), and
+    # its links to the goals cannot be written through any of them
+    (key,) = kept.first
+    kept.first[key]["stats"]["plans"] = -1
+    assert route.Routes(kept, s.goals(), s.starts()).stats["plans"] == -1
+    with pytest.raises(ValueError, match="read-only"):
+        again.glinks[0][0][:] = 0
+    # other robots, another plan; FIRST_PLANS kept, the oldest dropped
     for k in range(route.FIRST_PLANS + 3):
         route.Routes(kept, s.goals()[:1], s.starts()[k:k + 1])
-    assert len(kept.first) == route.FIRST_PLANS
+    assert len(kept.first) == route.FIRST_PLANS and key not in kept.first
+    assert route.Routes(kept, s.goals(), s.starts()).stats["plans"] >= len(s.goals())

@@ -102,7 +102,7 @@ def test_starts_and_goals_in_the_robots_colours_and_numbered(swap):
     fig = plot_results([swap], ncols=1)
     ax = fig.axes[0]
     colors = style.robot_colors(swap.scenario.n)
-    starts, goals = ax.collections[:2]
+    starts, goals = [c for c in ax.collections if c.get_offsets().size][:2]  # not the map
     assert starts.get_offsets().tolist() == swap.scenario.starts().tolist()
     assert goals.get_offsets().tolist() == swap.scenario.goals().tolist()
     assert np.allclose(starts.get_facecolors()[:, :3], [to_rgb(c) for c in colors])
@@ -352,3 +352,4 @@ def test_the_map_is_drawn_as_one_collection_of_every_obstacle_in_place():
         ext = path.get_extents(coll.get_transform() - ax.transData)  # in data units
         assert np.allclose([ext.x0, ext.y0, ext.x1, ext.y1], o.bbox, atol=1e-6), o
     assert np.allclose(coll.get_facecolor()[0, :3], to_rgb(WORLD_FACE))
+    assert coll.get_zorder() < 2  # under the paths (lines: 2) and the markers

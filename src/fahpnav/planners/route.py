@@ -61,8 +61,7 @@ TUBE_CAP = 2.0  # tubes measured by exact tests: at most this many radii of slac
 #: detours average ~5 %), x DETOUR_GROW until found or the ellipse holds all.
 DETOUR0, DETOUR_MIN, DETOUR_GROW = 0.1, 10.0, 3.0
 SHARED = 4  # roadmaps ``Roadmap.shared`` keeps (worlds x radii x margins in use)
-#: First plans a roadmap keeps for the next run of the same robots (``Routes``; reproduce
-#: resets a Sim III planner hundreds of times: 8 ms of its 9-12), and what they keep.
+#: First plans a roadmap keeps for later runs of the same robots (``Routes``), what they keep.
 FIRST_PLANS = 32
 FIRST_STATE = ("glinks", "P", "A", "rem", "tube", "beg", "end", "cur", "blind", "cycle", "stats")
 
@@ -208,7 +207,7 @@ class Roadmap:
     tree: cKDTree = field(repr=False)
     raster: Raster = field(repr=False)
     stats: dict = field(default_factory=dict)
-    #: ``Routes``' first plans on it, by (goals, starts, need): ``Routes.__init__``
+    #: ``Routes``' first plans on it, by (goals, need, starts): ``Routes.__init__``
     first: dict = field(default_factory=dict, repr=False, compare=False)
 
     @classmethod
@@ -296,7 +295,7 @@ class Routes:
         self.rm = rm = roadmap
         self.goals = np.asarray(goals, float).reshape(-1, 2)
         n = len(self.goals)
-        self.need = min(rm.rho, rm.radius * (1 + QUERY_MARGIN) if need is None else need)
+        self.need = float(min(rm.rho, rm.radius * (1 + QUERY_MARGIN) if need is None else need))
         self.slack = rm.rho - self.need  # the tube around roadmap edges
         self.span = float(np.hypot(*np.ptp(rm.points, axis=0))) if len(rm.points) else 0.0
         self.ugoal, self.gid = np.unique(self.goals, axis=0, return_inverse=True)
@@ -307,7 +306,8 @@ class Routes:
             self.blockers = Blockers(self.need, n, self.__dict__["stats"])
             return
         r, v, w = rm.connect(self.ugoal, self._need_at(self.ugoal))
-        self.glinks = _group(r, len(self.ugoal), v, w)  # read only
+        v.flags.writeable = w.flags.writeable = False  # views of them are shared by first plans
+        self.glinks = _group(r, len(self.ugoal), v, w)
         # per route entry: point, geodesic left, anchor (point before), tube slack
         self.P, self.A = np.zeros((0, 2)), np.zeros((0, 2))
         self.rem: np.ndarray | list = []

@@ -81,8 +81,10 @@ def draw_world(ax, world) -> None:
         else:
             patches.append(PolygonPatch(np.array(o.vertices), closed=True, facecolor=fc,
                                         edgecolor=ec))
-    if patches:  # one artist for the map: a Sim III figure drew 20% faster than patch by patch
-        ax.add_collection(PatchCollection(patches, facecolor=fc, edgecolor=ec), autolim=False)
+    if patches:  # one artist for the map: a Sim III figure drew 20% faster than patch by
+        # patch; mitred corners as the patches had (the same pixels)
+        ax.add_collection(PatchCollection(patches, facecolor=fc, edgecolor=ec,
+                                          joinstyle="miter"), autolim=False)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")

@@ -46,16 +46,20 @@ class Geometry:
                 self._near_tree(p, reach, self._disc_tree, self._disc_dist))
 
     def _near_dense(self, p, reach):
-        """Every (point, object) pair, by the same per-pair distances as the tree path,
-        broadcast (P, objects) instead of gathered pair by pair: the same floating-point
-        operations in the same order (sums of two terms), so the same distances bit for
-        bit (tested), at a third of the cost (the gathers were most of HRVO's glue)."""
+        """Every (point, object) pair, by the same per-pair distances as the tree path."""
+        ds, dd = self._dense_distances(p)
+        return ([np.flatnonzero(row) for row in ds <= reach[:, None]],
+                [np.flatnonzero(row) for row in dd <= reach[:, None]])
+
+    def _dense_distances(self, p):
+        """(P, S) and (P, D): ``_segment_dist`` and ``_disc_dist`` of every pair, broadcast
+        instead of gathered pair by pair: the same floating-point operations in the same
+        order (sums of two terms), so the same distances bit for bit (tested), at a third
+        of the cost (the gathers were most of HRVO's glue)."""
         a, ab, den = self._segment_parts
         t = np.clip(np.sum((p[:, None, :] - a) * ab, axis=2) / den, 0.0, 1.0)
         ds = np.linalg.norm(a + t[:, :, None] * ab - p[:, None, :], axis=2)
-        dd = np.linalg.norm(self.disc_centers - p[:, None, :], axis=2) - self.disc_radii
-        return ([np.flatnonzero(row) for row in ds <= reach[:, None]],
-                [np.flatnonzero(row) for row in dd <= reach[:, None]])
+        return ds, np.linalg.norm(self.disc_centers - p[:, None, :], axis=2) - self.disc_radii
 
     @cached_property
     def _segment_parts(self):
