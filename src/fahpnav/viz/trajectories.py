@@ -82,7 +82,8 @@ def draw_world(ax, world) -> None:
             patches.append(PolygonPatch(np.array(o.vertices), closed=True, facecolor=fc,
                                         edgecolor=ec))
     if patches:  # one artist for the map: a Sim III figure drew 20% faster than patch by
-        # patch; mitred corners as the patches had (the same pixels)
+        # patch; mitred corners as the patches had (the same pixels, but for a rim here and
+        # there a sub-pixel apart: 651 of reproduce's 1.0 M in a Sim III figure)
         ax.add_collection(PatchCollection(patches, facecolor=fc, edgecolor=ec,
                                           joinstyle="miter"), autolim=False)
     ax.set_xlim(x0, x1)
