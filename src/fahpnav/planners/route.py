@@ -299,8 +299,8 @@ class Routes:
         self.slack = rm.rho - self.need  # the tube around roadmap edges
         self.span = float(np.hypot(*np.ptp(rm.points, axis=0))) if len(rm.points) else 0.0
         self.ugoal, self.gid = np.unique(self.goals, axis=0, return_inverse=True)
-        key = starts is not None and (self.goals.tobytes(), self.need,
-                                      np.asarray(starts, float).tobytes())
+        key = None if starts is None else (self.goals.tobytes(), self.need,
+                                           np.asarray(starts, float).tobytes())
         if key in rm.first:  # planned before on this roadmap (no blockers yet): a copy
             self.__dict__.update({k: copy.copy(v) for k, v in rm.first[key].items()})
             self.blockers = Blockers(self.need, n, self.__dict__["stats"])

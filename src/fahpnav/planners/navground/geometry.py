@@ -52,33 +52,31 @@ class Geometry:
                 [np.flatnonzero(row) for row in dd <= reach[:, None]])
 
     def _dense_distances(self, p):
-        """(P, S) and (P, D): ``_segment_dist`` and ``_disc_dist`` of every pair, broadcast
-        instead of gathered pair by pair: the same floating-point operations in the same
-        order (sums of two terms), so the same distances bit for bit (tested), at a third
-        of the cost (the gathers were most of HRVO's glue)."""
+        """(P, S) and (P, D): ``_segment_dist`` and ``_disc_dist`` of every pair, by the
+        same formulas broadcast instead of gathered pair by pair (``_to_segments``,
+        ``_to_discs``): the same floating-point operations in the same order (sums of two
+        terms), so the same distances bit for bit (tested), at a third of the cost (the
+        gathers were most of HRVO's glue)."""
+        q = p[:, None, :]
         a, ab, den = self._segment_parts
-        t = np.clip(np.sum((p[:, None, :] - a) * ab, axis=2) / den, 0.0, 1.0)
-        ds = np.linalg.norm(a + t[:, :, None] * ab - p[:, None, :], axis=2)
-        return ds, np.linalg.norm(self.disc_centers - p[:, None, :], axis=2) - self.disc_radii
+        return (_to_segments(q, a, ab, den),
+                _to_discs(q, self.disc_centers, self.disc_radii))
 
     @cached_property
     def _segment_parts(self):
-        """Each segment's start a, its vector ab and max(|ab|^2, 1e-300) (``_segment_dist``'s
-        per-segment terms)."""
+        """Each segment's start a, its vector ab and max(|ab|^2, 1e-300)."""
         a = self.segments[:, 0]
         ab = self.segments[:, 1] - a
         return a, ab, np.maximum(np.sum(ab * ab, axis=1), 1e-300)
 
     def _segment_dist(self, p, j):
         """The distance from p[k] to segment j[k], per pair (k)."""
-        a, ab = self.segments[j, 0], self.segments[j, 1] - self.segments[j, 0]
-        t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1),
-                                                               1e-300), 0.0, 1.0)
-        return np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+        a, ab, den = self._segment_parts
+        return _to_segments(p, a[j], ab[j], den[j])
 
     def _disc_dist(self, p, j):
         """The distance from p[k] to disc j[k]'s rim (negative inside), per pair (k)."""
-        return np.linalg.norm(self.disc_centers[j] - p, axis=1) - self.disc_radii[j]
+        return _to_discs(p, self.disc_centers[j], self.disc_radii[j])
 
     @cached_property
     def _segment_tree(self):
@@ -113,6 +111,18 @@ class Geometry:
         bounds = np.searchsorted(i[order], np.arange(len(p) + 1))
         js = j[order]
         return [js[bounds[k]:bounds[k + 1]] for k in range(len(p))]
+
+
+def _to_segments(p, a, ab, den):
+    """Distance from points p to segments a -> a + ab (``den``: max(|ab|^2, 1e-300)), on
+    the last axis, broadcasting (pairs, or every point against every segment)."""
+    t = np.clip(np.sum((p - a) * ab, axis=-1) / den, 0.0, 1.0)
+    return np.linalg.norm(a + t[..., None] * ab - p, axis=-1)
+
+
+def _to_discs(p, centers, radii):
+    """Signed distance from points p to discs' rims (negative inside), broadcasting."""
+    return np.linalg.norm(centers - p, axis=-1) - radii
 
 
 def edges(world, circles_as_polygons: bool, circle_sides: int):
