@@ -474,18 +474,33 @@ def test_a_first_plan_kept_on_the_roadmap_is_the_plan_made_anew():
     assert route.Routes(kept, s.goals(), s.starts()).stats["plans"] >= len(s.goals())
 
 
-def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked():
-    """``Blockers.blocked`` by its definition, brute force (every blocker against every
-    segment: closer than need + its radius, relaxed at the ends), whether the segments are
-    asked about together (k-d trees by classes of reach, ``MANY`` or more) or in small
-    batches (one ball query each): short and long segments, blockers on the segments, at
-    their ends and just beyond the limit."""
-    from fahpnav.planners.route_blockers import MANY, Blockers
+def _blocked_by_definition(a, b, c, lim, now, goal):
+    """``Blockers.blocked`` brute force: every blocker against every segment, closer than
+    its limit (need + its radius), relaxed at the ends (numpy's ``seg_dist``)."""
     from fahpnav.planners.route_geometry import seg_dist
 
+    ref = np.zeros(len(a), bool)
+    for k in range(len(a)):
+        d = seg_dist(c, np.repeat(a[k:k + 1], len(c), 0), np.repeat(b[k:k + 1], len(c), 0))
+        lk = lim.copy()
+        for end, relax in ((a[k], now[k]), (b[k], goal[k])):
+            if relax:
+                lk = np.minimum(lk, np.hypot(*(end - c).T) * (1 - 1e-6))
+        ref[k] = (d < lk).any()
+    return ref
+
+
+@pytest.mark.parametrize("far", [False, True])
+def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked(far):
+    """``Blockers.blocked`` by its definition, brute force, whether the segments are asked
+    about together or in small batches: short and long segments, blockers on the segments,
+    at their ends and just beyond the limit, segments beyond the blockers' grid; ``far``: a
+    blocker 10^6 away, so the grid's cells are made coarser than the limit (``GRID_CELLS``)."""
+    from fahpnav.planners.route_blockers import Blockers
+
     rng = np.random.default_rng(3)
-    n = 3 * MANY
-    a = rng.uniform(0, 400, (n, 2))
+    n = 1500
+    a = rng.uniform(-50, 450, (n, 2))
     b = a + rng.normal(0, 1, (n, 2)) * rng.choice([0.5, 5, 40, 150], n)[:, None]
     c = rng.uniform(0, 400, (300, 2))
     radii = rng.uniform(2, 4, 300)
@@ -493,29 +508,32 @@ def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked():
     c[20:40] = b[20:40]  # at an end
     out = b[40:60] - a[40:60]  # beyond an end, just past the limit
     c[40:60] = b[40:60] + out / np.hypot(*out.T)[:, None] * (1.5 + radii[40:60, None] + 1e-9)
+    side = b[60:80] - a[60:80]  # beside a segment's middle, just within and just past it
+    normal = np.c_[-side[:, 1], side[:, 0]] / np.hypot(*side.T)[:, None]
+    c[60:80] = (a[60:80] + b[60:80]) / 2 + normal * (1.5 + radii[60:80, None]
+                                                     + np.tile([-1e-9, 1e-9], 10)[:, None])
+    # beside a relaxed end, within the limit, the segment leaving nearly tangentially: it
+    # comes closer than the end by a relative 5e-9, which the relaxed limit (the end's own
+    # distance times 1 - 1e-6) allows
+    g = radii[100:180, None] * np.array([[0.0, 1.0]])
+    tang = np.array([[10.0, 1e-3]])
+    c[100:140], b[100:140] = a[100:140] + g[:40], a[100:140] + tang
+    c[140:180], a[140:180] = b[140:180] + g[40:], b[140:180] + tang
+    if far:
+        c[80] = (1e6, -1e6)
     bl = Blockers(1.5, n, {})
     bl.set(c, radii, np.ones(n, bool))
     now, goal = rng.random(n) < 0.3, rng.random(n) < 0.3
-    lim = 1.5 + radii[None, :]
-    ref = np.zeros(n, bool)
-    for k in range(n):
-        d = seg_dist(c, np.repeat(a[k:k + 1], len(c), 0), np.repeat(b[k:k + 1], len(c), 0))
-        lk = lim[0].copy()
-        for end, relax in ((a[k], now[k]), (b[k], goal[k])):
-            if relax:
-                lk = np.minimum(lk, np.hypot(*(end - c).T) * (1 - 1e-6))
-        ref[k] = (d < lk).any()
+    now[100:140] = goal[140:180] = True
+    ref = _blocked_by_definition(a, b, c, 1.5 + radii, now, goal)
     assert 0.05 < ref.mean() < 0.95  # not vacuous
     together = bl.blocked(a, b, np.arange(n), now=now, goal=goal)
     apart = np.concatenate([bl.blocked(a[s:s + 100], b[s:s + 100], np.arange(s, min(s + 100, n)),
                                        now=now[s:s + 100], goal=goal[s:s + 100])
                             for s in range(0, n, 100)])
     assert np.array_equal(together, ref) and np.array_equal(apart, ref)
-    # every pair the ball query finds is asked about (a superset, whatever the classes)
-    mid, reach = (a + b) / 2, np.hypot(*(b - a).T) / 2 + 1.5 + radii.max()
-    row, col = bl._candidates(mid, reach)
-    got = set(zip(row.tolist(), col.tolist(), strict=True))
-    hits = bl.tree.query_ball_point(mid, reach)
-    assert {(k, j) for k, h in enumerate(hits) for j in h} <= got
+    lim, lo, h, nx, ny = bl.grid[:5]
+    assert (h > 1e3) == far and nx * ny <= 3 * (4 * len(c) + 4096) + 1
+    assert bl.stats["blocked"] == 2 * ref.sum()
     with pytest.raises(ValueError, match="finite"):
         bl.blocked(np.full((n, 2), np.nan), b, np.arange(n))

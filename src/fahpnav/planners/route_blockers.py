@@ -1,9 +1,10 @@
 """Robots parked at their goals (or as stuck) as obstacles of the route layer.
 
-numpy/scipy (k-d trees, ``core.spatial.near_pairs``). The roadmap (``route.Roadmap``) knows
-only the static map; a robot parked in a gap closes it. Without this a robot whose route
-runs through such a gap drives there, is re-planned round, string-pulls back to the
-free-looking gap, and so on for ever (the 100-robot random swap of seed 1, docs/crowds.md).
+numpy/scipy, and a compiled test over a grid of the blockers (``route_kernels``). The
+roadmap (``route.Roadmap``) knows only the static map; a robot parked in a gap closes it.
+Without this a robot whose route runs through such a gap drives there, is re-planned
+round, string-pulls back to the free-looking gap, and so on for ever (the 100-robot random
+swap of seed 1, docs/crowds.md).
 The roadmap has no vertices round a parked robot, so only robots that have stalled
 (``aware``, chosen by the planner's ``route_parked``) get this: a parked robot in the open
 is passed by the local planner, and routing every robot round them through the map's corners
@@ -16,14 +17,14 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
-from ..core.spatial import near_pairs
-from .route_geometry import seg_dist
+from . import route_kernels
 
-#: ``Blockers._candidates`` asks about this many segments or more by k-d trees, fewer by one
-#: ball query each: the blocked segments are the same either way (tested), only the cost
-#: differs (the trees' set-up outweighs the lists' below a few hundred; a 1,000-robot
-#: warehouse run's tests 1.57 -> 0.90 s), so it is not planner configuration.
-MANY = 512
+#: ``Blockers``' grid of blockers has at most this many cells per blocker (plus
+#: ``GRID_MIN``): its cells are no smaller than the test's reach, larger where the blockers
+#: spread far (one parked robot far off must not make a huge grid). It changes no result
+#: (tested), only the cost, so it is not planner configuration.
+GRID_CELLS = 4
+GRID_MIN = 4096
 
 
 class Blockers:
@@ -34,6 +35,7 @@ class Blockers:
     def __init__(self, need: float, n: int, stats: dict):
         self.need, self.stats = float(need), stats
         self.centers, self.radii, self.tree = np.zeros((0, 2)), np.zeros(0), None
+        self.grid: tuple | None = None
         self.aware = np.zeros(n, dtype=bool)
         stats.setdefault("blocked", 0)
 
@@ -46,6 +48,7 @@ class Blockers:
             return
         self.centers, self.radii = c, np.asarray(radii, float).reshape(-1)
         self.tree = cKDTree(c) if len(c) else None
+        self.grid = None  # built by the first test that needs it (``_grid``)
 
     def any_for(self, who) -> bool:
         """Whether robot ``who`` routes round blockers and there are any."""
@@ -70,50 +73,44 @@ class Blockers:
         if not len(sel):
             return out
         a, b = a[sel], b[sel]
-        now, goal = (np.broadcast_to(x, len(out))[sel] for x in (now, goal))
-        reach = np.hypot(*(b - a).T) / 2 + self.need + float(self.radii.max())
-        row, col = self._candidates((a + b) / 2, reach)
-        if not len(row):
-            return out
-        c, lim = self.centers[col], self.need + self.radii[col]
-        for end, relax in ((a, now), (b, goal)):
-            if relax.any():
-                gap = np.hypot(*(end[row] - c).T) * (1 - 1e-6)
-                lim = np.where(relax[row], np.minimum(lim, gap), lim)
-        out[sel[row[seg_dist(c, a[row], b[row]) < lim]]] = True
+        if not (np.isfinite(a).all() and np.isfinite(b).all()):
+            raise ValueError("route blockers: segments must have finite end points")
+        now, goal = (np.ascontiguousarray(np.broadcast_to(np.asarray(x, bool), len(out))[sel])
+                     for x in (now, goal))
+        hit = route_kernels.segments_blocked(a, b, now, goal, self.centers, *self._grid())
+        out[sel[hit]] = True
         self.stats["blocked"] += int(out.sum())
         return out
 
-    def _candidates(self, mid, reach):
-        """(segment, blocker) pairs with the blocker's centre within the segment's ``reach``
-        (widened by a relative 1e-9) of its midpoint, and some farther: a blocker beyond it
-        cannot come within ``need`` + its radius of the segment, and the exact test
-        (``blocked``) decides each pair, so more pairs change nothing. The widening takes
-        in a blocker on the segment's own line beyond an end at the limit to within
-        rounding, which the exact test may count and the ball query's rounding left out
-        (before 2026-12-24; the runs checked are identical). Many segments: those of like
-        reach (within a factor 2) in one k-d tree query each (``near_pairs``) at their
-        largest; the ball query built a Python list per segment and took 60% of the test,
-        which a stalled robot's search round blockers runs on every edge of an ellipse that
-        grows with the map (13% of a 5,000-robot warehouse run, 1.4% at 1,000;
-        docs/benchmarks.md). Non-finite end points are refused, as the ball query did."""
-        if not (np.isfinite(mid).all() and np.isfinite(reach).all()):
-            raise ValueError("route blockers: segments must have finite end points")
-        wide = reach * (1 + 1e-9)
-        if len(mid) < MANY:  # a few: the ball query's lists cost less than the trees
-            hits = self.tree.query_ball_point(mid, wide)
-            n = np.fromiter(map(len, hits), np.intp, len(mid))
-            if not n.sum():
-                return np.zeros(0, np.intp), np.zeros(0, np.intp)
-            return np.repeat(np.arange(len(mid)), n), np.concatenate(hits).astype(np.intp)
-        cls = np.floor(np.log2(reach / reach.min())).astype(np.intp)
-        rows, cols = [], []
-        for k in np.unique(cls):
-            mine = np.flatnonzero(cls == k)
-            i, j = near_pairs(mid[mine], self.centers, float(wide[mine].max()), self.tree)
-            rows.append(mine[i])
-            cols.append(j)
-        return np.concatenate(rows), np.concatenate(cols)
+    def _grid(self) -> tuple:
+        """The blockers' limits (``need`` + radius) and a grid of them for
+        ``route_kernels.segments_blocked``: cells of side no less than the largest limit
+        (more where the blockers spread far: at most ``GRID_CELLS`` cells a blocker, plus
+        ``GRID_MIN``), each blocker in the cell of its centre. The segment's box is widened
+        by that limit and a relative 1e-9, so that a blocker the exact test counts is not
+        left out by rounding. Before 2026-12-24 (e7baf34, its k-d trees by classes of
+        reach; a ball query per segment before it) the candidate pairs were those within
+        the segment's half length and the limit of its midpoint: a superset as this one,
+        each pair decided by the same test, so the same segments are blocked (tested
+        against brute force). Finding the pairs took 44% of the test and deciding them
+        18%: a stalled robot's search round parked robots runs it on every edge of an
+        ellipse that grows with the map, and one call over its edges now costs x0.24
+        (docs/benchmarks.md)."""
+        if self.grid is None:
+            lim = self.need + self.radii
+            reach = float(lim.max()) * (1 + 1e-9)
+            lo = self.centers.min(axis=0)
+            span = self.centers.max(axis=0) - lo
+            cells = GRID_CELLS * len(lim) + GRID_MIN
+            h = max(reach, float(np.sqrt(span[0] * span[1] / cells)),
+                    float(span.max()) / cells) or 1.0  # 0: one point, no reach
+            nx, ny = (np.floor(span / h).astype(np.intp) + 1).tolist()
+            cell = np.floor((self.centers - lo) / h).astype(np.intp)
+            key = np.minimum(cell[:, 0], nx - 1) * ny + np.minimum(cell[:, 1], ny - 1)
+            order = np.argsort(key, kind="stable").astype(np.intp)
+            start = np.r_[0, np.cumsum(np.bincount(key, minlength=nx * ny))].astype(np.intp)
+            self.grid = (lim, lo, h, nx, ny, start, order, reach)
+        return self.grid
 
     def unblocked(self, sub, pts, who, goal_node: int):
         """The graph ``sub`` (CSR over the points ``pts``) without the edges a blocker

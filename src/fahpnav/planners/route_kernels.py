@@ -1,22 +1,27 @@
-"""Compiled loop (numba) for the route layer's per-cycle query (``route.Routes.waypoints``):
-each robot passes the vertices of its route whose edge tube it is already in, then is
-checked against the tube of the edge it is on.
+"""Compiled loops (numba) for the route layer: the per-cycle query
+(``route.Routes.waypoints``: each robot passes the vertices of its route whose edge tube it
+is already in, then is checked against the tube of the edge it is on), and the test of
+segments against parked robots (``route_blockers.Blockers.blocked``).
 
-The one implementation of that step. It evaluates ``route_geometry.seg_dist``'s
-expressions in the same order (``core.kernels._point_segment``, as the world queries do),
-with no fast-math, so the waypoints are numpy's bit for bit (tests/test_route.py checks it
-against the numpy loop it replaced, kept there as the reference). For one robot numpy's
-per-call overhead was a quarter of a decision: two ``seg_dist`` calls and a dozen index
-operations per round of up to ``ADVANCE`` (docs/benchmarks.md).
+The one implementation of each. They evaluate ``route_geometry.seg_dist``'s expressions in
+the same order (``core.kernels._point_segment``, as the world queries do), with no
+fast-math, so the results are numpy's bit for bit (tests/test_route.py checks the
+waypoints against the numpy loop they replaced, kept there as the reference, and the
+blocked segments against a brute-force numpy definition). For one robot numpy's per-call
+overhead was a quarter of a decision: two ``seg_dist`` calls and a dozen index operations
+per round of up to ``ADVANCE``; the blocked-segment test built lists of candidate pairs
+(docs/benchmarks.md).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from ..core.kernels import _point_segment, entry
+from ..core.kernels import _point_segment, entry, jit
 
-__all__ = ["advance"]
+__all__ = ["advance", "segments_blocked"]
 
 
 @entry
@@ -43,3 +48,53 @@ def advance(p, idx, cur, end, P, A, tube, rounds):  # pragma: no cover - compile
         off[n] = _point_segment(p[i, 0] - A[c, 0], p[i, 1] - A[c, 1], P[c, 0] - A[c, 0],
                                 P[c, 1] - A[c, 1]) > tube[c]
     return off
+
+
+@jit
+def _cells(u0, u1, origin, h, n):  # pragma: no cover - compiled
+    """The first and last of ``n`` cells of side ``h`` from ``origin`` that [u0, u1]
+    meets (first > last: none), clamped as floats before they become integers."""
+    f0 = max(math.floor((u0 - origin) / h), 0.0)
+    f1 = min(math.floor((u1 - origin) / h), n - 1.0)
+    if f0 > f1:
+        return 1, 0
+    return int(f0), int(f1)
+
+
+@entry
+def segments_blocked(a, b, now, goal, centers, lim, lo, h, nx, ny, start, order, reach
+                     ):  # pragma: no cover - compiled
+    """(S,) True where segment a[s] -> b[s] passes some disk j (centre ``centers[j]``)
+    closer than ``lim[j]``, the limit relaxed at an end flagged ``now[s]`` (at a) or
+    ``goal[s]`` (at b) to that end's own distance from the centre times (1 - 1e-6):
+    ``route_blockers.Blockers.blocked``'s test, in ``route_geometry.seg_dist``'s
+    expressions (``_point_segment``). The disks are found in a grid of cells of side
+    ``h`` from ``lo`` (``nx`` by ``ny``; cell ``cx * ny + cy`` holds ``order[start[c]:
+    start[c + 1]]``): those in the cells that the segment's bounding box widened by
+    ``reach`` (no less than every ``lim``) meets, which holds every disk that can count."""
+    out = np.zeros(len(a), dtype=np.bool_)
+    for s in range(len(a)):
+        ax, ay, bx, by = a[s, 0], a[s, 1], b[s, 0], b[s, 1]
+        x0, x1 = _cells(min(ax, bx) - reach, max(ax, bx) + reach, lo[0], h, nx)
+        y0, y1 = _cells(min(ay, by) - reach, max(ay, by) + reach, lo[1], h, ny)
+        hit = False
+        for cx in range(x0, x1 + 1):
+            for cy in range(y0, y1 + 1):
+                c = cx * ny + cy
+                for k in range(start[c], start[c + 1]):
+                    j = order[k]
+                    px, py = centers[j, 0], centers[j, 1]
+                    m = lim[j]
+                    if now[s]:
+                        m = min(m, math.hypot(ax - px, ay - py) * (1 - 1e-6))
+                    if goal[s]:
+                        m = min(m, math.hypot(bx - px, by - py) * (1 - 1e-6))
+                    if _point_segment(px - ax, py - ay, bx - ax, by - ay) < m:
+                        hit = True
+                        break
+                if hit:
+                    break
+            if hit:
+                break
+        out[s] = hit
+    return out
