@@ -532,8 +532,15 @@ def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked(far)
                                        now=now[s:s + 100], goal=goal[s:s + 100])
                             for s in range(0, n, 100)])
     assert np.array_equal(together, ref) and np.array_equal(apart, ref)
+    # one robot's segments (a search's edges), aware or not; half of them not aware
+    one = bl.blocked(a, b, 7, now=now, goal=goal)
+    bl.aware[7] = False
+    assert np.array_equal(one, ref) and not bl.blocked(a, b, 7, now=now, goal=goal).any()
+    bl.aware[::2] = False
+    half = bl.blocked(a, b, np.arange(n), now=now, goal=goal)
+    assert np.array_equal(half, ref & bl.aware)
     lim, lo, h, nx, ny = bl.grid[:5]
     assert (h > 1e3) == far and nx * ny <= 3 * (4 * len(c) + 4096) + 1
-    assert bl.stats["blocked"] == 2 * ref.sum()
+    assert bl.stats["blocked"] == 3 * ref.sum() + (ref & bl.aware).sum()
     with pytest.raises(ValueError, match="finite"):
         bl.blocked(np.full((n, 2), np.nan), b, np.arange(n))

@@ -43,7 +43,7 @@ class Blockers:
         """The parked robots' centres (M, 2) and radii (M,), and which robots (N,) bool
         route round them."""
         self.aware = np.asarray(aware, bool)
-        c = np.asarray(centers, float).reshape(-1, 2)
+        c = np.ascontiguousarray(np.asarray(centers, float).reshape(-1, 2))
         if len(c) == len(self.centers) and np.array_equal(c, self.centers):
             return
         self.centers, self.radii = c, np.asarray(radii, float).reshape(-1)
@@ -69,16 +69,22 @@ class Blockers:
         out = np.zeros(len(a), dtype=bool)
         if self.tree is None or not len(a):
             return out
-        sel = np.flatnonzero(self.aware[np.broadcast_to(who, len(a))])
-        if not len(sel):
-            return out
-        a, b = a[sel], b[sel]
+        if np.ndim(who) == 0:  # one robot's segments (a search's edges): no gathering
+            if not self.aware[who]:
+                return out
+            sel: slice | np.ndarray = slice(None)
+        else:
+            sel = np.flatnonzero(self.aware[np.broadcast_to(who, len(a))])
+            if not len(sel):
+                return out
+            a, b = a[sel], b[sel]
         if not (np.isfinite(a).all() and np.isfinite(b).all()):
             raise ValueError("route blockers: segments must have finite end points")
         now, goal = (np.ascontiguousarray(np.broadcast_to(np.asarray(x, bool), len(out))[sel])
                      for x in (now, goal))
-        hit = route_kernels.segments_blocked(a, b, now, goal, self.centers, *self._grid())
-        out[sel[hit]] = True
+        hit = route_kernels.segments_blocked(np.ascontiguousarray(a), np.ascontiguousarray(b),
+                                             now, goal, self.centers, *self._grid())
+        out[sel] = hit
         self.stats["blocked"] += int(out.sum())
         return out
 
