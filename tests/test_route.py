@@ -490,20 +490,21 @@ def _blocked_by_definition(a, b, c, lim, now, goal):
     return ref
 
 
-@pytest.mark.parametrize("far", [False, True])
-def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked(far):
+@pytest.mark.parametrize("case", ["plain", "far", "mixed"])
+def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked(case):
     """``Blockers.blocked`` by its definition, brute force, whether the segments are asked
     about together or in small batches: short and long segments, blockers on the segments,
     at their ends and just beyond the limit, segments beyond the blockers' grid; ``far``: a
-    blocker 10^6 away, so the grid's cells are made coarser than the limit (``GRID_CELLS``)."""
+    blocker 10^6 away, so the grid's cells are made coarser than the limit (``GRID_CELLS``);
+    ``mixed``: radii from 0.2 to 12, so the grid's reach must be the largest limit."""
     from fahpnav.planners.route_blockers import Blockers
 
     rng = np.random.default_rng(3)
-    n = 1500
+    n, far = 1500, case == "far"
     a = rng.uniform(-50, 450, (n, 2))
     b = a + rng.normal(0, 1, (n, 2)) * rng.choice([0.5, 5, 40, 150], n)[:, None]
     c = rng.uniform(0, 400, (300, 2))
-    radii = rng.uniform(2, 4, 300)
+    radii = rng.choice([0.2, 3.0, 12.0], 300) if case == "mixed" else rng.uniform(2, 4, 300)
     c[:20] = (a[:20] + b[:20]) / 2  # on a segment
     c[20:40] = b[20:40]  # at an end
     out = b[40:60] - a[40:60]  # beyond an end, just past the limit
@@ -544,3 +545,31 @@ def test_blocked_segments_are_those_a_blocker_comes_near_however_many_asked(far)
     assert bl.stats["blocked"] == 3 * ref.sum() + (ref & bl.aware).sum()
     with pytest.raises(ValueError, match="finite"):
         bl.blocked(np.full((n, 2), np.nan), b, np.arange(n))
+
+
+def test_blocked_segments_far_off_long_or_with_bad_radii():
+    """Segments far beyond the blockers' grid (a box edge 10^19 away) and segments 10^7
+    limits long (whose distances round by more than a relative 1e-9 of the limit) are
+    still tested against every blocker that counts (the review's counter-examples of the
+    first grid); radii and need must be finite (an infinite radius emptied the scan)."""
+    from fahpnav.planners.route_blockers import Blockers
+
+    cases = [  # (need, radius, blocker, a, b)
+        (1.5, 2.0, (0.0, 0.0), (0.0, 1.0), (4e19, 1.0)),
+        (1e-13, 0.0, (0.0, 0.0), (-1e7, 1e-14), (1e7, 1e-14)),
+        (1.5, 2.4140537532301907, (28763113.19993427, 0.0), (-35496584.997401126, 0.0),
+         (28763109.28588051, 0.0)),
+    ]
+    for need, r, c, a, b in cases:
+        bl = Blockers(need, 1, {})
+        bl.set(np.array([c]), np.array([r]), np.ones(1, bool))
+        a2, b2 = np.array([a]), np.array([b])
+        ref = _blocked_by_definition(a2, b2, np.array([c]), np.array([need + r]),
+                                     [False], [False])
+        assert ref[0]  # each of them is blocked by the definition
+        assert np.array_equal(bl.blocked(a2, b2, 0, now=False), ref)
+    bl = Blockers(1.5, 1, {})
+    with pytest.raises(ValueError, match="finite"):
+        bl.set(np.zeros((1, 2)), np.array([np.inf]), np.ones(1, bool))
+    with pytest.raises(ValueError, match="finite"):
+        Blockers(np.nan, 1, {})

@@ -19,12 +19,19 @@ from scipy.spatial import cKDTree
 
 from . import route_kernels
 
-#: ``Blockers``' grid of blockers has at most this many cells per blocker (plus
-#: ``GRID_MIN``): its cells are no smaller than the test's reach, larger where the blockers
-#: spread far (one parked robot far off must not make a huge grid). It changes no result
-#: (tested), only the cost, so it is not planner configuration.
+#: ``Blockers``' grid of blockers has about this many cells per blocker (plus
+#: ``GRID_MIN``; the cells cut at its edges aside, at most three times that): its cells
+#: are no smaller than the test's reach, larger where the blockers spread far (one parked
+#: robot far off must not make a huge grid). It changes no result (tested), only the cost,
+#: so it is not planner configuration.
 GRID_CELLS = 4
 GRID_MIN = 4096
+
+
+def _plain(x: np.ndarray) -> np.ndarray:
+    """``x`` if C-contiguous and writeable, else a copy that is: a read-only or strided
+    array is another type to numba, compiled anew (the kernel's arguments)."""
+    return x if x.flags.c_contiguous and x.flags.writeable else np.array(x)
 
 
 class Blockers:
@@ -34,6 +41,8 @@ class Blockers:
 
     def __init__(self, need: float, n: int, stats: dict):
         self.need, self.stats = float(need), stats
+        if not np.isfinite(self.need):
+            raise ValueError(f"route blockers: need must be finite, got {need!r}")
         self.centers, self.radii, self.tree = np.zeros((0, 2)), np.zeros(0), None
         self.grid: tuple | None = None
         self.aware = np.zeros(n, dtype=bool)
@@ -43,10 +52,13 @@ class Blockers:
         """The parked robots' centres (M, 2) and radii (M,), and which robots (N,) bool
         route round them."""
         self.aware = np.asarray(aware, bool)
-        c = np.ascontiguousarray(np.asarray(centers, float).reshape(-1, 2))
-        if len(c) == len(self.centers) and np.array_equal(c, self.centers):
+        c = _plain(np.asarray(centers, float).reshape(-1, 2))
+        r = _plain(np.asarray(radii, float).reshape(-1))
+        if np.array_equal(c, self.centers) and np.array_equal(r, self.radii):
             return
-        self.centers, self.radii = c, np.asarray(radii, float).reshape(-1)
+        if not np.isfinite(r).all():  # as cKDTree refuses non-finite centres
+            raise ValueError("route blockers: radii must be finite")
+        self.centers, self.radii = c, r
         self.tree = cKDTree(c) if len(c) else None
         self.grid = None  # built by the first test that needs it (``_grid``)
 
@@ -80,10 +92,10 @@ class Blockers:
             a, b = a[sel], b[sel]
         if not (np.isfinite(a).all() and np.isfinite(b).all()):
             raise ValueError("route blockers: segments must have finite end points")
-        now, goal = (np.ascontiguousarray(np.broadcast_to(np.asarray(x, bool), len(out))[sel])
+        now, goal = (np.array(np.broadcast_to(np.asarray(x, bool), len(out))[sel])
                      for x in (now, goal))
-        hit = route_kernels.segments_blocked(np.ascontiguousarray(a), np.ascontiguousarray(b),
-                                             now, goal, self.centers, *self._grid())
+        hit = route_kernels.segments_blocked(_plain(a), _plain(b), now, goal, self.centers,
+                                             *self._grid())
         out[sel] = hit
         self.stats["blocked"] += int(out.sum())
         return out
@@ -91,9 +103,9 @@ class Blockers:
     def _grid(self) -> tuple:
         """The blockers' limits (``need`` + radius) and a grid of them for
         ``route_kernels.segments_blocked``: cells of side no less than the largest limit
-        (more where the blockers spread far: at most ``GRID_CELLS`` cells a blocker, plus
-        ``GRID_MIN``), each blocker in the cell of its centre. The segment's box is widened
-        by that limit and a relative 1e-9, so that a blocker the exact test counts is not
+        (more where the blockers spread far: ``GRID_CELLS``), each blocker in the cell of
+        its centre. The segment's box is widened by that limit and a relative 1e-9, and by
+        1e-9 of the segment's coordinates, so that a blocker the exact test counts is not
         left out by rounding. Before 2026-12-24 (e7baf34, its k-d trees by classes of
         reach; a ball query per segment before it) the candidate pairs were those within
         the segment's half length and the limit of its midpoint: a superset as this one,

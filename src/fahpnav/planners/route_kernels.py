@@ -53,12 +53,14 @@ def advance(p, idx, cur, end, P, A, tube, rounds):  # pragma: no cover - compile
 @jit
 def _cells(u0, u1, origin, h, n):  # pragma: no cover - compiled
     """The first and last of ``n`` cells of side ``h`` from ``origin`` that [u0, u1]
-    meets (first > last: none), clamped as floats before they become integers."""
-    f0 = max(math.floor((u0 - origin) / h), 0.0)
-    f1 = min(math.floor((u1 - origin) / h), n - 1.0)
-    if f0 > f1:
+    meets (first > last: none). The quotients are clamped to the grid as floats before
+    they become integers: a float beyond int64's range has no integer (numba's floor gave
+    one, and an edge 2 ** 63 cells off emptied the scan)."""
+    q0 = (u0 - origin) / h
+    q1 = (u1 - origin) / h
+    if not (q1 >= 0.0 and q0 < n):  # beyond the grid
         return 1, 0
-    return int(f0), int(f1)
+    return int(math.floor(max(q0, 0.0))), int(math.floor(min(q1, n - 1.0)))
 
 
 @entry
@@ -70,13 +72,16 @@ def segments_blocked(a, b, now, goal, centers, lim, lo, h, nx, ny, start, order,
     ``route_blockers.Blockers.blocked``'s test, in ``route_geometry.seg_dist``'s
     expressions (``_point_segment``). The disks are found in a grid of cells of side
     ``h`` from ``lo`` (``nx`` by ``ny``; cell ``cx * ny + cy`` holds ``order[start[c]:
-    start[c + 1]]``): those in the cells that the segment's bounding box widened by
-    ``reach`` (no less than every ``lim``) meets, which holds every disk that can count."""
+    start[c + 1]]``): those in the cells that the segment's bounding box meets, widened
+    by ``reach`` (no less than every ``lim``) and by 1e-9 of the segment's largest
+    coordinate (the distance's rounding grows with the coordinates: a segment 10 ** 7 limits
+    long counted a disk just beyond the limit), which holds every disk that can count."""
     out = np.zeros(len(a), dtype=np.bool_)
     for s in range(len(a)):
         ax, ay, bx, by = a[s, 0], a[s, 1], b[s, 0], b[s, 1]
-        x0, x1 = _cells(min(ax, bx) - reach, max(ax, bx) + reach, lo[0], h, nx)
-        y0, y1 = _cells(min(ay, by) - reach, max(ay, by) + reach, lo[1], h, ny)
+        w = reach + 1e-9 * max(abs(ax), abs(ay), abs(bx), abs(by))
+        x0, x1 = _cells(min(ax, bx) - w, max(ax, bx) + w, lo[0], h, nx)
+        y0, y1 = _cells(min(ay, by) - w, max(ay, by) + w, lo[1], h, ny)
         hit = False
         for cx in range(x0, x1 + 1):
             for cy in range(y0, y1 + 1):
