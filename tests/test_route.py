@@ -572,4 +572,7 @@ def test_blocked_segments_far_off_long_or_with_bad_radii():
     with pytest.raises(ValueError, match="finite"):
         bl.set(np.zeros((1, 2)), np.array([np.inf]), np.ones(1, bool))
     with pytest.raises(ValueError, match="finite"):
+        bl.set(np.array([[np.nan, 0.0]]), np.ones(1), np.ones(1, bool))
+    assert bl.tree is None and not len(bl.centers)  # nothing of a refused set is kept
+    with pytest.raises(ValueError, match="finite"):
         Blockers(np.nan, 1, {})

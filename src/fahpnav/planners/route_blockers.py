@@ -56,8 +56,8 @@ class Blockers:
         r = _plain(np.asarray(radii, float).reshape(-1))
         if np.array_equal(c, self.centers) and np.array_equal(r, self.radii):
             return
-        if not np.isfinite(r).all():  # as cKDTree refuses non-finite centres
-            raise ValueError("route blockers: radii must be finite")
+        if not (np.isfinite(c).all() and np.isfinite(r).all()):  # before any is kept
+            raise ValueError("route blockers: centres and radii must be finite")
         self.centers, self.radii = c, r
         self.tree = cKDTree(c) if len(c) else None
         self.grid = None  # built by the first test that needs it (``_grid``)
@@ -112,8 +112,8 @@ class Blockers:
         each pair decided by the same test, so the same segments are blocked (tested
         against brute force). Finding the pairs took 44% of the test and deciding them
         18%: a stalled robot's search round parked robots runs it on every edge of an
-        ellipse that grows with the map, and one call over its edges now costs x0.24
-        (docs/benchmarks.md)."""
+        ellipse that grows with the map, and one call over its edges now costs x0.16-0.24
+        (recorded searches at 5,000 and 1,000 robots; docs/benchmarks.md)."""
         if self.grid is None:
             lim = self.need + self.radii
             reach = float(lim.max()) * (1 + 1e-9)
