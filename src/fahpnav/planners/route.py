@@ -431,7 +431,7 @@ class Routes:
                if len(idx) else np.zeros(0, bool))
         c = self.cur[idx]
         due = ((idx + self.cycle) % PERIOD == 0) & ~off
-        if self.blockers.tree is not None and due.any():  # a robot parked across the way since
+        if self.blockers.present and due.any():  # a robot parked across the way since
             off[due] = self.blockers.blocked(p[idx[due]], self.P[c[due]], idx[due],
                                              goal=c[due] == self.end[idx[due]] - 1)
         pull = due & (c + 1 < self.end[idx]) & ~off
@@ -473,7 +473,7 @@ class Routes:
             sl[x] = np.where(clear >= nd * (1 - VIS_RTOL), np.maximum(clear - self.need, 0),
                              -np.inf)
         ok = np.isfinite(sl)
-        if self.blockers.tree is not None and ok.any():
+        if self.blockers.present and ok.any():
             ok[ok] = ~self.blockers.blocked(p[robots[ok]], self.P[e[ok]], robots[ok],
                                             goal=e[ok] == self.end[robots[ok]] - 1)
         self.cur[robots[ok]], self.A[e[ok]] = e[ok], p[robots[ok]]

@@ -43,7 +43,8 @@ class Blockers:
         self.need, self.stats = float(need), stats
         if not np.isfinite(self.need):
             raise ValueError(f"route blockers: need must be finite, got {need!r}")
-        self.centers, self.radii, self.tree = np.zeros((0, 2)), np.zeros(0), None
+        self.centers, self.radii = np.zeros((0, 2)), np.zeros(0)
+        self.tree: cKDTree | None = None
         self.grid: tuple | None = None
         self.aware = np.zeros(n, dtype=bool)
         stats.setdefault("blocked", 0)
@@ -59,16 +60,25 @@ class Blockers:
         if not (np.isfinite(c).all() and np.isfinite(r).all()):  # before any is kept
             raise ValueError("route blockers: centres and radii must be finite")
         self.centers, self.radii = c, r
-        self.tree = cKDTree(c) if len(c) else None
-        self.grid = None  # built by the first test that needs it (``_grid``)
+        self.tree = self.grid = None  # built by the first query that needs them (the
+        # blockers move every cycle, searches round them are rare: ``near``, ``_grid``)
+
+    @property
+    def present(self) -> bool:
+        """Whether there are any blockers."""
+        return len(self.centers) > 0
 
     def any_for(self, who) -> bool:
         """Whether robot ``who`` routes round blockers and there are any."""
-        return self.tree is not None and bool(self.aware[who])
+        return self.present and bool(self.aware[who])
 
     def near(self, center, radius: float) -> bool:
         """Whether a blocker lies within ``radius`` (plus ``need`` and its own radius)."""
-        return self.tree is not None and bool(self.tree.query_ball_point(
+        if not self.present:
+            return False
+        if self.tree is None:
+            self.tree = cKDTree(self.centers)
+        return bool(self.tree.query_ball_point(
             center, radius + self.need + float(self.radii.max()), return_length=True))
 
     def blocked(self, a, b, who, now=True, goal=False) -> np.ndarray:
@@ -79,7 +89,7 @@ class Blockers:
         neighbour is (goals need only be R_i + R_j apart)."""
         a, b = np.asarray(a, float).reshape(-1, 2), np.asarray(b, float).reshape(-1, 2)
         out = np.zeros(len(a), dtype=bool)
-        if self.tree is None or not len(a):
+        if not self.present or not len(a):
             return out
         if np.ndim(who) == 0:  # one robot's segments (a search's edges): no gathering
             if not self.aware[who]:

@@ -82,24 +82,27 @@ def segments_blocked(a, b, now, goal, centers, lim, lo, h, nx, ny, start, order,
         w = reach + 1e-9 * max(abs(ax), abs(ay), abs(bx), abs(by))
         x0, x1 = _cells(min(ax, bx) - w, max(ax, bx) + w, lo[0], h, nx)
         y0, y1 = _cells(min(ay, by) - w, max(ay, by) + w, lo[1], h, ny)
-        hit = False
-        for cx in range(x0, x1 + 1):
-            for cy in range(y0, y1 + 1):
-                c = cx * ny + cy
-                for k in range(start[c], start[c + 1]):
-                    j = order[k]
-                    px, py = centers[j, 0], centers[j, 1]
-                    m = lim[j]
-                    if now[s]:
-                        m = min(m, math.hypot(ax - px, ay - py) * (1 - 1e-6))
-                    if goal[s]:
-                        m = min(m, math.hypot(bx - px, by - py) * (1 - 1e-6))
-                    if _point_segment(px - ax, py - ay, bx - ax, by - ay) < m:
-                        hit = True
-                        break
-                if hit:
-                    break
-            if hit:
-                break
-        out[s] = hit
+        out[s] = _segment_blocked(ax, ay, bx, by, now[s], goal[s], centers, lim, ny, start,
+                                  order, x0, x1, y0, y1)
     return out
+
+
+@jit
+def _segment_blocked(ax, ay, bx, by, now, goal, centers, lim, ny, start, order, x0, x1, y0,
+                     y1):  # pragma: no cover - compiled
+    """``segments_blocked`` for one segment a -> b over the cells x0..x1, y0..y1: whether a
+    disk in them comes closer than its (relaxed) limit."""
+    for cx in range(x0, x1 + 1):
+        for cy in range(y0, y1 + 1):
+            c = cx * ny + cy
+            for k in range(start[c], start[c + 1]):
+                j = order[k]
+                px, py = centers[j, 0], centers[j, 1]
+                m = lim[j]
+                if now:
+                    m = min(m, math.hypot(ax - px, ay - py) * (1 - 1e-6))
+                if goal:
+                    m = min(m, math.hypot(bx - px, by - py) * (1 - 1e-6))
+                if _point_segment(px - ax, py - ay, bx - ax, by - ay) < m:
+                    return True
+    return False
