@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from benchmark_module import load
 from test_game import dense_swap, outcome, random_game, recorded_ring
 
 from fahpnav.core.game import (
@@ -23,6 +24,9 @@ from fahpnav.core.game import (
     solve,
     solve_brute_force,
 )
+from fahpnav.core.game.dfs import dfs_sum
+
+REFERENCE = load("dfs_reference")  # every bound recomputed at every node
 
 COMPILED = Limits(enumerate_limit=0)
 PYTHON = replace(COMPILED, dfs_node_limit=0)
@@ -70,6 +74,49 @@ def test_compiled_and_python_searches_agree_on_twelve_robots(make):
     assert solve(g, limits=replace(COMPILED, dfs_cache_bits=1)).choice == fast.choice
     for rule in RULES:  # nash-bargaining's and nash-loss's sum searches too
         assert solve(g, rule, COMPILED).choice == solve(g, rule, PYTHON).choice
+
+
+def sparse_arrays(rng: np.random.Generator, n: int):
+    """``dfs_sum``'s inputs for a random game of n robots: a sparse neighbour graph (a crowd's
+    jam, most robots meeting a few), up to 12 strategies each (padded where fewer), a few
+    not allowed, losses from a few values (ties), pairs compatible with probability 0.5
+    to 0.95; in most games each robot's last strategy is compatible with everything (in
+    the others some games have no compatible choice)."""
+    size = rng.integers(2, 13, n)
+    s = int(size.max())
+    q = rng.integers(0, 4, (n, s)) * rng.integers(1, 4)
+    allowed = np.zeros((n, s), bool)
+    for r in range(n):
+        allowed[r, :size[r]] = rng.random(size[r]) < 0.9
+        allowed[r, size[r] - 1] = True
+    edge = rng.uniform(1.5, 5.0) / n
+    pairs = [(i, j) for i, j in itertools.combinations(range(n), 2) if rng.random() < edge]
+    pairs = pairs or [(0, n - 1)]
+    comp = rng.random((len(pairs), s, s)) < rng.uniform(0.5, 0.95)
+    if rng.random() < 0.7:
+        for p, (i, j) in enumerate(pairs):
+            comp[p, size[i] - 1, :] = comp[p, :, size[j] - 1] = True
+    pi, pj = (np.array(c, np.int64) for c in zip(*pairs, strict=True))
+    return q.astype(np.int64), size.astype(np.int64), allowed, pi, pj, comp
+
+
+@pytest.mark.parametrize("bits", [1, 14])
+def test_incremental_bounds_search_exactly_the_reference_nodes(bits):
+    """``dfs_sum`` keeps its bounds from the parent's (the narrowed levels only, a pair's
+    value kept where its best two values are left); the reference recomputes every bound
+    at every node. Equal bounds cut the same nodes: so the same choice, status and node
+    count, exact or stopped by the budget, on sparse games of 6 to 24 robots (the last
+    level alone in a pair or not, neighbours narrowed singly or both of a pair)."""
+    rng = np.random.default_rng(404 + bits)
+    statuses = set()
+    for _ in range(120):
+        args = sparse_arrays(rng, int(rng.integers(6, 25)))
+        for limit in (40, 3000):
+            got = dfs_sum(*args, limit, bits)
+            want = REFERENCE.dfs_sum_reference(*args, limit, bits)
+            assert got[1:] == want[1:] and np.array_equal(got[0], want[0])
+            statuses.add(int(got[1]))
+    assert statuses == {0, 1, 2}  # exact, infeasible and budget-stopped searches all met
 
 
 def test_compiled_budget_returns_its_best_choice():

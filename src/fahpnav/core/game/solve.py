@@ -132,15 +132,20 @@ def _compiled(game: Game, allowed: list[np.ndarray], qz: _Quantised, limits: Lim
     if s > 63:
         return None
     n = game.n
-    q = np.zeros((n, s), np.int64)
-    ok = np.zeros((n, s), bool)
-    for r, (k, qr, a) in enumerate(zip(sizes, qz.q, allowed, strict=True)):
-        q[r, :k] = qr
-        ok[r, :k] = a
     pairs = np.array(list(game.compatible), np.int64).reshape(-1, 2)
-    comp = np.zeros((len(pairs), s, s), bool)
-    for p, ((i, j), c) in enumerate(game.compatible.items()):
-        comp[p, :sizes[i], :sizes[j]] = c
+    if min(sizes) == s:  # the usual game: as many strategies each, arrays stacked at once
+        q = np.array(qz.q, np.int64).reshape(n, s)
+        ok = np.array(allowed, bool).reshape(n, s)
+        comp = np.array(list(game.compatible.values()), bool).reshape(len(pairs), s, s)
+    else:  # padded to the most strategies
+        q = np.zeros((n, s), np.int64)
+        ok = np.zeros((n, s), bool)
+        for r, (k, qr, a) in enumerate(zip(sizes, qz.q, allowed, strict=True)):
+            q[r, :k] = qr
+            ok[r, :k] = a
+        comp = np.zeros((len(pairs), s, s), bool)
+        for p, ((i, j), c) in enumerate(game.compatible.items()):
+            comp[p, :sizes[i], :sizes[j]] = c
     choice, status, nodes = _dfs_module().dfs_sum(
         q, np.asarray(sizes, np.int64), ok, pairs[:, 0].copy(), pairs[:, 1].copy(), comp,
         limits.dfs_node_limit, limits.dfs_cache_bits)
