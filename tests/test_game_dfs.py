@@ -26,7 +26,7 @@ from fahpnav.core.game import (
 )
 from fahpnav.core.game.dfs import dfs_sum
 
-REFERENCE = load("dfs_reference")  # every bound recomputed at every node
+REFERENCE = load("dfs_reference")  # the search at 81e4006, before its bounds were incremental
 
 COMPILED = Limits(enumerate_limit=0)
 PYTHON = replace(COMPILED, dfs_node_limit=0)
@@ -78,39 +78,43 @@ def test_compiled_and_python_searches_agree_on_twelve_robots(make):
 
 def sparse_arrays(rng: np.random.Generator, n: int):
     """``dfs_sum``'s inputs for a random game of n robots: a sparse neighbour graph (a crowd's
-    jam, most robots meeting a few), up to 12 strategies each (padded where fewer), a few
-    not allowed, losses from a few values (ties), pairs compatible with probability 0.5
-    to 0.95; in most games each robot's last strategy is compatible with everything (in
-    the others some games have no compatible choice)."""
-    size = rng.integers(2, 13, n)
+    jam, most robots meeting a few; sometimes none), up to 12 strategies each (up to 63 in
+    one game of ten; padded where fewer), a few not allowed, losses from a few values
+    (ties), pairs compatible with probability 0.5 to 0.95; in most games each robot's last
+    strategy is allowed and compatible with everything (in the others some games have no
+    compatible choice)."""
+    size = rng.integers(2, 64 if rng.random() < 0.1 else 13, n)
     s = int(size.max())
     q = rng.integers(0, 4, (n, s)) * rng.integers(1, 4)
+    hold = rng.random() < 0.7
     allowed = np.zeros((n, s), bool)
     for r in range(n):
         allowed[r, :size[r]] = rng.random(size[r]) < 0.9
-        allowed[r, size[r] - 1] = True
-    edge = rng.uniform(1.5, 5.0) / n
+        allowed[r, size[r] - 1] |= hold
+    edge = rng.uniform(0.0, 5.0) / n
     pairs = [(i, j) for i, j in itertools.combinations(range(n), 2) if rng.random() < edge]
-    pairs = pairs or [(0, n - 1)]
     comp = rng.random((len(pairs), s, s)) < rng.uniform(0.5, 0.95)
-    if rng.random() < 0.7:
+    if hold:
         for p, (i, j) in enumerate(pairs):
             comp[p, size[i] - 1, :] = comp[p, :, size[j] - 1] = True
-    pi, pj = (np.array(c, np.int64) for c in zip(*pairs, strict=True))
+    pi = np.array([i for i, _ in pairs], np.int64)
+    pj = np.array([j for _, j in pairs], np.int64)
     return q.astype(np.int64), size.astype(np.int64), allowed, pi, pj, comp
 
 
 @pytest.mark.parametrize("bits", [1, 14])
-def test_incremental_bounds_search_exactly_the_reference_nodes(bits):
+def test_search_visits_exactly_the_nodes_of_the_search_before_it(bits):
     """``dfs_sum`` keeps its bounds from the parent's (the narrowed levels only, a pair's
-    value kept where its best two values are left); the reference recomputes every bound
-    at every node. Equal bounds cut the same nodes: so the same choice, status and node
-    count, exact or stopped by the budget, on sparse games of 6 to 24 robots (the last
-    level alone in a pair or not, neighbours narrowed singly or both of a pair)."""
+    value kept where its best two values are left) and builds its levels with vector
+    loops; the reference is the search before that (81e4006's code, its own setup, every
+    bound recomputed at every node). The same levels and equal bounds cut the same nodes:
+    so the same choice, status and node count, exact, infeasible or stopped by the budget,
+    on sparse games of 2 to 24 robots (the last level alone in a pair or not, neighbours
+    narrowed singly or both of a pair, no pairs at all, 63 strategies)."""
     rng = np.random.default_rng(404 + bits)
     statuses = set()
-    for _ in range(120):
-        args = sparse_arrays(rng, int(rng.integers(6, 25)))
+    for _ in range(150):
+        args = sparse_arrays(rng, int(rng.integers(2, 25)))
         for limit in (40, 3000):
             got = dfs_sum(*args, limit, bits)
             want = REFERENCE.dfs_sum_reference(*args, limit, bits)

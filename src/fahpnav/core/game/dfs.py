@@ -13,9 +13,10 @@ one bit mask: at most 63):
   its parent's bounds rather than recomputing them: only a level's later neighbours are
   narrowed, so only their smallest losses and the pairs that hold them can change, and a
   pair's value stays where its best two values are left (on the games of whole runs the
-  search took 0.71-0.73 of its time before, the same nodes; docs/benchmarks.md, "The game
-  search's bounds kept incrementally"; ``benchmarks/dfs_reference.py`` recomputes every
-  bound, and ``tests/test_game_dfs.py`` checks the two visit the same nodes);
+  search takes 0.71-0.80 of 81e4006's time, the same nodes: ``benchmarks/bench_dfs.py``,
+  docs/benchmarks.md, "The game search's bounds kept incrementally";
+  ``benchmarks/dfs_reference.py`` recomputes every bound, and ``tests/test_game_dfs.py``
+  checks that the two visit the same nodes);
 * a cache of the sub-problems met, keyed by depth and remaining domains (which determine
   the sub-problem), holding a proven lower bound on their completions' sum of losses;
   lossy (``_slot``: a full slot is overwritten; keys are compared in full, so an entry is
