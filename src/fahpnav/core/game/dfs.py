@@ -316,7 +316,8 @@ def dfs_sum(q, size, allowed, pi, pj, comp, node_limit, cache_bits):  # pragma: 
     padding), ``allowed`` (n, S) bool, ``pi, pj`` (P,) robot pairs with ``comp`` (P, S, S)
     bool, True = compatible. Returns (choice (n,), status, nodes): status 0 with the exact
     optimum, 1 with no compatible choice (choice -1), 2 if the node budget ran out first
-    (the best compatible choice met, or -1 if none).
+    (the best compatible choice met, or -1 if none). The sum of every robot's largest loss
+    must fit an int64 (``solve``'s quantised losses are at most about 2e12 each).
     """
     n = len(size)
     s = q.shape[1]
