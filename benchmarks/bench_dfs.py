@@ -4,9 +4,10 @@ of the same games, alternating passes in one process.
 A whole fahp-cgt run on a generated scene (seed 0) with every ``dfs_sum`` call recorded
 (its inputs; the run is the planner's own), then the recorded games searched again by
 ``dfs_sum`` and by the other: by default ``dfs_reference.py`` (81e4006's search, before
-its bounds were kept incrementally, compiled as a loaded file); with ``--against FILE``, the
-``dfs.py`` of another checkout (e.g. a ``git worktree`` of an earlier commit). Reports whether every game's choice, status
-and node count agree, and each search's median time over the passes.
+its bounds were kept incrementally, compiled as a loaded file); with ``--against FILE``,
+the ``dfs.py`` of another checkout (e.g. a ``git worktree`` of an earlier commit). Reports
+whether every game's choice, status and node count agree, and each search's median time
+over the passes.
 
     python benchmarks/bench_dfs.py [--scene random-swap] [--robots 2000] [--min-robots 12]
         [--passes 5] [--against ../old/src/fahpnav/core/game/dfs.py]
