@@ -85,3 +85,25 @@ def test_position_noise_scale():
     est = noisy_positions(p, np.full(20000, 10.0), 0.03, rng)
     assert est.std() == pytest.approx(0.3, rel=0.05)  # 3% of a 10-unit step per axis
     np.testing.assert_array_equal(noisy_positions(p, np.ones(20000), 0.0, None), p)
+
+
+@pytest.mark.parametrize("n", [3, 400])  # 400 robots: the k-d tree paths (world and disks)
+def test_scan_with_the_callers_directions_is_the_same_scan(n):
+    """A decision computes its rays' directions once and hands them to the scan (world and
+    robots) and to the candidates: the readings are those the scan computes itself, bit
+    for bit, on the all-pairs and the near paths; a wrong shape is refused."""
+    from fahpnav.core.geometry import _directions
+
+    world, rng = _scene(n)
+    pos = rng.uniform(5, 195, (n, 2))
+    ang = ray_angles(rng.uniform(-np.pi, np.pi, n), 13, np.pi)
+    radii = np.full(n, 2.0)
+    kw = dict(others=pos, radii=radii, exclude=np.arange(n), sigma=0.03)
+    own = scan(world, pos, ang, 40.0, rng=np.random.default_rng(3), **kw)
+    given = scan(world, pos, ang, 40.0, rng=np.random.default_rng(3),
+                 dirs=_directions(ang, n), **kw)
+    np.testing.assert_array_equal(own, given)
+    assert np.isfinite(own).any() and np.isinf(own).any()
+    with pytest.raises(ValueError, match="dirs must have shape"):
+        scan(world, pos, ang, 40.0, rng=np.random.default_rng(3),
+             dirs=_directions(ang, n)[:, :, :1], **kw)

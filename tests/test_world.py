@@ -397,3 +397,23 @@ def test_queries_within_reach_match_all_pairs(monkeypatch, seed):
     for f, n in zip(full[2:], near[2:], strict=True):
         np.testing.assert_array_equal(n, f)
         assert np.isfinite(f).mean() > 0.2 and np.isinf(f).any()
+
+
+def test_norms_are_numpys_bit_for_bit():
+    """``geometry.norms`` replaces ``np.linalg.norm(v, axis=-1)`` in the simulator's and the
+    planners' hot paths: the same bits (NaN's too), over magnitudes from subnormal to
+    overflowing, zeros of both signs and infinities; any rank."""
+    from fahpnav.core.geometry import norms
+
+    rng = np.random.default_rng(5)
+    for scale in (1e-310, 1e-8, 1.0, 1e8, 1e160):
+        v = rng.normal(size=(20_000, 2)) * scale
+        v[::97] = np.inf
+        v[::89, 1] = np.nan
+        v[::83, 0] = -0.0
+        v[::79] = 0.0
+        with np.errstate(over="ignore"):
+            ref, got = np.linalg.norm(v, axis=1), norms(v)
+        assert (ref.view(np.int64) == got.view(np.int64)).all()
+    w = rng.normal(size=(4, 33, 2))
+    assert (np.linalg.norm(w, axis=-1).view(np.int64) == norms(w).view(np.int64)).all()

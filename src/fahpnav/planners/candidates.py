@@ -154,7 +154,7 @@ def swept_clear(world: World, est, pts, radii, static_disks=None,
 
 def evaluate(world: World, est, headings, goals, radii, steps, angles, readings, ranges,
              w_obj, goal_tol, static_disks=None, *, margin: float = SWEEP_MARGIN,
-             goalward: bool = True, ray_test: bool = False) -> Candidates:
+             goalward: bool = True, ray_test: bool = False, dirs=None) -> Candidates:
     """Candidates and FAHP scores for every robot (section 4.1, eqs. 16-20).
 
     ``steps`` (N,) is the candidates' distance; ``angles`` and ``readings`` (N, R) are the
@@ -163,11 +163,14 @@ def evaluate(world: World, est, headings, goals, radii, steps, angles, readings,
     clear of (``disks_clear``: other robots treated as static by the FAHP-only baseline,
     parked robots for the game). ``margin``: the swept-disk inflation in R; ``goalward``:
     offer the step straight at the goal (else only the goal itself, once within a step);
-    ``ray_test``: the paper's feasibility (module docstring) instead of the swept disk.
+    ``ray_test``: the paper's feasibility (module docstring) instead of the swept disk;
+    ``dirs``: the rays' unit vectors (N, R, 2) (``ray_directions``), if the caller has
+    them (the scan's).
     """
     est = np.asarray(est, float)
     n = len(est)
-    dirs = ray_directions(angles)  # once for the candidates and their benefits
+    # once for the candidates and their benefits
+    dirs = ray_directions(angles) if dirs is None else np.asarray(dirs, float)
     pts, reach = candidate_points(est, headings, goals, steps, angles, goal_tol, dirs)
     k = pts.shape[1]
     if ray_test:

@@ -15,9 +15,16 @@ from typing import Any
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import wrap_angle
+from ..core.geometry import norms, wrap_angle
 from ..sim.sensing import ray_angles, scan
-from .candidates import SWEEP_MARGIN, choose_moves, evaluate, swept_clear, turn_in_place
+from .candidates import (
+    SWEEP_MARGIN,
+    choose_moves,
+    evaluate,
+    ray_directions,
+    swept_clear,
+    turn_in_place,
+)
 from .config import Config, ConfigError, param
 from .motion import Motion
 from .route import Roadmap, Routes
@@ -277,21 +284,22 @@ class FahpPlanner(RouteMixin):
         s, cfg = self.s, self.config
         est = state.est[idx]
         angles = ray_angles(state.headings[idx], self.rays, self.fov)
+        dirs = ray_directions(angles)  # once: the scan's rays are the candidates'
         noise = None if state.range_noise is None else state.range_noise[idx]
         if cfg.safety == "all":  # every robot is seen
             readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
                             radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng,
-                            noise=noise)
+                            noise=noise, dirs=dirs)
         else:  # the parked robots only: the others are the game's (ray feasibility too)
             parked = ~np.asarray(state.active)
             readings = scan(s.world, est, angles, self.ranges[idx], others=state.est[parked],
                             radii=self.radii[parked], sigma=state.sigma, rng=rng,
-                            noise=noise)
+                            noise=noise, dirs=dirs)
         disks = self._disks(state, idx, static_others)
         return evaluate(s.world, est, state.headings[idx], self.aims[idx], self.radii[idx],
                         self.reach[idx], angles, readings, self.ranges[idx], self.w_obj,
                         s.goal_tolerance, disks, margin=cfg.sweep_margin,
-                        goalward=cfg.goalward, ray_test=cfg.feasibility == "ray")
+                        goalward=cfg.goalward, ray_test=cfg.feasibility == "ray", dirs=dirs)
 
     def _disks(self, state, idx, static_others):
         """The robots ``static_others`` as disks a move of robots ``idx`` keeps clear of
@@ -332,6 +340,8 @@ class FahpPlanner(RouteMixin):
         asked once after ``wait_turn`` held cycles would stop after one cycle, and two
         robots head-on in an aisle wait for ever. A robot that moves ends its turn."""
         uni = self.motion.uni[idx]
+        if not uni.any():  # holonomic robots turn as they move: nothing to keep, no turn_to
+            return headings
         going = self.turn_to[idx]
         holding = ~(np.abs(disp[idx]) > 0).any(axis=1)
         left = np.abs(wrap_angle(going - state.headings[idx]))
@@ -354,7 +364,7 @@ class FahpPlanner(RouteMixin):
     def _in_transit(self, state, idx) -> np.ndarray:
         """Of robots ``idx``, those still driving to a sub-goal (``subgoal: boundary``): more
         than one step from it."""
-        gap = np.linalg.norm(self.target[idx] - state.est[idx], axis=1)
+        gap = norms(self.target[idx] - state.est[idx])
         return np.isfinite(gap) & (gap > self.steps[idx])
 
     def plan(self, state, rng):
@@ -378,12 +388,13 @@ class FahpPlanner(RouteMixin):
         disp[idx[moving]] = c.points[moving, choice[moving]] - c.origin[moving]
         self._decide(state, c, idx, choice, disp)
         if boundary:
-            moved = np.linalg.norm(disp[idx], axis=1) > 0
+            moved = norms(disp[idx]) > 0
             self.target[idx] = np.where(moved[:, None], state.est[idx] + disp[idx], np.nan)
         blocked = idx[self._turners(c, idx, choice)]
         if self.config.turn_on_hold:
-            headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
-                                              self.aims[blocked], self.fov)
+            if len(blocked):
+                headings[blocked] = turn_in_place(state.est[blocked], headings[blocked],
+                                                  self.aims[blocked], self.fov)
             if self.config.kinematics == "aware":
                 headings = self._keep_turning(state, idx, blocked, headings, disp)
         if self.config.kinematics == "aware" and state.velocities is not None:
@@ -396,7 +407,7 @@ class FahpPlanner(RouteMixin):
     def _capped(self, disp):
         """Moves toward a sub-goal beyond one step cover one step of it (the simulator's
         cap, done here so that the planner plans what it executes)."""
-        norm = np.linalg.norm(disp, axis=1)
+        norm = norms(disp)
         over = norm > self.steps
         disp[over] *= (self.steps[over] / norm[over])[:, None]
         return disp

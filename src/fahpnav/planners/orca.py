@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.geometry import norms
 from ..sim.obstacles import Circle
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, Config, ConfigError, param
@@ -188,7 +189,7 @@ class OrcaPlanner(RouteMixin):
         est = np.asarray(state.est, dtype=float)
         active = np.asarray(state.active, dtype=bool)
         to_goal = self._virtual_goals(state, self.goals) - est
-        dist = np.linalg.norm(to_goal, axis=1)
+        dist = norms(to_goal)
         speed = np.minimum(self.vmax, dist / dt)
         unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
                          where=dist[:, None] > 0)

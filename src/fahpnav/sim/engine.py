@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.geometry import norms
 from .kinematics import Drive
 from .result import SimResult
 from .safety import TTC_HORIZON, SafetyMonitor
@@ -117,7 +118,7 @@ class Simulation:
         self.stuck = np.zeros(n, dtype=bool)
         self.arrival = np.full(n, np.nan)
         self.length = np.zeros(n)
-        self.best = np.linalg.norm(self.goals - self.pos, axis=1)
+        self.best = norms(self.goals - self.pos)
         self.best_k = np.zeros(n, dtype=int)
         self.traj = [self.pos.copy()]
         self.safety = SafetyMonitor(s)
@@ -169,7 +170,7 @@ class Simulation:
         disp = np.array(disp, dtype=float)
         active = self.active
         disp[~active] = 0.0
-        norm = np.linalg.norm(disp, axis=1)
+        norm = norms(disp)
         over = norm > self.steps_len
         disp[over] *= (self.steps_len[over] / norm[over])[:, None]
         if self.drive.any:  # unicycles: (v, omega) within their limits, along chords
@@ -178,7 +179,7 @@ class Simulation:
                                                   moving)
             new = path[-1]
             self.safety.check_path(self.k, path, moving)
-            self.length += np.linalg.norm(np.diff(path, axis=0), axis=2).sum(axis=0)
+            self.length += norms(np.diff(path, axis=0)).sum(axis=0)
         else:
             new = self.pos + disp
             self.safety.check(self.k, self.pos, new, active)
@@ -187,7 +188,7 @@ class Simulation:
                                          self.headings)
             moved = norm > 0
             self.headings[moved] = np.arctan2(disp[moved, 1], disp[moved, 0])
-            self.length += np.linalg.norm(disp, axis=1)
+            self.length += norms(disp)  # as capped
         self.pos = new
         self.k += 1
         self.traj.append(self.pos.copy())
@@ -204,7 +205,7 @@ class Simulation:
         gains the second while the first grows, and a route planned anew (longer) must not
         erase the progress the straight line shows."""
         s, k = self.scenario, self.k
-        dist = np.linalg.norm(self.goals - self.pos, axis=1)
+        dist = norms(self.goals - self.pos)
         along = getattr(self.planner, "distance_to_goal", None)
         togo = along(self.pos) if callable(along) and self.best_along is not None else None
         done = self.active & (dist <= s.goal_tolerance)

@@ -38,7 +38,7 @@ def _offsets(rays: int, fov: float) -> np.ndarray:
 
 def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
          exclude=None, sigma: float = 0.0, rng: np.random.Generator | None = None,
-         noise: np.ndarray | None = None) -> np.ndarray:
+         noise: np.ndarray | None = None, dirs=None) -> np.ndarray:
     """Range readings (N, R): first hit of each ray on the world or on another robot's disk.
 
     ``others`` (M, 2) and ``radii`` (M,) are robots seen as disks; ``exclude[i, j]`` True
@@ -46,16 +46,18 @@ def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
     (itself). Readings beyond ``max_range`` (scalar or (N,)) are
     ``inf``. Noise: each finite reading is scaled by (1 + e), with ``e`` from ``noise``
     (N, R) if given (drawn by the simulator: every planner sees the same numbers), else
-    drawn as N(0, sigma^2) from ``rng`` when ``sigma > 0``.
+    drawn as N(0, sigma^2) from ``rng`` when ``sigma > 0``. ``dirs``: the angles' unit
+    vectors (N, R, 2) (``core.geometry._directions``), if the caller has them.
     """
     p = np.asarray(positions, dtype=float)
     a = np.asarray(angles, dtype=float)
     reach = float(np.max(max_range)) if np.size(max_range) else np.inf
-    d = world.raycast(p, a, reach)
+    d = world.raycast(p, a, reach, dirs)
     if others is not None and len(others):
         d = np.minimum(d, raycast_disks(p, a, np.asarray(others, float),
-                                        np.asarray(radii, float), exclude, max_range=reach))
-    rmax = np.broadcast_to(np.asarray(max_range, dtype=float).reshape(-1, 1), d.shape)
+                                        np.asarray(radii, float), exclude, max_range=reach,
+                                        dirs=dirs))
+    rmax = np.asarray(max_range, dtype=float).reshape(-1, 1)  # a column: one per robot
     d = np.where(d <= rmax, d, np.inf)
     if noise is None and sigma > 0:
         if rng is None:

@@ -14,7 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.geometry import _as_points, _directions, _polygon_edges, _readonly
+from ..core.geometry import (
+    _as_points,
+    _directions,
+    _given_directions,
+    _polygon_edges,
+    _readonly,
+)
 from .obstacles import Circle, Obstacle, Polygon, Rect
 from .world_near import RAY_EPS, NearQueries, _kernels, _per_segment
 
@@ -132,15 +138,17 @@ class World(NearQueries):
         """(N,) bool: a disk of ``radius`` translating p0 -> p1 touches nothing."""
         return self.segment_clearance(p0, p1) >= radius
 
-    def raycast(self, origins, angles, max_range: float = np.inf) -> np.ndarray:
+    def raycast(self, origins, angles, max_range: float = np.inf, dirs=None) -> np.ndarray:
         """(N, R) distance along each ray to the first obstacle or wall hit.
 
         origins (N, 2), angles (N, R) absolute radians. ``np.inf`` when nothing is hit
         within ``max_range`` (only possible with infinite bounds or a finite max_range).
-        Origins inside an obstacle or outside the bounds read 0 on every ray.
+        Origins inside an obstacle or outside the bounds read 0 on every ray. ``dirs``:
+        the angles' unit vectors (N, R, 2) (``geometry.directions``), if the caller has
+        them (a decision casts the same rays at the world and at the robots).
         """
-        o, angles = _as_points(origins, "origins"), np.asarray(angles, dtype=float)
-        d = _directions(angles, len(o))
+        o = _as_points(origins, "origins")
+        d = _directions(angles, len(o)) if dirs is None else _given_directions(dirs, len(o))
         if self._go_near(len(o), max_range):
             return self._near_raycast(o, d, float(max_range))
         return _kernels().raycast_all(np.ascontiguousarray(o), d, self._bounds_array,

@@ -7,6 +7,7 @@ nothing else."""
 
 from __future__ import annotations
 
+import math
 from functools import cache, cached_property
 
 import numpy as np
@@ -51,7 +52,10 @@ def _per_segment(clearance, n: int) -> np.ndarray:
     """A caller's start clearance(s) as one contiguous value per segment: a scalar (many
     segments, one start) is broadcast, a wrong length is an error (the loops do not check
     bounds)."""
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(clearance, float), (n,)))
+    c = np.asarray(clearance, float)
+    if c.shape == (n,) and c.flags.c_contiguous:  # one per segment already (most calls)
+        return c
+    return np.ascontiguousarray(np.broadcast_to(c, (n,)))
 
 
 @cache
@@ -84,7 +88,7 @@ class NearQueries:
         return self.segments[: self.n_obstacle_segments]
 
     def _go_near(self, n: int, reach: float) -> bool:
-        return bool(np.isfinite(reach)) and n * (self._n_parts - 1) > geometry.NEAR_MIN_PAIRS
+        return math.isfinite(reach) and n * (self._n_parts - 1) > geometry.NEAR_MIN_PAIRS
 
     @cached_property
     def _poly_bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

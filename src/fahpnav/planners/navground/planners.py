@@ -37,6 +37,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ...core.geometry import norms
 from ..fahp import RouteMixin
 from .configs import (
     HlConfig,
@@ -154,7 +155,7 @@ class _NavgroundPlanner(RouteMixin):
         """Preferred velocities (N, 2), world units / s: OrcaPlanner's (toward ``goals``:
         the route's virtual goals, or the goals)."""
         to_goal = (self.goals if goals is None else goals) - est
-        dist = np.linalg.norm(to_goal, axis=1)
+        dist = norms(to_goal)
         speed = np.minimum(self.vmax, dist / self.dt)
         unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
                          where=dist[:, None] > 0)
@@ -184,7 +185,7 @@ class _NavgroundPlanner(RouteMixin):
         near = cKDTree(est).query_ball_point(est[idx], self.range)
         reach = np.full(len(idx), self.range)
         if self.clip_static_to_goal:
-            dist = np.linalg.norm(self.goals[idx] - est[idx], axis=1)
+            dist = norms(self.goals[idx] - est[idx])
             reach = np.minimum(reach, dist + self.radii[idx] + self.margin_px)
         segs, discs = self.geometry.near_all(est[idx], reach)
         geo, absolute = self.geometry, core.Frame.absolute
