@@ -297,6 +297,35 @@ def test_figure_png_crops_to_the_ink_with_its_margin_and_leaves_the_figure_as_it
     assert fig.canvas is canvas and fig.dpi == 50
 
 
+@pytest.mark.parametrize("face, mode", [("white", "RGB"), ((0.9, 0.8, 0.7, 0.3), "RGBA")])
+def test_figure_png_is_rgb_when_opaque_and_keeps_the_alpha_otherwise(face, mode):
+    """An opaque figure is saved without its alpha channel (a quarter less to encode), a
+    half-clear one with it; the pixels are the canvas's either way (at DPI)."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from fahpnav.viz.trajectories import DPI, figure_png
+
+    fig = Figure(figsize=(3, 2), facecolor=face)
+    fig.text(0.5, 0.5, "x", color="red", fontsize=30)
+    png = Image.open(io.BytesIO(figure_png(fig)))
+    # (the PNG stores pixels per metre: 110 dpi reads back as 110.0074)
+    assert png.mode == mode and png.info["dpi"] == pytest.approx((DPI, DPI), abs=0.01)
+    canvas = FigureCanvasAgg(fig)
+    fig.set_dpi(DPI)
+    canvas.draw()
+    whole = np.asarray(canvas.buffer_rgba())[..., :len(mode)]
+    got = np.asarray(png)
+    # the PNG is a window of the canvas: find its top-left corner by the red ink
+    red = lambda a: (a[..., 0] > 200) & (a[..., 1] < 60)  # noqa: E731
+    (r0, c0), (r1, c1) = (np.argwhere(red(x))[0] for x in (whole, got))
+    assert np.array_equal(got, whole[r0 - r1:r0 - r1 + got.shape[0],
+                                     c0 - c1:c0 - c1 + got.shape[1]])
+
+
 def test_figure_png_keeps_ink_that_runs_past_the_figure():
     """A line of text whose top lies past the figure's top edge (what constrained layout
     did to a top-row title): the PNG holds all of it, with the margin above, as

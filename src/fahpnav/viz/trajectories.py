@@ -18,11 +18,11 @@ from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
-from matplotlib.image import imsave
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.patches import Polygon as PolygonPatch
 from matplotlib.ticker import MaxNLocator
+from PIL import Image
 
 from ..io.files import atomic_write
 from ..sim.obstacles import Circle, Rect
@@ -301,7 +301,10 @@ def figure_png(fig) -> bytes:
         pad = round(PAD_INCHES * DPI)
         img = img[max(rows[0] - pad, 0):rows[-1] + pad + 1,
                   max(cols[0] - pad, 0):cols[-1] + pad + 1]
-    imsave(buf, img, format="png", dpi=DPI)
+    if (img[..., 3] == 255).all():  # opaque: RGB, a quarter less to compress (sim3-3's
+        img = img[..., :3]  # 7-panel figure 49 -> 36 ms to encode, 84 -> 75 KiB; Pillow
+        # itself, as matplotlib's imsave makes every image RGBA)
+    Image.fromarray(np.ascontiguousarray(img)).save(buf, format="png", dpi=(DPI, DPI))
     return buf.getvalue()
 
 
