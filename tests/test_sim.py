@@ -85,3 +85,20 @@ def test_simulation_one_dist_shorter_safety_safer():
             assert r.success and not r.stuck.any()
         assert d.path_length[0] < s.path_length[0]
         assert s.safety[0] > d.safety[0]
+
+
+def test_safety_score_is_the_clipped_ratio():
+    """``safety_score`` is 100 x clip(edge / 2R, 0, 1) (its docstring), written without
+    np.clip's dispatch: np.clip's values on every kind of input (NaN stays NaN, +-inf
+    saturate); a -0.0 may come out +0.0, which equals it."""
+    from fahpnav.sim.result import safety_score
+
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=50_000) * 30
+    x[::7], x[::11], x[::13], x[::17], x[::19] = -0.0, 0.0, np.nan, np.inf, -np.inf
+    r = np.abs(rng.normal(size=50_000)) + 0.1
+    ref = 100.0 * np.clip(x / (2.0 * r), 0.0, 1.0)
+    got = safety_score(x, r)
+    assert np.array_equal(ref, got, equal_nan=True)
+    assert got[1] == 100.0 * min(max(x[1] / (2 * r[1]), 0.0), 1.0)
+    assert safety_score(np.array([3.0, -1.0, 50.0]), 2.0).tolist() == [75.0, 0.0, 100.0]

@@ -166,8 +166,9 @@ class RouteMixin:
         measures progress by it."""
         if self.routes is None:
             return None
-        straight = np.hypot(*(self.routes.goals - np.asarray(positions, float)).T)
-        return np.where(self._routed, self.routes.remaining(positions), straight)
+        p = np.asarray(positions, float)
+        straight = np.hypot(*(self.routes.goals - p).T)
+        return np.where(self._routed, self.routes.remaining(p, straight), straight)
 
 
 @dataclass(frozen=True)

@@ -439,12 +439,12 @@ class Routes:
         self._recheck(idx[pull], p, optional=True)
         return self.P[self.cur], self.rem[self.cur]
 
-    def remaining(self, positions) -> np.ndarray:
+    def remaining(self, positions, straight=None) -> np.ndarray:
         """(N,) the geodesic still to go from ``positions``: to the current waypoint, then
-        along the route; the straight line for a robot without one. A pure query (no
-        waypoint moves): what the simulator's stuck rule measures progress by."""
+        along the route; the straight line (``straight``, if the caller has it) for a robot
+        without one. A pure query: what the simulator's stuck rule measures progress by."""
         p = np.asarray(positions, float).reshape(-1, 2)
-        straight = np.hypot(*(self.goals - p).T)
+        straight = np.hypot(*(self.goals - p).T) if straight is None else straight
         c = self.cur
         has = (c >= 0) & ~self.blind
         cc = np.maximum(c, 0)

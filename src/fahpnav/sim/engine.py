@@ -111,6 +111,7 @@ class Simulation:
         self.rays = max(r.lidar.rays for r in s.robots)
         n = s.n
         self.radii, self.steps_len, self.goals = s.radii(), s.steps(), s.goals()
+        self._quarter = 0.25 * self.radii  # the stuck rule's progress
         self.pos = s.starts().copy()
         self.headings = np.array([r.heading for r in s.robots], dtype=float)
         self.active = np.ones(n, dtype=bool)
@@ -169,10 +170,12 @@ class Simulation:
         disp, turned = actions if isinstance(actions, tuple) else (actions, None)
         disp = np.array(disp, dtype=float)
         active = self.active
-        disp[~active] = 0.0
+        if not active.all():
+            disp[~active] = 0.0
         norm = norms(disp)
         over = norm > self.steps_len
-        disp[over] *= (self.steps_len[over] / norm[over])[:, None]
+        if over.any():
+            disp[over] *= (self.steps_len[over] / norm[over])[:, None]
         if self.drive.any:  # unicycles: (v, omega) within their limits, along chords
             moving = active | self.drive.coasting(active)  # arrived at speed: brakes
             path, self.headings = self.drive.move(self.pos, self.headings, disp, turned,
@@ -209,19 +212,21 @@ class Simulation:
         along = getattr(self.planner, "distance_to_goal", None)
         togo = along(self.pos) if callable(along) and self.best_along is not None else None
         done = self.active & (dist <= s.goal_tolerance)
-        self.arrived[done] = True
-        self.arrival[done] = k * s.dt
-        self.active &= ~done
-        better = dist < self.best - 0.25 * self.radii
+        if done.any():  # (most cycles nobody arrives: the masked writes cost even so)
+            self.arrived[done] = True
+            self.arrival[done] = k * s.dt
+            self.active &= ~done
+        better = dist < self.best - self._quarter
         self.best[better] = dist[better]
         if togo is not None and self.best_along is not None:
-            ahead = togo < self.best_along - 0.25 * self.radii
+            ahead = togo < self.best_along - self._quarter
             self.best_along[ahead] = togo[ahead]
             better |= ahead
         self.best_k[better] = k
         newly_stuck = self.active & (k - self.best_k >= s.stuck_steps)
-        self.stuck |= newly_stuck
-        self.active &= ~newly_stuck
+        if newly_stuck.any():
+            self.stuck |= newly_stuck
+            self.active &= ~newly_stuck
 
     def run(self, seed: int | None = 0,
             progress: Callable[[int, int], None] | None = None) -> SimResult:

@@ -152,6 +152,8 @@ class FleetLimits:
     def __init__(self, robots):
         ks = [r.kinematics for r in robots]
         self.uni = np.array([k.model == UNICYCLE for k in ks])
+        self.uni.flags.writeable = False  # a robot's model is fixed: ``any`` is known
+        self._any = bool(self.uni.any())
         self.vmax = np.array([r.max_speed for r in robots], dtype=float)
         self.wmax = np.array([k.max_angular_speed for k in ks], dtype=float)
         self.accel = np.array([k.max_acceleration for k in ks], dtype=float)
@@ -172,7 +174,8 @@ class Drive(FleetLimits):
 
     @property
     def any(self) -> bool:
-        return bool(self.uni.any())
+        """Whether any robot is a unicycle (asked several times a cycle)."""
+        return self._any
 
     def command(self, disp, turned, headings, active):
         """(v, omega) of each robot from its displacement ``disp`` (capped) and, for one

@@ -35,7 +35,11 @@ def safety_score(edge_clearance, radius):
     this one is ours. A path's score is the mean over its decision cycles.
     """
     span = 2.0 * np.asarray(radius, dtype=float)
-    return 100.0 * np.clip(np.asarray(edge_clearance) / span, 0.0, 1.0)
+    # np.clip's values (NaN stays NaN; a -0.0 comes out 0.0, which no sum or comparison
+    # tells apart) without its dispatch, a sixth of the simulator's safety record on a
+    # few robots (tests/test_sim.py)
+    ratio = np.asarray(edge_clearance) / span
+    return 100.0 * np.minimum(np.maximum(ratio, 0.0), 1.0)
 
 
 @dataclass

@@ -52,6 +52,7 @@ class SafetyMonitor:
         # the squares as the pair test compares them (``pair_kernels.pairs_all``)
         self.reach_pairs = max(self.reach, self.reach_ttc)
         self.reach_pairs2, self.reach2 = self.reach_pairs * self.reach_pairs, self.reach ** 2
+        self.overlap = -COLLISION_TOL * self.radii  # an edge clearance below: an overlap
 
     def check(self, k: int, pos: np.ndarray, new: np.ndarray, active: np.ndarray) -> None:
         """Check the move of cycle ``k`` (``pos`` -> ``new``, true positions)."""
@@ -68,12 +69,18 @@ class SafetyMonitor:
                   for q in range(m)]
         edge = (chords[0] if m == 1 else np.min(chords, axis=0)) - radii
         self.min_clear = np.minimum(self.min_clear, edge)
-        for i in np.flatnonzero(edge < -COLLISION_TOL * radii):
-            self.obstacle_collisions.append({"t": (k + 1) * s.dt, "robot": int(i),
-                                             "depth": float(-edge[i])})
+        hit = edge < self.overlap
+        if hit.any():
+            for i in np.flatnonzero(hit):
+                self.obstacle_collisions.append({"t": (k + 1) * s.dt, "robot": int(i),
+                                                 "depth": float(-edge[i])})
         sc = safety_score(np.maximum(edge, 0.0), radii)
-        self.safety_sum[active] += sc[active]
-        self.safety_cnt[active] += 1
+        if active.all():  # the same sums, without the masked copies
+            self.safety_sum += sc
+            self.safety_cnt += 1
+        else:
+            self.safety_sum[active] += sc[active]
+            self.safety_cnt[active] += 1
         if s.n < 2:
             return
         if s.n <= self.all_pairs:  # compiled, every pair: the same record (tested)
