@@ -9,6 +9,7 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ...core.geometry import norms
 from ...sim.obstacles import Circle
 from ..orca import circle_polygon
 
@@ -116,13 +117,15 @@ class Geometry:
 def _to_segments(p, a, ab, den):
     """Distance from points p to segments a -> a + ab (``den``: max(|ab|^2, 1e-300)), on
     the last axis, broadcasting (pairs, or every point against every segment)."""
-    t = np.clip(np.sum((p - a) * ab, axis=-1) / den, 0.0, 1.0)
-    return np.linalg.norm(a + t[..., None] * ab - p, axis=-1)
+    # np.clip and np.linalg.norm's values without their dispatch (a -0.0 of t may come out
+    # 0.0, which the squares of the distance cannot tell; ``geometry.norms``)
+    t = np.minimum(np.maximum(np.sum((p - a) * ab, axis=-1) / den, 0.0), 1.0)
+    return norms(a + t[..., None] * ab - p)
 
 
 def _to_discs(p, centers, radii):
     """Signed distance from points p to discs' rims (negative inside), broadcasting."""
-    return np.linalg.norm(centers - p, axis=-1) - radii
+    return norms(centers - p) - radii
 
 
 def edges(world, circles_as_polygons: bool, circle_sides: int):
