@@ -237,3 +237,39 @@ def test_bounding_circles_tangents_and_grazing_rays_match_numpy(k):
         dirs = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         np.testing.assert_array_equal(world._near_raycast(back, dirs, cap),
                                       world.raycast(back, ang, cap))
+
+
+def _crowded_polygons(rng, count=40):
+    """Overlapping rectangles and non-convex polygons of many sizes, some nested, in a
+    world where most of a query's polygons are far and some contain it: where the *_all
+    loops skip polygons by their bounding circles, and where they must not."""
+    obs = []
+    for _ in range(count):
+        x, y = rng.uniform(0, 100, 2)
+        size = float(rng.choice([0.5, 3.0, 15.0]))
+        if rng.random() < 0.5:
+            obs.append(Rect((x, y), (x + size * rng.uniform(0.2, 1), y + size)))
+        else:
+            a = np.sort(rng.uniform(0, 2 * np.pi, 7))
+            r = size * rng.uniform(0.3, 1.0, 7)
+            obs.append(Polygon(tuple((x + ri * np.cos(ai), y + ri * np.sin(ai))
+                                     for ai, ri in zip(a, r, strict=True))))
+    return World((-5, -5, 110, 110), tuple(obs))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_polygons_skipped_by_their_bounds_change_no_bit(seed):
+    """The all-obstacle loops skip a polygon whose bounding circle shows it cannot lower
+    the minimum so far: on crowded, overlapping, nested polygons, with queries inside
+    them, on their vertices and edges, segments through them and rays from inside, the
+    values are still numpy's over every pair bit for bit."""
+    rng = np.random.default_rng(100 + seed)
+    world = _crowded_polygons(rng)
+    for _ in range(3):
+        p, q, ang = _queries(world, rng, n=60)
+        c = world.clearance(p)
+        assert (c < 0).any() and (c > 0).any()  # inside some, outside others
+        _same_bits(c, _ref_clearance(world, p))
+        _same_bits(world.segment_clearance(p, q), _ref_segment_clearance(world, p, q))
+        for reach in (np.inf, 9.0):
+            _same_bits(world.raycast(p, ang, reach), _ref_raycast(world, p, ang, reach))

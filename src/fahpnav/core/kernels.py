@@ -203,12 +203,40 @@ def _finish_ray(t, inside, max_range):  # pragma: no cover - compiled
 
 
 # ---------------------------------------------------------------- every obstacle
+# A polygon is skipped where its bounding circle (``pc``, ``pr``: ``World._poly_bounds``)
+# shows that it cannot bring the minimum found so far down: its every point is at least
+# the circle's distance less its radius away, taken ``_BOUND_SLACK`` (relative) short of
+# it so that rounding never skips one that counts. A skipped polygon's value is larger
+# than the minimum, which ``_mn`` would have kept: the same results bit for bit (NaN
+# fails every test, so it is never skipped). Sim III's maps: a candidate move's swept test
+# met every edge of every shelf (docs/benchmarks.md, "Polygons skipped by their bounds").
+_BOUND_SLACK = 1e-7
+
+
+@jit
+def _below(dist, r):  # pragma: no cover - compiled
+    """A lower bound of the distance to a polygon within ``r`` of a point ``dist`` away."""
+    return dist - r - _BOUND_SLACK * (dist + r + 1.0)
+
+
+@jit
+def _ray_misses(ox, oy, dx, dy, cx, cy, r, t):  # pragma: no cover - compiled
+    """The ray o + s d (s >= 0, |d| = 1) cannot meet the circle (c, r) before ``t``."""
+    wx, wy = cx - ox, cy - oy
+    if _below(math.hypot(wx, wy), r) > t:  # every point of it farther than t
+        return True
+    along = wx * dx + wy * dy
+    reach = r + _BOUND_SLACK * (abs(along) + r + 1.0)
+    if along < -reach:  # behind the origin
+        return True
+    return abs(wx * dy - wy * dx) > reach  # the line passes it by
 
 
 @entry
-def clearance_all(p, bounds, centers, radii, edges, starts, ends):  # pragma: no cover
+def clearance_all(p, bounds, centers, radii, edges, starts, ends, pc, pr):  # pragma: no cover
     """``World.clearance`` over every obstacle: p (N, 2); bounds (4,); circles (C, 2),
-    (C,); polygon q's edges (E, 2, 2) are ``starts[q]`` .. ``ends[q] - 1``."""
+    (C,); polygon q's edges (E, 2, 2) are ``starts[q]`` .. ``ends[q] - 1``, its bounding
+    circle ``pc[q]``, ``pr[q]``."""
     out = np.empty(p.shape[0])
     for i in range(p.shape[0]):
         px, py = p[i, 0], p[i, 1]
@@ -216,13 +244,17 @@ def clearance_all(p, bounds, centers, radii, edges, starts, ends):  # pragma: no
         for j in range(radii.shape[0]):
             d = _mn(d, _disk_clear(px, py, centers, radii, j))
         for q in range(starts.shape[0]):
+            # a lower bound inside too: the polygon's rim is no farther than the circle's
+            if _below(math.hypot(px - pc[q, 0], py - pc[q, 1]), pr[q]) > d:
+                continue
             d = _mn(d, _polygon_clear(px, py, edges, starts[q], ends[q]))
         out[i] = d
     return out
 
 
 @entry
-def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  # pragma: no cover
+def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends, pc,
+                          pr):  # pragma: no cover - compiled
     """``World.segment_clearance`` over every obstacle, given the endpoints' clearances
     ``ca``, ``cb`` (N,): segments a -> b, (N, 2) each."""
     out = np.empty(a.shape[0])
@@ -232,14 +264,17 @@ def segment_clearance_all(a, b, ca, cb, centers, radii, edges, starts, ends):  #
         for j in range(radii.shape[0]):
             d = _mn(d, _disk_segment(ax, ay, bx, by, centers, radii, j))
         for q in range(starts.shape[0]):
+            gap = _point_segment(pc[q, 0] - ax, pc[q, 1] - ay, bx - ax, by - ay)
+            if _below(gap, pr[q]) > d:
+                continue
             d = _mn(d, _polygon_segment(ax, ay, bx, by, edges, starts[q], ends[q]))
         out[i] = d
     return out
 
 
 @entry
-def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside, max_range,
-                eps):  # pragma: no cover - compiled
+def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, pc, pr, inside,
+                max_range, eps):  # pragma: no cover - compiled
     """``World.raycast`` over every obstacle: origins o (N, 2), unit directions d (N, R, 2),
     ``inside`` (N,) bool: the origin is in an obstacle or outside the bounds (reads 0)."""
     out = np.empty((d.shape[0], d.shape[1]))
@@ -251,6 +286,8 @@ def raycast_all(o, d, bounds, centers, radii, edges, starts, ends, inside, max_r
             for j in range(radii.shape[0]):
                 t = _mn(t, _disk_ray(ox, oy, dx, dy, centers, radii, j))
             for q in range(starts.shape[0]):
+                if _ray_misses(ox, oy, dx, dy, pc[q, 0], pc[q, 1], pr[q], t):
+                    continue
                 t = _mn(t, _polygon_ray(ox, oy, dx, dy, edges, starts[q], ends[q], eps))
             out[i, r] = _finish_ray(t, inside[i], max_range)
     return out

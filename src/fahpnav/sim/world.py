@@ -107,9 +107,10 @@ class World(NearQueries):
         p = _as_points(points)
         if self._go_near(len(p), cap):
             return self._near_clearance(p, float(cap))
+        pc, pr, ends = self._poly_bounds
         return _kernels().clearance_all(np.ascontiguousarray(p), self._bounds_array,
                                         self.circle_centers, self.circle_radii, self._edges,
-                                        self._poly_starts, self._poly_bounds[2])
+                                        self._poly_starts, ends, pc, pr)
 
     def segment_clearance(self, p0, p1, cap: float = np.inf, p0_clearance=None
                           ) -> np.ndarray:
@@ -129,10 +130,11 @@ class World(NearQueries):
         # Endpoints carry the sign; walls need nothing more, since distance to the boundary
         # of the (convex) bounds is concave along a segment and so is least at an endpoint.
         ca = self.clearance(a) if p0_clearance is None else _per_segment(p0_clearance, len(a))
+        pc, pr, ends = self._poly_bounds
         return _kernels().segment_clearance_all(
             a, b, ca, self.clearance(b),
-            self.circle_centers, self.circle_radii, self._edges, self._poly_starts,
-            self._poly_bounds[2])
+            self.circle_centers, self.circle_radii, self._edges, self._poly_starts, ends, pc,
+            pr)
 
     def swept_free(self, p0, p1, radius: float) -> np.ndarray:
         """(N,) bool: a disk of ``radius`` translating p0 -> p1 touches nothing."""
@@ -151,9 +153,10 @@ class World(NearQueries):
         d = _directions(angles, len(o)) if dirs is None else _given_directions(dirs, len(o))
         if self._go_near(len(o), max_range):
             return self._near_raycast(o, d, float(max_range))
+        pc, pr, ends = self._poly_bounds
         return _kernels().raycast_all(np.ascontiguousarray(o), d, self._bounds_array,
                                       self.circle_centers, self.circle_radii, self._edges,
-                                      self._poly_starts, self._poly_bounds[2],
+                                      self._poly_starts, ends, pc, pr,
                                       self.clearance(o) < 0, float(max_range), RAY_EPS)
 
     def nearby(self, center, radius: float) -> World:
