@@ -261,15 +261,62 @@ def _crowded_polygons(rng, count=40):
 def test_polygons_skipped_by_their_bounds_change_no_bit(seed):
     """The all-obstacle loops skip a polygon whose bounding circle shows it cannot lower
     the minimum so far: on crowded, overlapping, nested polygons, with queries inside
-    them, on their vertices and edges, segments through them and rays from inside, the
-    values are still numpy's over every pair bit for bit."""
+    them, on their vertices and edges, segments through them and rays from inside (with
+    and without a range: 12 queries keep a finite range on the all-obstacle loops), the
+    values are still numpy's over every pair bit for bit. Most (query, polygon) pairs are
+    ones the bound skips (read off the reference values), so the skip is exercised."""
     rng = np.random.default_rng(100 + seed)
     world = _crowded_polygons(rng)
+    pc, pr, _ = world._poly_bounds
     for _ in range(3):
         p, q, ang = _queries(world, rng, n=60)
         c = world.clearance(p)
         assert (c < 0).any() and (c > 0).any()  # inside some, outside others
-        _same_bits(c, _ref_clearance(world, p))
+        ref = _ref_clearance(world, p)
+        _same_bits(c, ref)
+        low = np.hypot(*(p[:, None] - pc[None]).transpose(2, 0, 1)) - pr[None]
+        assert (low > ref[:, None]).mean() > 0.5
         _same_bits(world.segment_clearance(p, q), _ref_segment_clearance(world, p, q))
-        for reach in (np.inf, 9.0):
-            _same_bits(world.raycast(p, ang, reach), _ref_raycast(world, p, ang, reach))
+        for m, reach in ((60, np.inf), (12, np.inf), (12, 9.0)):
+            assert not world._go_near(m, reach)
+            _same_bits(world.raycast(p[:m], ang[:m], reach),
+                       _ref_raycast(world, p[:m], ang[:m], reach))
+
+
+def test_a_ray_near_parallel_to_an_edge_keeps_its_hit():
+    """A ray within 1e-12..1e-10 rad of an edge's direction gets its hit with a relative
+    error up to ~1e-4 (the ray-edge formula divides by the sine of the angle): a bound too
+    tight skipped the polygon and reported the disk behind it (an independent review's
+    case, and random ones like it). The skip leaves every one of them as numpy's."""
+    inf = np.inf
+    tri = Polygon(((-403.3970016893374, 230.7736395139302),
+                   (-406.91685827230924, 232.78726408430506),
+                   (-407.3403168145655, 232.04704996519808)))
+    w = World((-inf, -inf, inf, inf), (Circle((-403.3849228582688, 230.76672950767062),
+                                              0.001), tri))
+    o, ang = np.zeros((1, 2)), np.array([[2.621958807461964]])
+    _same_bits(w.raycast(o, ang), _ref_raycast(w, o, ang, inf))
+    rng = np.random.default_rng(1)
+    gaps = 0
+    for _ in range(3000):
+        phi = rng.uniform(-np.pi, np.pi)
+        delta = 10 ** rng.uniform(-12, -10) * rng.choice([-1, 1])
+        dist, length = rng.uniform(10, 1000), rng.uniform(1, 50)
+        d = np.array([np.cos(phi), np.sin(phi)])
+        normal = np.array([-d[1], d[0]])
+        a = dist * d - rng.uniform(-1e-2, 1e-2) * length * np.sin(delta) * normal
+        b = a + length * np.array([np.cos(phi + delta), np.sin(phi + delta)])
+        c = b + rng.uniform(1e-3, 1) * normal * rng.choice([-1, 1])
+        poly = Polygon((tuple(a), tuple(b), tuple(c)))
+        alone = World((-inf, -inf, inf, inf), (poly,))
+        t = alone.raycast(o, np.array([[phi]]))[0, 0]
+        cen, r = alone._poly_bounds[0][0], alone._poly_bounds[1][0]
+        near = np.hypot(*cen) - r
+        if not t < near:  # the formula's hit is no nearer than the polygon can be
+            continue
+        gaps += 1  # a disk between the two: the polygon's hit must still win
+        disk = Circle(tuple(((t + near) / 2 + 1e-3) * d), 1e-3)
+        w = World((-inf, -inf, inf, inf), (disk, poly))
+        ray = np.array([[phi]])
+        _same_bits(w.raycast(o, ray), _ref_raycast(w, o, ray, inf))
+    assert gaps > 20  # 43 of the 3,000 (the review found 76 in 10,000)

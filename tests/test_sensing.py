@@ -107,3 +107,14 @@ def test_scan_with_the_callers_directions_is_the_same_scan(n):
     with pytest.raises(ValueError, match="dirs must have shape"):
         scan(world, pos, ang, 40.0, rng=np.random.default_rng(3),
              dirs=_directions(ang, n)[:, :, :1], **kw)
+
+
+def test_a_range_per_ray_instead_of_per_robot_is_refused():
+    """``max_range`` is a number or one per position: three ranges for one robot's three
+    rays would broadcast against its row and read as something else (an independent
+    review); refused in one line."""
+    world = World((0, 0, 10, 10), (Circle((5, 5), 1),))
+    with pytest.raises(ValueError, match="max_range must be a number or one per position"):
+        scan(world, [[1.0, 1.0]], [[0.0, 0.5, 1.0]], np.array([3.0, 20.0, 20.0]))
+    two = scan(world, [[1.0, 1.0], [9.0, 9.0]], [[0.0], [np.pi]], np.array([3.0, 20.0]))
+    assert np.isinf(two[0, 0]) and two[1, 0] == pytest.approx(9.0)  # the west wall

@@ -122,9 +122,9 @@ def _as_points(points, name: str = "points") -> np.ndarray:
 def norms(v) -> np.ndarray:
     """The lengths of 2-D vectors ``v`` (..., 2): ``np.linalg.norm(v, axis=-1)`` bit for
     bit (numpy's is ``sqrt(add.reduce(v * v, axis))``, and the sum of two is one
-    addition in this order; tests/test_geometry.py), without its dispatch: a third of
+    addition in this order; tests/test_world.py), without its dispatch: a third of
     the cost on the few robots of the paper's scenes, where the simulator and the
-    planners take several such norms a cycle."""
+    planners take several such norms a cycle (float64 out, as their arrays are)."""
     v = np.asarray(v, dtype=float)
     x, y = v[..., 0], v[..., 1]
     return np.sqrt(x * x + y * y)

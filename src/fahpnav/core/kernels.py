@@ -206,11 +206,19 @@ def _finish_ray(t, inside, max_range):  # pragma: no cover - compiled
 # A polygon is skipped where its bounding circle (``pc``, ``pr``: ``World._poly_bounds``)
 # shows that it cannot bring the minimum found so far down: its every point is at least
 # the circle's distance less its radius away, taken ``_BOUND_SLACK`` (relative) short of
-# it so that rounding never skips one that counts. A skipped polygon's value is larger
-# than the minimum, which ``_mn`` would have kept: the same results bit for bit (NaN
-# fails every test, so it is never skipped). Sim III's maps: a candidate move's swept test
-# met every edge of every shelf (docs/benchmarks.md, "Polygons skipped by their bounds").
+# it for rounding. A skipped polygon's value is larger than the minimum, which ``_mn``
+# would have kept; NaN fails every test, so it is never skipped. The same results bit for
+# bit, with one exception in principle: where the per-edge test's rounding would put a
+# polygon nearer than it is -- a segment end within rounding of an edge's supporting
+# line, far beyond the edge, read as a crossing (0) -- the skip gives the true value
+# instead. Sim III's maps: a candidate move's swept test met every edge of every shelf
+# (docs/benchmarks.md, "Small scenes").
 _BOUND_SLACK = 1e-7
+#: A ray's hit on an edge within 1e-10 rad of parallel to it is computed with a relative
+#: error up to about 2 eps / PARALLEL_EPS = 4.4e-4 of its distance (``_polygon_ray``
+#: takes edges down to 1e-12 rad): the ray's bound is this much short, so that no such
+#: hit is skipped (an independent review's near-parallel case, tests/test_kernels.py).
+_RAY_SLACK = 1e-2
 
 
 @jit
@@ -223,13 +231,14 @@ def _below(dist, r):  # pragma: no cover - compiled
 def _ray_misses(ox, oy, dx, dy, cx, cy, r, t):  # pragma: no cover - compiled
     """The ray o + s d (s >= 0, |d| = 1) cannot meet the circle (c, r) before ``t``."""
     wx, wy = cx - ox, cy - oy
-    if _below(math.hypot(wx, wy), r) > t:  # every point of it farther than t
+    dist = math.hypot(wx, wy)
+    if dist - r - _RAY_SLACK * (dist + r + 1.0) > t:  # every point of it farther than t
         return True
     along = wx * dx + wy * dy
-    reach = r + _BOUND_SLACK * (abs(along) + r + 1.0)
-    if along < -reach:  # behind the origin
+    if along < -(r + _RAY_SLACK * (dist + r + 1.0)):  # behind the origin
         return True
-    return abs(wx * dy - wy * dx) > reach  # the line passes it by
+    # the line passes it by (a hit is taken up to 1e-9 of an edge's length past its end)
+    return abs(wx * dy - wy * dx) > r + _BOUND_SLACK * (dist + r + 1.0)
 
 
 @entry

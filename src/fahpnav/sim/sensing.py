@@ -58,6 +58,9 @@ def scan(world: World, positions, angles, max_range, *, others=None, radii=None,
                                         np.asarray(radii, float), exclude, max_range=reach,
                                         dirs=dirs))
     rmax = np.asarray(max_range, dtype=float).reshape(-1, 1)  # a column: one per robot
+    if len(rmax) not in (1, len(d)):
+        raise ValueError(f"max_range must be a number or one per position ({len(d)}), got "
+                         f"{len(rmax)}")
     d = np.where(d <= rmax, d, np.inf)
     if noise is None and sigma > 0:
         if rng is None:
