@@ -232,10 +232,10 @@ def _ray_misses(ox, oy, dx, dy, cx, cy, r, t):  # pragma: no cover - compiled
     """The ray o + s d (s >= 0, |d| = 1) cannot meet the circle (c, r) before ``t``."""
     wx, wy = cx - ox, cy - oy
     dist = math.hypot(wx, wy)
-    if dist - r - _RAY_SLACK * (dist + r + 1.0) > t:  # every point of it farther than t
+    pad = _RAY_SLACK * (dist + r + 1.0)  # ``_below``'s slack, a ray's
+    if dist - r - pad > t:  # every point of it farther than t
         return True
-    along = wx * dx + wy * dy
-    if along < -(r + _RAY_SLACK * (dist + r + 1.0)):  # behind the origin
+    if wx * dx + wy * dy < -(r + pad):  # behind the origin
         return True
     # the line passes it by (a hit is taken up to 1e-9 of an edge's length past its end)
     return abs(wx * dy - wy * dx) > r + _BOUND_SLACK * (dist + r + 1.0)
