@@ -19,10 +19,37 @@ def test_version_matches_the_installed_distribution():
     assert fahpnav.__version__ == importlib.metadata.version("fahpnav")
 
 
+def _imported(code: str, modules: list[str]) -> list[str]:
+    """Of ``modules``, those a fresh interpreter has imported after running ``code``."""
+    probe = f"{code}; import sys; print([m for m in {modules!r} if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return eval(out.stdout)  # noqa: S307 - our own probe's list of names
+
+
 def test_import_fahpnav_does_not_import_matplotlib():
-    code = "import sys, fahpnav; print('matplotlib' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert out.stdout.strip() == "False", out.stderr
+    assert _imported("import fahpnav", ["matplotlib"]) == []
+
+
+def test_light_imports_leave_the_simulators_dependencies_for_first_use():
+    # `fahpnav --help`, `weights` and a mistyped option answer without numba and
+    # scipy.spatial (1.2 s of imports, docs/benchmarks.md "Start-up"); the lazy names of
+    # the package still resolve, and then they are imported
+    heavy = ["numba", "scipy.spatial", "fahpnav.sim.engine"]
+    assert _imported("import fahpnav, fahpnav.sim, fahpnav.cli", heavy) == []
+    assert _imported("import fahpnav.cli; fahpnav.cli.build_parser()", heavy) == []
+    assert _imported("from fahpnav import Simulation", heavy) == heavy
+    assert _imported("from fahpnav.sim import Scenario", heavy[:2]) == heavy[:2]
+
+
+def test_lazy_names_are_the_modules_own_and_unknown_ones_raise():
+    from fahpnav.experiments.run import run
+    from fahpnav.sim import engine
+
+    assert fahpnav.run is run and fahpnav.sim.Simulation is engine.Simulation
+    assert set(fahpnav.__all__) <= set(dir(fahpnav))
+    with pytest.raises(AttributeError, match="has no attribute 'nope'"):
+        _ = fahpnav.nope
 
 
 def test_every_public_name_has_a_docstring():

@@ -12,23 +12,39 @@ numpy/scipy), ``sim`` (world, sensing, scenarios, the simulator), ``planners``, 
 (a PettingZoo environment), ``cli``. ``import fahpnav`` does not import matplotlib.
 """
 
+from typing import TYPE_CHECKING
+
+from ._lazy import exports
 from ._version import __version__
 from .core.ahp import PRESETS, WeightResult
 from .core.ahp import weights as _weights
-from .experiments.run import run
-from .io.scenarios import load_scenario
-from .planners.registry import PLANNERS, make_planner
-from .sim.engine import Simulation, State
-from .sim.obstacles import Circle, Polygon, Rect
-from .sim.result import SimResult
-from .sim.scenario import Lidar, RobotSpec, Scenario, ScenarioError
-from .sim.world import World
+
+if TYPE_CHECKING:
+    from .experiments.run import run
+    from .io.scenarios import load_scenario
+    from .planners.registry import PLANNERS, make_planner
+    from .sim.engine import Simulation, State
+    from .sim.obstacles import Circle, Polygon, Rect
+    from .sim.result import SimResult
+    from .sim.scenario import Lidar, RobotSpec, Scenario, ScenarioError
+    from .sim.world import World
 
 __all__ = [
     "__version__", "run", "Simulation", "State", "SimResult", "load_scenario", "Scenario",
     "RobotSpec", "Lidar", "World", "Circle", "Rect", "Polygon", "ScenarioError", "weights",
     "WeightResult", "PRESETS", "make_planner", "PLANNERS",
 ]
+
+#: Imported on first use (``fahpnav._lazy``): the simulator's imports (numba, scipy.spatial)
+#: are paid by what simulates, not by ``import fahpnav`` or ``fahpnav --help``.
+__getattr__, __dir__ = exports(__name__, {
+    "run": ".experiments.run", "load_scenario": ".io.scenarios",
+    "PLANNERS": ".planners.registry", "make_planner": ".planners.registry",
+    "Simulation": ".sim.engine", "State": ".sim.engine", "Circle": ".sim.obstacles",
+    "Polygon": ".sim.obstacles", "Rect": ".sim.obstacles", "SimResult": ".sim.result",
+    "Lidar": ".sim.scenario", "RobotSpec": ".sim.scenario", "Scenario": ".sim.scenario",
+    "ScenarioError": ".sim.scenario", "World": ".sim.world",
+}, ["__version__", "PRESETS", "WeightResult", "weights"])
 
 
 def weights(matrix, method: str = "crisp", spread: float = 1.0) -> WeightResult:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..sim.scenario import MAX_NOISE
+from ..sim.parsing import MAX_NOISE
 from .errors import UsageError
 
 __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",

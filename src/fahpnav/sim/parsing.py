@@ -9,11 +9,17 @@ import math
 
 from ..core.errors import InputError
 
-__all__ = ["ScenarioError", "AUTO", "is_auto", "keys", "num", "point"]
+__all__ = ["ScenarioError", "MAX_NOISE", "AUTO", "is_auto", "keys", "num", "point"]
 
 #: "Derive this default" (a NaN, so that the field keeps its type): a ``Scenario`` or
 #: ``RobotSpec`` built in Python fills it as ``from_dict`` does.
 AUTO = math.nan
+
+#: The largest noise sigma a run takes (a file's ``noise.sigma``, ``--noise``, ``--set``, a
+#: Python ``noise=``): 0.5 is already a range error of 50% per ray and a position error of
+#: half a step per axis; beyond it the "noise" is the whole signal (and at 2 a run of
+#: sim2-8 asked for 24 GB before the out-of-memory killer stopped it: a new user's trial).
+MAX_NOISE = 0.5
 
 
 class ScenarioError(InputError):

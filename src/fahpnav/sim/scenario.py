@@ -37,7 +37,7 @@ from scipy.spatial import cKDTree
 
 from .kinematics import SUBSTEPS, Kinematics, kinematics_dict, parse_kinematics
 from .obstacles import Circle, Polygon, Rect
-from .parsing import AUTO, ScenarioError
+from .parsing import AUTO, MAX_NOISE, ScenarioError
 from .parsing import is_auto as _auto
 from .parsing import keys as _keys
 from .parsing import num as _num
@@ -200,11 +200,6 @@ _SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps", "substeps"}
 _FAHP = {"preference", "method", "spread"}
 _NOISE = {"sigma"}
 
-#: The largest noise sigma a run takes (a file's ``noise.sigma``, ``--noise``, ``--set``, a
-#: Python ``noise=``): 0.5 is already a range error of 50% per ray and a position error of
-#: half a step per axis; beyond it the "noise" is the whole signal (and at 2 a run of
-#: sim2-8 asked for 24 GB before the out-of-memory killer stopped it: a new user's trial).
-MAX_NOISE = 0.5
 
 
 def check_noise(sigma, where: str = "noise") -> float:
