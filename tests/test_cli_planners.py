@@ -3,6 +3,8 @@ config's fields, with the paper profile's values (the config classes are the ref
 
 import json
 
+import pytest
+
 from fahpnav.planners import PLANNERS
 from fahpnav.planners.fahp_cgt import PAPER_CGT, FahpCgtConfig
 
@@ -28,6 +30,17 @@ def test_one_planner_shows_its_keys_defaults_and_the_paper_profile(cli):
         assert rows[key]["paper"] == repr(value), key
     code, text, _ = cli("planners", "fahp-cgt")
     assert code == 0 and "max_game = 12; paper: 0" in text
+
+
+def test_another_planners_key_names_its_owners_and_a_typo_gets_a_suggestion():
+    from fahpnav.planners.config import ConfigError
+    from fahpnav.planners.registry import make_planner
+
+    with pytest.raises(ConfigError, match=r"planner 'orca' takes no 'spread' \(a parameter "
+                       r"of fahp, fahp-cgt\)"):
+        make_planner("orca", {"spread": 2.0})
+    with pytest.raises(ValueError, match="unknown planner 'orcaa'; did you mean 'orca'"):
+        make_planner("orcaa")
 
 
 def test_unknown_planner_is_one_line_exit_2(cli):

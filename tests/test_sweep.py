@@ -106,6 +106,26 @@ def test_expand_order_identity_and_validation():
         _specs(sets=[("fahp.spread", ["wide"])])
 
 
+def test_planner_keys_go_only_to_the_planners_that_take_them():
+    # README's grid: ORCA has no arbitration rule and no FAHP step: it runs once per
+    # scenario and seed, its rows None for both keys; fahp-cgt gets every value
+    sets = [RULES, ("fahp.method", ["crisp", "buckley"]), ("noise.sigma", [0.0, 0.03])]
+    specs = expand([("sim2-2", scenario_mapping("sim2-2")[0])], sets, 2, ["fahp-cgt", "orca"])
+    cgt = [s for s in specs if s.planner == "fahp-cgt"]
+    orca = [s for s in specs if s.planner == "orca"]
+    assert len(cgt) == 2 * 2 * 2 * 2 and len(orca) == 2 * 2  # sigma reaches both
+    assert {dict(s.params)["planner.rule"] for s in cgt} == {"utilitarian", "nash-loss"}
+    for s in orca:
+        p = dict(s.params)
+        assert p["planner.rule"] is None and p["fahp.method"] is None
+        assert "rule" not in s.content["planner"] and s.content["noise"]["sigma"] == \
+            p["noise.sigma"]
+    assert len({s.run_id for s in specs}) == len(specs)
+    # a key no planner of the sweep takes is still refused, naming the planner
+    with pytest.raises(ScenarioError, match="planner 'orca' takes no 'rule'"):
+        expand([("sim2-2", scenario_mapping("sim2-2")[0])], [RULES], 1, ["orca"])
+
+
 def test_aggregate_by_hand():
     rows = [{"p": 1, "status": "ok", "m": 1.0}, {"p": 1, "status": "ok", "m": 3.0},
             {"p": 1, "status": "ok", "m": None}, {"p": 1, "status": "failed", "m": None},
@@ -274,6 +294,11 @@ def test_out_dir_must_be_empty_unless_resuming(reference, tmp_path, capsys):
     assert err.count("\n") == 1 and "is not empty; add --resume" in err
     assert cli.main(["sweep", "sim2-2", "--resume", "--out", str(tmp_path)]) == 2
     assert "holds no sweep" in capsys.readouterr().err
+    # --resume where there is nothing yet starts the sweep, and says so
+    fresh = tmp_path / "new"
+    assert cli.main(["sweep", "sim2-2", "--seeds", "1", "--resume", "--out", str(fresh)]) == 0
+    assert f"nothing to resume in {fresh}" in capsys.readouterr().err
+    assert (fresh / "runs.parquet").is_file()
     # resuming with another grid is refused; with the same grid it runs nothing
     assert cli.main(["sweep", "sim2-2", "--seeds", "4", "--set",
                      "planner.rule=utilitarian,nash-loss", "--resume", "--out",

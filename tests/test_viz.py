@@ -223,6 +223,7 @@ def test_sweep_plot_labels_units():
     assert axis_label("makespan", None, {"makespan": "s"}) == "makespan (s)"
     assert axis_label("min_separation", None, {"min_separation": "L"}) == \
         "min_separation (scenario units)"
+    assert axis_label("robots", None, {"robots": "robots"}) == "robots"  # not "robots (robots)"
 
 
 def test_animation_frames_and_formats(jam, tmp_path):

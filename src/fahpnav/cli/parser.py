@@ -267,8 +267,9 @@ def _add_sweep(sub) -> None:
                    help="noise seeds 0..K-1 per grid point")
     s.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2",
                    help="a scenario parameter by its dotted name and the values to sweep, "
-                   "e.g. planner.rule=nash-loss,utilitarian or fahp.spread=0.5,1,2 "
-                   "(repeatable)")
+                   "e.g. planner.rule=nash-loss,utilitarian or fahp.method=crisp,buckley "
+                   "(repeatable; a planner.K or fahp.K key goes only to the planners that "
+                   "take K, the others run once)")
     s.add_argument("--profile", help="planner profile(s): fahpnav, paper or fahpnav,paper "
                    "(= --set planner.profile=...)")
     s.add_argument("--workers", type=positive_int, help="local: processes (default: one "

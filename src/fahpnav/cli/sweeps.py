@@ -34,6 +34,12 @@ def cmd_sweep(args) -> int:
                    planners)
     describe = {"scenarios": args.scenario, "planners": planners, "seeds": args.seeds,
                 "set": [[k, v] for k, v in sets]}
+    where = Path(args.out)
+    if args.resume and not (where.is_dir() and any(where.iterdir())):
+        # started, not refused: one command line that starts or continues a sweep is the
+        # way to re-run it after any stop; said, so that a mistyped --out shows
+        print(f"fahpnav: note: --resume: nothing to resume in {args.out}; starting the "
+              "sweep there", file=sys.stderr)
     try:
         with out.guard(keep=_has_runs):
             res = run_sweep(specs, args.out, executor=args.executor, workers=args.workers,
@@ -62,6 +68,8 @@ def _length_unit(rows) -> str | None:
 
     found = set()
     for ref in {r["scenario"] for r in rows}:
+        if ref == "-":  # read from standard input once, by the sweep: not again here
+            return None
         try:
             found.add(units(load_scenario(ref)))
         except (ValueError, OSError):  # moved or changed since: no unit claimed
@@ -88,6 +96,9 @@ def cmd_plot_sweep(args) -> int:
     data = series(rows, args.x, args.y, args.hue)
     if not any(xs for _, xs, *_ in data):
         raise UsageError(f"--y {args.y}: no finished run gives a value")
+    if args.hue:  # the runs of planners the key did not reach (sweep.expand): say whose
+        who = ", ".join(sorted({r["planner"] for r in rows if r[args.hue] is None}))
+        data = [(f"none ({who})" if h is None else h, *rest) for h, *rest in data]
     from ..viz.sweep import plot_sweep
     from ..viz.trajectories import save_figure
 

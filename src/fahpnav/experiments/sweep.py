@@ -27,6 +27,7 @@ from ..core.errors import InputError
 from ..io.files import atomic_write
 from ..io.scenarios import apply_override, parse_scenario
 from ..io.sweep_store import SweepError, SweepStore
+from ..planners.registry import PLANNERS, planner_keys
 from ..sim.scenario import to_dict
 from .executors import make_executor
 from .metrics import METRICS, TIMING, aggregate, aggregate_csv, aggregate_markdown, row
@@ -139,12 +140,24 @@ def run_id(scenario: str, content: dict, planner: str, params, seed: int) -> str
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def _takes(planner: str, key: str) -> bool:
+    """Whether the dotted ``key`` reaches ``planner``: a ``planner.K`` or ``fahp.K`` key
+    only if the planner has a parameter K; any other key reaches every planner."""
+    section, _, rest = key.partition(".")
+    if section not in ("planner", "fahp") or planner not in PLANNERS:
+        return True
+    return rest.split(".")[0] in planner_keys(planner)
+
+
 def expand(bases, sets, seeds: int, planners=None) -> list[RunSpec]:
     """The grid, in order scenario > planner > --set values (in the order given) > seed.
 
     ``bases``: (reference, mapping as written); ``sets``: (key, values) from ``parse_set``;
-    ``planners``: names, or None for each scenario's own; seeds run 0..seeds-1. Every
-    point is validated here, so a bad name or value stops the sweep before any run.
+    ``planners``: names, or None for each scenario's own; seeds run 0..seeds-1. A
+    ``planner.K`` or ``fahp.K`` key goes to the planners that take K when another planner
+    of the sweep does not (``fahp.spread`` with ``--planners fahp-cgt,orca``): the others
+    run once, their rows holding None for it. Every point is validated here, so a bad
+    name or value stops the sweep before any run.
     """
     if int(seeds) < 1:
         raise InputError(f"--seeds: expected an integer >= 1, got {seeds}")
@@ -154,14 +167,21 @@ def expand(bases, sets, seeds: int, planners=None) -> list[RunSpec]:
         raise InputError(f"--set {dup} is given twice; list all its values in one --set")
     runs = []
     for ref, mapping in bases:
-        for planner in planners or [None]:
-            base = mapping if planner is None else apply_override(mapping, "planner.name",
-                                                                  planner)
-            for combo in itertools.product(*[v for _, v in sets]):
+        bases_of = [mapping if planner is None else apply_override(mapping, "planner.name",
+                                                                   planner)
+                    for planner in planners or [None]]
+        names = [parse_scenario(b, ref).planner for b in bases_of]
+        for base, name in zip(bases_of, names, strict=True):
+            # a planner's or FAHP's key another planner of the sweep takes and this one
+            # has not: not applied to it, its rows say None, and its runs are not repeated
+            # once per value (README, "Running sweeps")
+            given = [not any(_takes(o, k) for o in names) or _takes(name, k) for k in keys]
+            axes = [v if g else [None] for (_, v), g in zip(sets, given, strict=True)]
+            for combo in itertools.product(*axes):
                 params = tuple(zip(keys, combo, strict=True))
                 d = base
-                for k, v in params:
-                    d = apply_override(d, k, v)
+                for (k, v), g in zip(params, given, strict=True):
+                    d = apply_override(d, k, v) if g else d
                 where = ref + (" with " + ", ".join(f"{k}={v}" for k, v in params)
                                if params else "")
                 s = parse_scenario(d, where)

@@ -55,6 +55,9 @@ _ARROW = {"int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(), "str": p
 
 
 def _kind(values) -> str:
+    """The column type of a parameter's values; None (a planner the key does not reach,
+    ``sweep.expand``) is a missing cell of any type."""
+    values = [v for v in values if v is not None]
     if all(isinstance(v, bool) for v in values):
         return "bool"
     if all(isinstance(v, int) and not isinstance(v, bool) for v in values):

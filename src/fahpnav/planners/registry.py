@@ -16,6 +16,7 @@ those of them that it has too (``d_min``, ``profile``, ...) and its defaults for
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -66,9 +67,17 @@ def make_planner(name: str, params: Mapping[str, Any] | None = None,
     and bad values raise ``ConfigError`` naming ``where``.key); an unknown name raises
     ``ValueError`` naming the registered ones."""
     if name not in PLANNERS:
-        raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")
+        close = difflib.get_close_matches(str(name), list(PLANNERS), n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise ValueError(f"unknown planner {name!r}; {hint}choose one of {', '.join(PLANNERS)}")
     factory = PLANNERS[name]
     cfg = getattr(factory, "Config", None)
+    mine = planner_keys(name)
+    for k in params or {}:  # another planner's key: say whose, not only that it is unknown
+        owners = [n for n in PLANNERS if n != name and k in planner_keys(n)]
+        if k not in mine and owners:
+            raise ConfigError(f"{(sections or {}).get(k, where)}: planner {name!r} takes no "
+                              f"{k!r} (a parameter of {', '.join(owners)})")
     if cfg is None:  # a planner without parameters
         if params:
             raise ConfigError(f"{where}: planner {name!r} takes no parameters")

@@ -39,7 +39,7 @@ def axis_label(name: str, length: str | None, units: dict) -> str:
     and by 'scenario units' when not."""
     u = units.get(name, "")
     u = u.replace(_L, length or "scenario units")
-    return f"{name} ({u})" if u else name
+    return f"{name} ({u})" if u and u != name else name  # not "robots (robots)"
 
 
 def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=(),
