@@ -47,6 +47,17 @@ def test_run_json_and_noise_override(cli):
     assert r["noise"] == 0.0 and r["planner"] == "fahp"
 
 
+def test_a_robot_that_did_not_arrive_shows_no_increase(cli, tmp_path):
+    # 2 s is 8 steps of a 620 px trip: nobody arrives, and a path stopped short is no
+    # "increase" (it read -87.10%; a stuck robot's -35.69% misled a new user)
+    code, out, err = cli("--quiet", "run", "sim2-2", "--set", "sim.time_limit=2", "--out",
+                         str(tmp_path / "o"))
+    assert code == 0, err
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["0"], ["1"])]
+    assert len(rows) == 2 and all(r[1] == "no" and r[5] == "-" for r in rows), out
+    assert float(rows[0][3]) < float(rows[0][4])  # the path is shorter than the straight line
+
+
 def test_scenarios_lists_bundled(cli):
     code, out, _ = cli("scenarios")
     assert code == 0 and "sim1-dist" in out and "sim2-12" in out
@@ -74,6 +85,17 @@ def test_validate_ok(cli):
      "--preference: planner orca has no parameter 'preference'"),
     (["run", "sim2-2", "--planner", "orca", "--set", "planner.horizon=3"],
      "--set planner.horizon: planner orca has no parameter 'horizon'"),
+    # two options for one value: refused, not the last silently winning (a user's trial)
+    (["run", "sim2-2", "--noise", "0", "--set", "noise.sigma=0.05"],
+     "--set noise.sigma and --noise both set noise.sigma; give one"),
+    (["run", "sim2-2", "--rule", "nash-loss", "--set", "planner.rule=utilitarian"],
+     "--set planner.rule and --rule both set planner.rule; give one"),
+    (["run", "sim2-2", "--set", "planner.horizon=6", "--set", "planner.horizon=8"],
+     "--set planner.horizon is given twice"),
+    (["run", "sim2_2"], "did you mean 'sim2-2'?"),
+    (["run", "sim2-2", "--planner", "orcaa"], "did you mean 'orca'?"),
+    (["run", "sim2-2", "--set", "planner.horizn=6"], "has no parameter 'horizn'; did you mean "
+     "'horizon'?"),
     (["run", "sim2-2", "--preference", "1,2;1/2,1"],
      "preference: expected a 3x3 matrix (distance, safety, rotation), got 2x2"),
     (["validate", "PREF2"], "fahp.preference: expected a 3x3 matrix"),

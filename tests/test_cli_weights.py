@@ -25,6 +25,14 @@ def test_matrix_with_fractions_table(cli):
     assert "CR 0.0462" in out and "warning" not in out
 
 
+def test_spread_under_crisp_is_said_to_have_no_effect(cli):
+    # crisp AHP has no spread (SPEC 1): the same weights at d = 2, and a note that says so
+    code, out, err = cli("weights", "--preset", "dist", "--spread", "2")
+    assert code == 0 and "0.5842" in out and "--spread has no effect" in err
+    code, out, err = cli("weights", "--preset", "dist", "--method", "buckley", "--spread", "2")
+    assert code == 0 and err == "" and "0.5654" not in out  # buckley's d = 1 weight moves
+
+
 def test_table_shows_zero_weight_warning(cli):
     code, out, _ = cli("weights", "--preset", "safety", "--method", "chang")
     assert code == 0

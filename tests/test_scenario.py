@@ -72,7 +72,7 @@ def test_round_trip_is_identical():
     (lambda d: d["robots"][0].update(start="here"), "expected a point"),
     (lambda d: d["world"]["obstacles"].append({"circel": {}}), "did you mean 'circle'?"),
     (lambda d: d.update(fahp={"preference": "1,9,1/9;1/9,1,9;9,1/9,1"}), "CR = "),
-    (lambda d: d.update(fahp={"preference": "1,2;0.3,1"}), "not reciprocal"),
+    (lambda d: d.update(fahp={"preference": "1,2,4;0.3,1,1;1/4,1,1"}), "not reciprocal"),
     (lambda d: d.update(fahp={"preference": "speedy"}), "unknown preset 'speedy'"),
     (lambda d: d.update(planner={"name": "magic"}), "unknown planner 'magic'"),
     (lambda d: d.update(planner={"rule": "dictator"}), "planner.rule: unknown value 'dictator'"),
@@ -80,7 +80,8 @@ def test_round_trip_is_identical():
     (lambda d: d.update(planner={"horizon": 0}), "planner.horizon: must be >= 1, got 0"),
     (lambda d: d.update(planner={"profile": "papr"}), "did you mean 'paper'"),
     (lambda d: d.update(planner={"d_min": 30}), "below two robot radii"),
-    (lambda d: d.update(planner={"name": "orca", "horizon": 6}), "unknown key 'horizon'"),
+    (lambda d: d.update(planner={"name": "orca", "horizon": 6}),
+     "planner 'orca' takes no 'horizon'"),
     (lambda d: d.update(noise={"sigma": -0.1}), "noise.sigma: expected a number in [0, 0.5]"),
     # above 0.5 the noise is the signal (at 2 a run asked for 24 GB): refused as --noise is
     (lambda d: d.update(noise={"sigma": 2}), "noise.sigma: expected a number in [0, 0.5] (0: "
@@ -197,6 +198,30 @@ def test_a_file_over_the_size_cap_is_refused_before_reading(tmp_path, monkeypatc
         load_scenario(p)
     with pytest.raises(ScenarioError, match="limit for a scenario file"):
         scenarios.read_yaml(MINIMAL, "text")
+
+
+def test_a_scenario_read_from_standard_input(tmp_path):
+    # `fahpnav generate ... | fahpnav validate -` (or run /dev/stdin): a new user's trial
+    # got "unknown scenario '-'" and "/dev/stdin: no such file"
+    import subprocess
+    import sys
+
+    text = (tmp_path / "s.yaml")
+    text.write_text(MINIMAL)
+
+    def fahpnav(*args, stdin):
+        return subprocess.run([sys.executable, "-m", "fahpnav.cli", *args], input=stdin,
+                              capture_output=True, timeout=600)
+
+    p = fahpnav("validate", "-", stdin=text.read_bytes())
+    assert p.returncode == 0 and p.stdout.decode().startswith("-: ok"), p.stderr
+    p = fahpnav("validate", "/dev/stdin", stdin=text.read_bytes())
+    assert p.returncode == 0, p.stderr
+    p = fahpnav("validate", "-", stdin=b"robts: 1\n")
+    assert p.returncode == 2 and p.stderr.decode().count("\n") == 1
+    assert "-: unknown key 'robts'" in p.stderr.decode()
+    p = fahpnav("validate", "-", stdin=b"\xff\xfe\x00")
+    assert p.returncode == 2 and "not a text file" in p.stderr.decode()
 
 
 def test_a_binary_file_is_one_line(tmp_path):

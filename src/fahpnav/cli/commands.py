@@ -113,6 +113,9 @@ def cmd_weights(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", fahp.ZeroWeightWarning)  # reported in the output
         result = fahp.weights(matrix, args.method, args.spread)
+    if args.method == "crisp" and args.spread != 1.0:  # a new user's trial: silently unused
+        print("fahpnav: note: --spread has no effect with --method crisp (it shapes the "
+              "fuzzy methods buckley and chang)", file=sys.stderr)
     if args.json:
         print(json.dumps(result.to_dict()))
     else:
@@ -224,6 +227,7 @@ def print_run_table(res, timing) -> None:
     print(f"{'id':>3} {'arrived':>7} {'time s':>7} {'path':>9} {'straight':>9} {'incr%':>7} "
           + (f"{'alone':>9} {'vs alone%':>9} " if alone else "")
           + f"{'clear':>7} {'sep':>8} {'safety':>6}")
+    short = False
     for r in rows:
         t = "-" if r["arrival_time"] is None else f"{r['arrival_time']:.2f}"
         sep = "-" if r["min_separation"] is None else f"{r['min_separation']:.2f}"
@@ -233,10 +237,17 @@ def print_run_table(res, timing) -> None:
         if alone:
             a, inc = r["alone_path_length"], r["increase_over_alone_pct"]
             extra = (f"{'-' if a is None else format(a, '.2f'):>9} "
-                     f"{'-' if inc is None else format(inc, '.2f'):>9} ")
+                     f"{'-' if inc is None or not r['arrived'] else format(inc, '.2f'):>9} ")
+        # a robot that did not arrive has no increase: its path stops short (a new user
+        # read "stuck ... -35.69" as a shorter way)
+        incr = format(r["increase_pct"], ".2f") if r["arrived"] else "-"
+        short |= r["arrived"] and r["increase_pct"] < 0
         print(f"{r['id']:>3} {flag:>7} {t:>7} {r['path_length']:>9.2f} "
-              f"{r['straight_line']:>9.2f} {r['increase_pct']:>7.2f} {extra}{clr:>7} {sep:>8} "
+              f"{r['straight_line']:>9.2f} {incr:>7} {extra}{clr:>7} {sep:>8} "
               f"{r['safety_score']:>6.1f}")
+    if short:
+        print(f"(a negative incr%: the robot arrived within the goal tolerance, "
+              f"{res.scenario.goal_tolerance:g} {u}, before the goal itself)")
     sm = d["summary"]
     over = ""
     if sm.get("mean_increase_over_alone_pct") is not None:

@@ -5,6 +5,7 @@ check that ``validate`` and ``run`` share."""
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 
 from ..sim.parsing import MAX_NOISE
@@ -66,6 +67,12 @@ PLANNER_OPTIONS = {"rule": "rule", "preference": "preference", "method": "method
                    "profile": "profile"}
 
 
+def _did_you_mean(word: str, choices) -> str:
+    """``"did you mean 'x'? "`` for the closest of ``choices``, or ``""``."""
+    close = difflib.get_close_matches(str(word), list(choices), n=1)
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
 def scenario_from_args(args):
     """The scenario of ``args.scenario`` with the command's options applied: ``--planner``
     (the file's planner parameters that the new planner takes carry over), ``--rule``,
@@ -83,8 +90,8 @@ def scenario_from_args(args):
     name = getattr(args, "planner", None) or s.planner
     if name != s.planner:
         if name not in PLANNERS:
-            raise UsageError(f"--planner: unknown planner {name!r}; choose one of "
-                             f"{', '.join(PLANNERS)}")
+            raise UsageError(f"--planner: unknown planner {name!r}; {_did_you_mean(name, PLANNERS)}"
+                             f"choose one of {', '.join(PLANNERS)}")
         keys = planner_keys(name)
         d["planner"] = {"name": name, **{k: v for k, v in d["planner"].items() if k in keys}}
         if "fahp" in d:  # so too the file's fahp: section (orca takes no preference)
@@ -94,17 +101,31 @@ def scenario_from_args(args):
 
     def takes(option: str, key: str) -> None:
         if key not in keys:
-            raise UsageError(f"{option}: planner {name} has no parameter {key!r}"
-                             + (f" (it takes {', '.join(keys)})" if keys else ""))
+            owners = [n for n in PLANNERS if key in planner_keys(n)]
+            hint = (f" (a parameter of {', '.join(owners)})" if owners else
+                    "; " + (_did_you_mean(key, keys).rstrip() or f"it takes {', '.join(keys)}")
+                    if keys else "")
+            raise UsageError(f"{option}: planner {name} has no parameter {key!r}{hint}")
+
+    set_by: dict[str, str] = {}  # scenario key -> the option that set it
+
+    def once(option: str, key: str) -> None:
+        """Two options setting one value: refused, not the last silently winning."""
+        if key in set_by:
+            raise UsageError(f"{option} is given twice; give it once" if option == set_by[key]
+                             else f"{option} and {set_by[key]} both set {key}; give one")
+        set_by[key] = option
 
     for opt, key in PLANNER_OPTIONS.items():
         value = getattr(args, opt, None)
         if value is not None:
             takes(f"--{opt}", key)
+            once(f"--{opt}", f"planner.{key}")
             d.get("fahp", {}).pop(key, None)  # the option replaces the file's fahp: key
             d = apply_override(d, f"planner.{key}", value)
             given.append(f"--{opt}")
     if getattr(args, "noise", None) is not None:
+        once("--noise", "noise.sigma")
         d["noise"]["sigma"] = args.noise
     for text in getattr(args, "set", None) or []:
         try:
@@ -118,6 +139,7 @@ def scenario_from_args(args):
         if key.startswith("planner."):
             takes(f"--set {key}", key.split(".")[1])
             d.get("fahp", {}).pop(key.split(".", 1)[1], None)
+        once(f"--set {key}", key)
         d = apply_override(d, key, values[0])
         given.append(f"--set {key}")
     kin = getattr(args, "kinematics", None)

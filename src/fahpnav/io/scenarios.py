@@ -4,7 +4,9 @@ that ``fahpnav generate`` writes."""
 from __future__ import annotations
 
 import copy
+import difflib
 import os
+import sys
 from importlib import resources
 from pathlib import Path
 
@@ -97,22 +99,36 @@ def read_yaml(text: str, source: str):
         raise ScenarioError(f"{source}: nested too deeply") from None
 
 
+def _read_text(ref: str, path: Path) -> str:
+    """A scenario file's text (``-``: standard input), refused past ``MAX_YAML_BYTES``
+    before it is parsed (a regular file before it is read)."""
+    limit = f"over the {MAX_YAML_BYTES // 2**20} MB limit for a scenario file"
+    try:
+        if path.is_file() and (size := path.stat().st_size) > MAX_YAML_BYTES:
+            raise ScenarioError(f"{ref}: {size / 2**20:.0f} MB is {limit}")
+        if ref == "-":
+            data = sys.stdin.buffer.read(MAX_YAML_BYTES + 1)
+        else:
+            with path.open("rb") as fh:
+                data = fh.read(MAX_YAML_BYTES + 1)
+        if len(data) > MAX_YAML_BYTES:
+            raise ScenarioError(f"{ref}: {limit}")
+        return data.decode("utf-8")
+    except OSError as exc:
+        raise ScenarioError(f"{ref}: cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{ref}: not a text file (UTF-8)") from None
+
+
 def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
     """The scenario mapping as written (bundled name or file path) and its source label, not
     yet validated: ``sweep`` applies ``--set`` overrides to it before ``from_dict``."""
     ref = str(ref)
     path = Path(ref)
-    if path.is_file():
-        try:
-            size = path.stat().st_size
-            if size > MAX_YAML_BYTES:  # refused before reading, let alone parsing
-                raise ScenarioError(f"{ref}: {size / 2**20:.0f} MB is over the "
-                                    f"{MAX_YAML_BYTES // 2**20} MB limit for a scenario file")
-            text = path.read_text()
-        except OSError as exc:
-            raise ScenarioError(f"{ref}: cannot read: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise ScenarioError(f"{ref}: not a text file (UTF-8)") from None
+    if ref == "-" or (path.exists() and not path.is_dir()):
+        # "-": standard input (`fahpnav generate ... | fahpnav run -`); a path that is no
+        # regular file (/dev/stdin, a named pipe) is read as a stream the same way
+        text = _read_text(ref, path)
     else:
         f = resources.files(_PKG) / f"{ref}.yaml"
         if not f.is_file():
@@ -120,9 +136,10 @@ def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
                 raise ScenarioError(f"{ref}: is a directory, not a scenario file")
             if ref.endswith((".yaml", ".yml")) or os.sep in ref:
                 raise ScenarioError(f"{ref}: no such file")
-            names = ", ".join(bundled())
+            close = difflib.get_close_matches(ref, bundled(), n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
             raise ScenarioError(f"unknown scenario {ref!r}: not a file nor a bundled "
-                                f"scenario ({names})")
+                                f"scenario; {hint}choose one of {', '.join(bundled())}")
         text = f.read_text()
     d = read_yaml(text, ref)
     if not isinstance(d, dict):

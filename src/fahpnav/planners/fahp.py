@@ -185,7 +185,8 @@ class FahpConfig(Config):
         "crisp", "weighting method: crisp (Saaty's eigenvector; default by measurement, "
         "README), buckley, chang (the paper's extent analysis: zero weights, see SPEC)",
         "choice", choices=ahp.METHODS)
-    spread: float = param(1.0, "fuzzy spread d of Table 1", "float", lo=0.0)
+    spread: float = param(1.0, "fuzzy spread d of Table 1 (buckley and chang; crisp has "
+                          "no spread and ignores it)", "float", lo=0.0)
     goalward: bool = param(
         True, "offer a step straight at the goal besides the rays (ours: rays every pi/12 "
         "that turn with the heading make a robot whose goal lies between two rays zig-zag; "
@@ -227,6 +228,10 @@ class FahpConfig(Config):
     route_parked: int = route_parked_param()
 
     def validate(self, where: str) -> None:
+        shape = _shape(self.preference)
+        if shape is not None and shape != (3, 3):  # before the cells: '1,2;3,4' is 2x2
+            raise ConfigError(f"{where}.preference: expected a 3x3 matrix (distance, safety, "
+                              f"rotation), got {'x'.join(map(str, shape))}")
         try:
             w = self.weights()
         except (ahp.FAHPError, TypeError, ValueError) as exc:
@@ -242,6 +247,20 @@ class FahpConfig(Config):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ahp.ZeroWeightWarning)  # echoed in the config
             return ahp.weights(self.preference, self.method, self.spread).weights
+
+
+def _shape(preference) -> tuple[int, ...] | None:
+    """The rows x columns a preference gives (text rows by ';', cells by ','; a preset
+    name: None, checked by ``ahp``), or None if it has none."""
+    if isinstance(preference, str):
+        if preference in ahp.PRESETS or (";" not in preference and "," not in preference):
+            return None
+        rows = preference.split(";")
+        return (len(rows), max(len(r.split(",")) for r in rows))
+    try:
+        return np.shape(preference)
+    except ValueError:  # ragged rows: ahp names them
+        return None
 
 
 class FahpPlanner(RouteMixin):
