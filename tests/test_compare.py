@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+import fahpnav
 from fahpnav.experiments.compare import compare, markdown_table, parse_planners, write_compare
 from fahpnav.io.scenarios import load_scenario
 from fahpnav.planners import PLANNERS
@@ -101,3 +102,13 @@ def test_compare_counts_failures_and_collisions(monkeypatch):
     assert r["min_separation"] < 10
     table = markdown_table(c)
     assert "| blind | 0/3 (0%) | 0.000 +- 0.000 (0.000) | 3 + 0 |" in table  # nobody clean
+
+
+def test_a_failed_panel_says_what_failed():
+    # a compare.png title said only "hrvo: FAIL" (a new user's trial)
+    from fahpnav.experiments.compare import _outcome
+
+    home = fahpnav.run("sim2-2", noise=0.0)
+    late = fahpnav.run(fahpnav.load_scenario("sim2-2").with_(time_limit=2.0), noise=0.0)
+    assert _outcome(home) == "success"
+    assert _outcome(late) == "FAIL: 2 not home"

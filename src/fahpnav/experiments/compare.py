@@ -193,6 +193,17 @@ def _path(res) -> str:
     return arrived if inc is None else f"path {inc:+.2f}% ({arrived})"
 
 
+def _outcome(res) -> str:
+    """'success', or what failed ('FAIL: 18 colliding pairs'): a title said only 'FAIL'."""
+    if res.success:
+        return "success"
+    sm = res.summary()
+    why = [f"{sm['collisions']} colliding pairs" if sm["collisions"] else "",
+           f"{sm['obstacle_collisions']} obstacle hits" if sm["obstacle_collisions"] else "",
+           f"{sm['robots'] - sm['arrived']} not home" if sm["arrived"] < sm["robots"] else ""]
+    return "FAIL: " + ", ".join(w for w in why if w) if any(why) else "FAIL"
+
+
 def write_compare(c: Comparison, out) -> None:
     """DIR/compare.json (every number), compare.md (the table), compare.png (the exact runs'
     trajectories, one panel per planner that ran), each written atomically."""
@@ -207,9 +218,9 @@ def write_compare(c: Comparison, out) -> None:
                  "(compare.png)\n")
     results = [c.exact[r["planner"]] for r in c.rows if r["planner"] in c.exact]
     if results:
-        titles = [f"{res.planner}: {'success' if res.success else 'FAIL'}, " + _path(res)
-                  for res in results]
-        fig = plot_results(results, titles=titles, ncols=len(results))
+        titles = [f"{res.planner}: {_outcome(res)}, " + _path(res) for res in results]
+        fig = plot_results(results, titles=titles, ncols=len(results),
+                           suptitle=f"{results[0].scenario.name}: the exact runs (noise 0)")
     else:
         fig = blank_figure("no planner ran")
     save_figure(fig, out / "compare.png")

@@ -41,7 +41,7 @@ CROWD = 40
 #: A thin dark rim round each robot number: the palettes' pale colours (Okabe-Ito's yellow,
 #: Tol's lilac) were hard to read on white (a new user's trial); the colours stay the
 #: colour-blind-safe ones.
-LABEL_OUTLINE = [patheffects.withStroke(linewidth=0.7, foreground="0.3")]
+LABEL_OUTLINE = [patheffects.withStroke(linewidth=1.6, foreground="0.15")]
 
 
 #: Intervals between ticks per axis at most (``MaxNLocator``'s bins, round steps: so at
