@@ -116,7 +116,7 @@ def cmd_plot_sweep(args) -> int:
 def cmd_ablate(args) -> int:
     from ..experiments import ablate
     from ..io.files import atomic_write
-    from ..viz.ablation import plot_effects
+    from ..viz.ablation import EFFECT_LABELS, plot_effects
     from ..viz.trajectories import save_figure
 
     profiles = ("fahpnav", "paper") if args.profile is None else (args.profile,)
@@ -137,7 +137,8 @@ def cmd_ablate(args) -> int:
             fh.write("# fahpnav ablation\n\n" + md + "\n![effects](ablation.png)\n")
         with atomic_write(out.path / "ablation.csv") as fh:
             fh.write(ablate.to_csv(summary))
-        save_figure(plot_effects(ablate.effects(summary)), out.path / "ablation.png")
+        save_figure(plot_effects({m: ablate.effects(summary, m) for m, _ in EFFECT_LABELS}),
+                    out.path / "ablation.png")
     print(md)
     print(f"wrote {out.path}/ablation.md, ablation.csv, ablation.png; every run in "
           f"{out.path}/runs")
