@@ -106,9 +106,12 @@ def test_compare_counts_failures_and_collisions(monkeypatch):
 
 def test_a_failed_panel_says_what_failed():
     # a compare.png title said only "hrvo: FAIL" (a new user's trial)
-    from fahpnav.experiments.compare import _outcome
+    from fahpnav.experiments.compare import panel_title
 
     home = fahpnav.run("sim2-2", noise=0.0)
     late = fahpnav.run(fahpnav.load_scenario("sim2-2").with_(time_limit=2.0), noise=0.0)
-    assert _outcome(home) == "success"
-    assert _outcome(late) == "FAIL: 2 not home"
+    jam = fahpnav.run("sim2-8", planner="fahp", noise=0.0)  # FAHP alone: robots overlap
+    assert panel_title(home).startswith("success, path +")
+    assert panel_title(late) == "FAIL, 0/2 arrived"
+    pairs = jam.summary()["collisions"]
+    assert pairs > 1 and panel_title(jam).startswith(f"FAIL: {pairs} colliding pairs, ")

@@ -202,6 +202,30 @@ def test_fake_terminal_gets_a_tqdm_bar(monkeypatch):
     assert "\r" in text and "20/20" in text and "sweep" in text
 
 
+def test_a_run_home_before_its_time_limit_closes_its_bar_at_its_last_cycle():
+    # a run's bar counts to the time limit; it ended at "22% 228/1025" (a new user's trial)
+    import io
+
+    from fahpnav.experiments.progress import Bar
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    for stream in (Tty(), io.StringIO()):  # a terminal, a log
+        with Bar(100, "run", stream=stream, unit="cycles") as bar:
+            for _ in range(22):
+                bar.step("3/4 home")
+            bar.finish("4/4 home, done")
+        last = stream.getvalue().replace("\r", "\n").strip().splitlines()[-1]
+        assert "100%" in last and "22/22" in last and "4/4 home, done" in last, last
+    s = io.StringIO()
+    with Bar(100, "run", stream=s, delay=60) as bar:  # quiet before: quiet after
+        bar.update(5)
+        bar.finish("done")
+    assert s.getvalue() == ""
+
+
 def test_no_progress_when_disabled_or_shorter_than_its_delay():
     import io
 
@@ -241,7 +265,8 @@ def test_a_long_run_shows_cycles_of_the_time_limit(monkeypatch, capsys):
     lines = err.splitlines()
     assert lines and all(ln.startswith("run sim2-2 (time limit ") and "cycles" in ln
                          for ln in lines)
-    assert lines[-1].endswith(" 2/2 home")  # how far the run really is, beside the limit
+    assert " home" in lines[0]  # how far the run really is, beside the limit
+    assert "100%" in lines[-1] and lines[-1].endswith(" 2/2 home, done")  # closed at its end
     assert "\r" not in err
     assert cli.main(["--quiet", "run", "sim2-2", "--noise", "0"]) == 0
     assert capsys.readouterr().err == ""

@@ -120,9 +120,10 @@ def test_figure_jobs_wait_for_every_scenario_they_show():
     """A figure is drawn as soon as its scenarios' cells are in (``reproduce`` draws them
     while the other runs go on): a scenario without cells has none yet, and Sim I's map
     depends on both preferences."""
+    import fahpnav
     from fahpnav.experiments.report import figure_jobs
 
-    res = {"status": "ok", "result": object()}
+    res = {"status": "ok", "result": fahpnav.run("sim1-dist", noise=0.0)}  # panels say how
     cells = {("sim1-dist", label, "holonomic"): res for label in
              ("fahp-cgt (ours)", "paper as printed", "orca", "hrvo")}
     names = ["sim1-dist", "sim1-safety", "sim2-2"]
@@ -131,6 +132,8 @@ def test_figure_jobs_wait_for_every_scenario_they_show():
     assert jobs["sim1"][1] == {"sim1-dist", "sim1-safety"}  # waits for both
     assert jobs["sim1-dist"][1] == {"sim1-dist"} and len(jobs["sim1-dist"][2]) == 4
     assert jobs["sim1"][3] is None and [t for t, _ in jobs["sim1"][2]] == ["RM_dist"]
+    assert jobs["sim1-dist"][3][0] == "fahp-cgt (ours)\nsuccess, path " + \
+        f"{res['result'].summary()['mean_increase_pct']:+.2f}% (1/1 arrived)"
 
 
 def test_the_report_embeds_the_figures_it_writes(tmp_path):
@@ -207,7 +210,7 @@ def test_a_failed_alone_run_fails_the_cells_that_share_it():
             assert cell["reason"] == "alone run failed"
     (kind, fig), = book.ready
     assert kind == "figure" and fig[0] == "sim3-1"
-    assert fig[3] == [c for c in VARIANTS if c not in shared]
+    assert [t.split("\n")[0] for t in fig[3]] == [c for c in VARIANTS if c not in shared]
 
 
 def test_the_largest_scenes_run_first_so_their_figures_are_not_drawn_last():

@@ -235,6 +235,13 @@ def test_animation_frames_and_formats(jam, tmp_path):
         last = frames.render(f)
     assert first.shape == (h, w, 3) and not np.array_equal(first, last)
     assert frames.ax.get_xlabel() == "x (px)"
+    # each robot numbered where it is at the last frame, and the legend names the disks
+    # and the dotted LiDAR rings (a new user's trial: neither did)
+    ends = [tuple(t.get_position()) for t in frames.ids]
+    assert [t.get_text() for t in frames.ids] == [str(i) for i in range(jam.scenario.n)]
+    assert ends == [tuple(p) for p in jam.trajectories[frames.idx[-1]]]
+    labels = [t.get_text() for t in frames.fig.legends[0].get_texts()]
+    assert "robot now" in labels and "its LiDAR range (dotted ring)" in labels
     calls = []
     path = save_animation(jam, tmp_path / "a.gif", progress=lambda d, t: calls.append((d, t)),
                           dpi=60)
@@ -383,3 +390,31 @@ def test_the_map_is_drawn_as_one_collection_of_every_obstacle_in_place():
         assert np.allclose([ext.x0, ext.y0, ext.x1, ext.y1], o.bbox, atol=1e-6), o
     assert np.allclose(coll.get_facecolor()[0, :3], to_rgb(WORLD_FACE))
     assert coll.get_zorder() < 2  # under the paths (lines: 2) and the markers
+
+
+def test_ablation_axis_is_not_set_by_one_wide_interval():
+    # two seeds give Student's t 12.7: one +-178 interval squeezed every other bar to a
+    # sliver (a new user's trial); the axis now follows the effects, the cut interval
+    # marked by an arrow head
+    from fahpnav.viz.ablation import axis_limit, plot_effects
+
+    rows = [("s", "fahpnav - a", 1.0, 0.5), ("s", "paper + b", 30.0, 178.0),
+            ("s", "paper + c", -4.0, None)]
+    assert axis_limit(rows) == pytest.approx(1.15 * 30.0)
+    assert axis_limit([("s", "x", 0.0, 2.0), ("s", "y", 0.0, None)]) == pytest.approx(2.3)
+    fig = plot_effects({"mean_increase_pct": rows, "collisions": [("s", "paper + b", -2.0,
+                                                                   1.0)]})
+    path, coll = fig.axes[:2]
+    assert path.get_xlim() == pytest.approx((-34.5, 34.5))
+    heads = [ln.get_marker() for ln in path.get_lines() if ln.get_marker() in "<>"]
+    assert sorted(heads) == ["<", ">"]  # 30 +- 178 leaves the axis on both sides
+    assert "colliding pairs" in coll.get_xlabel()
+    assert [t.get_text() for t in path.get_yticklabels()] == ["fahpnav - a", "paper + b",
+                                                              "paper + c"]
+
+
+def test_a_robot_number_is_black_on_pale_disks_and_white_on_dark_ones():
+    from fahpnav.viz.animation import _ink
+
+    assert _ink("#F0E442") == "black" and _ink("#000000") == "white"  # Okabe-Ito yellow
+    assert _ink("white") == "black" and _ink("#0072B2") == "white"    # and blue

@@ -198,10 +198,16 @@ def _outcome(res) -> str:
     if res.success:
         return "success"
     sm = res.summary()
-    why = [f"{sm['collisions']} colliding pairs" if sm["collisions"] else "",
-           f"{sm['obstacle_collisions']} obstacle hits" if sm["obstacle_collisions"] else "",
-           f"{sm['robots'] - sm['arrived']} not home" if sm["arrived"] < sm["robots"] else ""]
-    return "FAIL: " + ", ".join(w for w in why if w) if any(why) else "FAIL"
+    pairs, hits = sm["collisions"], sm["obstacle_collisions"]
+    why = [f"{pairs} colliding pair{'s' * (pairs != 1)}" if pairs else "",
+           f"{hits} obstacle hit{'s' * (hits != 1)}" if hits else ""]
+    return "FAIL: " + ", ".join(w for w in why if w) if any(why) else "FAIL"  # (k/n arrived)
+
+
+def panel_title(res) -> str:
+    """A run's outcome for a figure's panel: 'success, path +5.63% (12/12 arrived)', or
+    what failed."""
+    return f"{_outcome(res)}, {_path(res)}"
 
 
 def write_compare(c: Comparison, out) -> None:
@@ -218,7 +224,7 @@ def write_compare(c: Comparison, out) -> None:
                  "(compare.png)\n")
     results = [c.exact[r["planner"]] for r in c.rows if r["planner"] in c.exact]
     if results:
-        titles = [f"{res.planner}: {_outcome(res)}, " + _path(res) for res in results]
+        titles = [f"{res.planner}: {panel_title(res)}" for res in results]
         fig = plot_results(results, titles=titles, ncols=len(results),
                            suptitle=f"{results[0].scenario.name}: the exact runs (noise 0)")
     else:

@@ -74,6 +74,21 @@ class Bar:
         self.stream.flush()
         self.printed = self.n
 
+    def finish(self, what: str = "") -> None:
+        """The work ended at the count so far, short of ``total`` (a run home before its
+        time limit): the bar closes at 100% of what was done, not at "22%" (a new user's
+        trial); in a log, a last line says so if any line was printed."""
+        if not self.enabled or self.n >= self.total:
+            return
+        self.total, self.what = max(self.n, 1), what or self.what
+        if self.bar is not None:
+            self.bar.total = self.total
+            if what:
+                self.bar.set_postfix_str(what, refresh=False)
+            self.bar.refresh()
+        elif self.printed > self.start:
+            self._line(self.what)
+
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()

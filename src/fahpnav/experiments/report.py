@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
+from .compare import panel_title
 from .paper import PAPER, PAPER_UNIT, VARIANTS, variants
 
 __all__ = ["write_report", "cell_text", "paper_text", "draw_figure", "figure_jobs"]
@@ -130,8 +131,9 @@ def draw_figure(job) -> tuple[str, bytes]:
     stem, _, results, titles = job
     if titles is None:
         return stem, figure_png(sim1_figure(results))
-    return stem, figure_png(plot_results(results, ncols=min(4, len(results)),
-                                         titles=titles, size=4.0))
+    return stem, figure_png(plot_results(
+        results, ncols=min(4, len(results)), titles=titles, size=4.0,
+        suptitle=f"{stem}: each column's exact run (noise 0)"))
 
 
 def figure_jobs(names, cells: dict, kin: str) -> list[tuple[str, frozenset, list, list | None]]:
@@ -147,9 +149,9 @@ def figure_jobs(names, cells: dict, kin: str) -> list[tuple[str, frozenset, list
                if (name, label, kin) in cells and cells[name, label, kin]["status"] == "ok"]
         if name.startswith("sim1") and "fahp-cgt (ours)" in dict(ran):
             sim1.append((f"RM_{name.split('-')[1]}", dict(ran)["fahp-cgt (ours)"]))
-        if ran:
+        if ran:  # each panel says how its run ended (a new user's trial: they did not)
             jobs.append((f"{name}{_tag(kin)}", frozenset([name]), [r for _, r in ran],
-                         [label for label, _ in ran]))
+                         [f"{label}\n{panel_title(r)}" for label, r in ran]))
     if sim1:
         jobs.insert(0, (f"sim1{_tag(kin)}", frozenset(n for n in names if
                                                        n.startswith("sim1")), sim1, None))

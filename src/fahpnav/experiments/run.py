@@ -104,6 +104,7 @@ def timed_run(scenario: Scenario, *, seed: int | None = 0, noise: float | None =
              unit="cycles", delay=RUN_PROGRESS_DELAY) as bar:
         res = sim.run(seed, progress=lambda k, total: bar.update(
             k, f"{int(sim.arrived.sum())}/{n} home"))
+        bar.finish(f"{int(sim.arrived.sum())}/{n} home, done")
     if alone:  # the same planner, the same parameters, each robot on its own
         base = getattr(sim.planner, "base", None)
         res.extras["alone_path_length"] = alone_paths(

@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 
 from ..core.errors import InputError
 from ..io.files import atomic_write
-from .style import MARK, figure_size, legend_handles, robot_colors
+from .style import LABEL_MAX, MARK, figure_size, legend_handles, robot_colors
 from .trajectories import draw_markers, draw_world, label_axes
 
 __all__ = ["save_animation", "save_gif", "VIDEO_FORMATS", "require_format", "VideoError"]
@@ -50,6 +50,12 @@ def require_format(fmt: str) -> None:
                              "write a GIF)") from None
 
 
+def _ink(color) -> str:
+    """Black or white, whichever reads on ``color`` (its relative luminance, Rec. 709)."""
+    r, g, b, _ = to_rgba(color)
+    return "black" if 0.2126 * r + 0.7152 * g + 0.0722 * b > 0.45 else "white"
+
+
 class _Frames:
     """Renders frame ``f`` of a run as an (H, W, 3) uint8 array, in order."""
 
@@ -69,8 +75,8 @@ class _Frames:
         draw_markers(ax, s, colors)
         late = np.flatnonzero(~np.asarray(result.arrived, dtype=bool))
         events = result.collisions + result.obstacle_collisions
-        kinds = {"path", "start", "goal", "game"} | ({"collision"} if events else set()) \
-            | ({"not_arrived"} if len(late) else set())
+        kinds = {"path", "start", "goal", "game", "robot", "lidar"} \
+            | ({"collision"} if events else set()) | ({"not_arrived"} if len(late) else set())
         handles = legend_handles(kinds)
         fig.legend(*zip(*handles, strict=True), loc="outside lower center", ncol=3,
                    fontsize=7, frameon=False)
@@ -93,8 +99,13 @@ class _Frames:
         for col in (self.disks, self.rings, self.trail, self.links):
             ax.add_collection(col, autolim=False)
         self.title = ax.set_title(self._clock(len(traj) - 1, 99), fontsize=9)
+        # each robot's number on it, as the tables and the start and goal markers give it
+        # (a new user could not tell the moving disks apart); few robots only, as there
+        self.ids = [ax.text(start[i, 0], start[i, 1], str(i), fontsize=6, ha="center", va="center",
+                            color=_ink(colors[i]), fontweight="bold", zorder=8)
+                    for i in range(s.n if s.n <= LABEL_MAX else 0)]
         self.dynamic = (self.disks, self.rings, self.trail, self.links, self.hits,
-                        self.late, self.title)
+                        self.late, self.title, *self.ids)
         for a in self.dynamic:
             a.set_animated(True)
         self.canvas.draw()  # lays out once; the layout is then frozen for every frame
@@ -149,6 +160,9 @@ class _Frames:
         self.title.set_text(self._clock(k, len(games)))
         for a in (self.rings, self.disks, self.links, self.title):
             draw(a)
+        for i, label in enumerate(self.ids):
+            label.set_position(traj[k, i])
+            draw(label)
         if f == len(self.idx) - 1 and len(self.late_ids):
             self.late.set_data(traj[k, self.late_ids, 0], traj[k, self.late_ids, 1])
             draw(self.late)

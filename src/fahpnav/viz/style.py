@@ -103,6 +103,11 @@ def legend_handles(kinds, *, poses: str = "robot to scale at a few instants") ->
         "not_arrived": (Line2D([], [], **MARK["not_arrived"]),
                         "did not arrive (stuck or timed out)"),
         "game": (Line2D([], [], color="black", lw=0.8), "robots in one game (rim, link)"),
+        # the animation's: a robot now (numbered up to LABEL_MAX), its LiDAR's reach
+        "robot": (Line2D([], [], marker="o", ms=8, mfc=grey, mec="none", alpha=0.8,
+                         ls="none"), "robot now"),
+        "lidar": (Line2D([], [], marker="o", ms=11, mfc="none", mec=grey, mew=0.6,
+                         ls="none"), "its LiDAR range (dotted ring)"),
     }
     return [proto[k] for k in proto if k in set(kinds)]
 
