@@ -42,12 +42,20 @@ def test_light_imports_leave_the_simulators_dependencies_for_first_use():
     assert _imported("from fahpnav.sim import Scenario", heavy[:2]) == heavy[:2]
 
 
+def test_the_package_docstring_example_runs_as_written():
+    # it printed 2.52 for a long time after the planner's sim2-4 had become 0.91 (nothing
+    # ran it; a review found it)
+    import doctest
+
+    assert doctest.testmod(fahpnav).failed == 0
+
+
 def test_lazy_names_are_the_modules_own_and_unknown_ones_raise():
     from fahpnav.experiments.run import run
     from fahpnav.sim import engine
 
     assert fahpnav.run is run and fahpnav.sim.Simulation is engine.Simulation
-    assert set(fahpnav.__all__) <= set(dir(fahpnav))
+    assert set(fahpnav.__all__) | {"__version__", "__name__", "core"} <= set(dir(fahpnav))
     with pytest.raises(AttributeError, match="has no attribute 'nope'"):
         _ = fahpnav.nope
 

@@ -92,6 +92,8 @@ def test_validate_ok(cli):
      "--set planner.rule and --rule both set planner.rule; give one"),
     (["run", "sim2-2", "--set", "planner.horizon=6", "--set", "planner.horizon=8"],
      "--set planner.horizon is given twice"),
+    (["run", "sim2-2", "--set", "fahp.spread=2", "--set", "planner.spread=1"],
+     "--set planner.spread and --set fahp.spread both set planner.spread"),
     (["run", "sim2_2"], "did you mean 'sim2-2'?"),
     (["run", "sim2-2", "--planner", "orcaa"], "did you mean 'orca'?"),
     (["run", "sim2-2", "--set", "planner.horizn=6"], "has no parameter 'horizn'; did you mean "

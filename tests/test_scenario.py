@@ -224,6 +224,16 @@ def test_a_scenario_read_from_standard_input(tmp_path):
     assert p.returncode == 2 and "not a text file" in p.stderr.decode()
 
 
+def test_a_closed_standard_input_is_one_line(monkeypatch):
+    import sys
+
+    from fahpnav.io.scenarios import scenario_mapping
+
+    monkeypatch.setattr(sys, "stdin", None)  # what Python sets when fd 0 is closed (<&-)
+    with pytest.raises(ScenarioError, match="standard input is closed"):
+        scenario_mapping("-")
+
+
 def test_a_binary_file_is_one_line(tmp_path):
     p = tmp_path / "b.yaml"
     p.write_bytes(b"\xff\xfe\x00robots")

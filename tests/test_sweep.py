@@ -121,6 +121,19 @@ def test_planner_keys_go_only_to_the_planners_that_take_them():
         assert "rule" not in s.content["planner"] and s.content["noise"]["sigma"] == \
             p["noise.sigma"]
     assert len({s.run_id for s in specs}) == len(specs)
+    # so too over scenario files of different planners (no --planners)
+    mine = scenario_mapping("sim2-2")[0]
+    two = [("a", mine), ("b", apply_override(mine, "planner.name", "orca"))]
+    specs = expand(two, [("fahp.spread", [0.5, 2.0])], 1)
+    assert [(s.scenario, dict(s.params)["fahp.spread"]) for s in specs] == [
+        ("a", 0.5), ("a", 2.0), ("b", None)]
+    # plot-sweep's x axis: the rows without the key have no x; the axis stays numeric
+    from fahpnav.experiments.metrics import series
+
+    rows = [{"status": "ok", "fahp.spread": x, "y": y, "planner": p} for x, y, p in
+            ((2.0, 1.0, "fahp-cgt"), (0.5, 3.0, "fahp-cgt"), (None, 5.0, "orca"))]
+    ((_, xs, means, _, _),) = series(rows, "fahp.spread", "y")
+    assert xs == [0.5, 2.0] and means == [3.0, 1.0]
     # a key no planner of the sweep takes is still refused, naming the planner
     with pytest.raises(ScenarioError, match="planner 'orca' takes no 'rule'"):
         expand([("sim2-2", scenario_mapping("sim2-2")[0])], [RULES], 1, ["orca"])
@@ -402,3 +415,16 @@ def test_plot_sweep_out_policy(reference, tmp_path, capsys):
     assert cli.main(args) == 0  # the default path: DIR/Y-vs-X.png
     assert cli.main(args) == 2  # ... is not overwritten either
     assert "the default --out" in capsys.readouterr().err
+
+
+def test_plot_sweep_does_not_read_a_pipe_again(tmp_path):
+    # a sweep of a named pipe (or /dev/stdin) read it once; plot-sweep's unit lookup read
+    # it again and waited for ever (review)
+    import os
+
+    from fahpnav.cli.sweeps import _length_unit
+
+    fifo = tmp_path / "ff"
+    os.mkfifo(fifo)
+    assert _length_unit([{"scenario": str(fifo)}, {"scenario": "-"}]) is None
+    assert _length_unit([{"scenario": "sim2-2"}]) == "px"

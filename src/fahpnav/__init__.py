@@ -4,7 +4,7 @@ Process (FAHP) and cooperative game theory, after Kim et al., *Sensors* 2020, 20
     >>> import fahpnav
     >>> res = fahpnav.run("sim2-4", noise=0.0)      # a bundled scenario, the exact run
     >>> bool(res.success), round(float(res.increase_pct.mean()), 2)
-    (True, 2.52)
+    (True, 0.91)
 
 The layers, each importing only those below it: ``core`` (AHP, the game, geometry: pure
 numpy/scipy), ``sim`` (world, sensing, scenarios, the simulator), ``planners``, ``io``

@@ -22,7 +22,7 @@ def exports(package: str, where: dict[str, str], names: list[str]
         importlib.import_module(package).__dict__[name] = value  # once: later lookups direct
         return value
 
-    def __dir__() -> list[str]:
-        return sorted({*names, *where})
+    def __dir__() -> list[str]:  # the module's own (dunders, submodules) and the lazy ones
+        return sorted({*vars(importlib.import_module(package)), *names, *where})
 
     return __getattr__, __dir__

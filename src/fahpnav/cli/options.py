@@ -139,7 +139,8 @@ def scenario_from_args(args):
         if key.startswith("planner."):
             takes(f"--set {key}", key.split(".")[1])
             d.get("fahp", {}).pop(key.split(".", 1)[1], None)
-        once(f"--set {key}", key)
+        # fahp.K and planner.K are one value (the scenario's planner: wins a key both give)
+        once(f"--set {key}", "planner." + key[5:] if key.startswith("fahp.") else key)
         d = apply_override(d, key, values[0])
         given.append(f"--set {key}")
     kin = getattr(args, "kinematics", None)

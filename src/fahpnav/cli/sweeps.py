@@ -68,8 +68,8 @@ def _length_unit(rows) -> str | None:
 
     found = set()
     for ref in {r["scenario"] for r in rows}:
-        if ref == "-":  # read from standard input once, by the sweep: not again here
-            return None
+        if ref == "-" or (Path(ref).exists() and not Path(ref).is_file()):
+            return None  # standard input or a pipe, read once by the sweep: not again here
         try:
             found.add(units(load_scenario(ref)))
         except (ValueError, OSError):  # moved or changed since: no unit claimed

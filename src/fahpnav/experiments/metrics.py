@@ -141,7 +141,9 @@ def series(rows, x: str, y: str, hue: str | None = None) -> list[tuple]:
     """For ``plot-sweep``: per hue value (None without ``hue``), the x values in order
     (numbers sorted, anything else in order of appearance) with the mean, std and n of
     ``y`` over the finished runs at each x (pooled over every other parameter)."""
-    ok = [r for r in rows if r["status"] == "ok" and r[y] is not None]
+    # a row without an x value (a planner the swept key did not reach, ``sweep.expand``)
+    # has no place on the x axis: left out, and the axis stays numeric
+    ok = [r for r in rows if r["status"] == "ok" and r[y] is not None and r[x] is not None]
     xs = list(dict.fromkeys(r[x] for r in ok))
     if all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs):
         xs.sort()

@@ -155,7 +155,8 @@ def expand(bases, sets, seeds: int, planners=None) -> list[RunSpec]:
     ``bases``: (reference, mapping as written); ``sets``: (key, values) from ``parse_set``;
     ``planners``: names, or None for each scenario's own; seeds run 0..seeds-1. A
     ``planner.K`` or ``fahp.K`` key goes to the planners that take K when another planner
-    of the sweep does not (``fahp.spread`` with ``--planners fahp-cgt,orca``): the others
+    of the sweep does not (``fahp.spread`` with ``--planners fahp-cgt,orca``, or over
+    scenario files of different planners): the others
     run once, their rows holding None for it. Every point is validated here, so a bad
     name or value stops the sweep before any run.
     """
@@ -166,28 +167,27 @@ def expand(bases, sets, seeds: int, planners=None) -> list[RunSpec]:
     if dup:
         raise InputError(f"--set {dup} is given twice; list all its values in one --set")
     runs = []
-    for ref, mapping in bases:
-        bases_of = [mapping if planner is None else apply_override(mapping, "planner.name",
-                                                                   planner)
-                    for planner in planners or [None]]
-        names = [parse_scenario(b, ref).planner for b in bases_of]
-        for base, name in zip(bases_of, names, strict=True):
-            # a planner's or FAHP's key another planner of the sweep takes and this one
-            # has not: not applied to it, its rows say None, and its runs are not repeated
-            # once per value (README, "Running sweeps")
-            given = [not any(_takes(o, k) for o in names) or _takes(name, k) for k in keys]
-            axes = [v if g else [None] for (_, v), g in zip(sets, given, strict=True)]
-            for combo in itertools.product(*axes):
-                params = tuple(zip(keys, combo, strict=True))
-                d = base
-                for (k, v), g in zip(params, given, strict=True):
-                    d = apply_override(d, k, v) if g else d
-                where = ref + (" with " + ", ".join(f"{k}={v}" for k, v in params)
-                               if params else "")
-                s = parse_scenario(d, where)
-                content = to_dict(s)
-                runs += [RunSpec(run_id(ref, content, s.planner, params, k), ref, s.planner,
-                                 params, k, content) for k in range(int(seeds))]
+    points = [(ref, mapping if planner is None else apply_override(mapping, "planner.name",
+                                                                   planner))
+              for ref, mapping in bases for planner in planners or [None]]
+    names = [parse_scenario(b, ref).planner for ref, b in points]
+    for (ref, base), name in zip(points, names, strict=True):
+        # a planner's or FAHP's key another planner of the sweep takes and this one has
+        # not: not applied to it, its rows say None, and its runs are not repeated once
+        # per value (README, "Running sweeps")
+        given = [not any(_takes(o, k) for o in names) or _takes(name, k) for k in keys]
+        axes = [v if g else [None] for (_, v), g in zip(sets, given, strict=True)]
+        for combo in itertools.product(*axes):
+            params = tuple(zip(keys, combo, strict=True))
+            d = base
+            for (k, v), g in zip(params, given, strict=True):
+                d = apply_override(d, k, v) if g else d
+            where = ref + (" with " + ", ".join(f"{k}={v}" for k, v in params)
+                           if params else "")
+            s = parse_scenario(d, where)
+            content = to_dict(s)
+            runs += [RunSpec(run_id(ref, content, s.planner, params, k), ref, s.planner,
+                             params, k, content) for k in range(int(seeds))]
     ids = [r.run_id for r in runs]
     if len(set(ids)) < len(ids):
         raise InputError("the same run appears twice in the grid (a scenario or planner "

@@ -107,6 +107,8 @@ def _read_text(ref: str, path: Path) -> str:
         if path.is_file() and (size := path.stat().st_size) > MAX_YAML_BYTES:
             raise ScenarioError(f"{ref}: {size / 2**20:.0f} MB is {limit}")
         if ref == "-":
+            if sys.stdin is None:  # closed (`<&-`)
+                raise ScenarioError("-: cannot read: standard input is closed")
             data = sys.stdin.buffer.read(MAX_YAML_BYTES + 1)
         else:
             with path.open("rb") as fh:
