@@ -44,7 +44,7 @@ __getattr__, __dir__ = exports(__name__, {
     "Polygon": ".sim.obstacles", "Rect": ".sim.obstacles", "SimResult": ".sim.result",
     "Lidar": ".sim.scenario", "RobotSpec": ".sim.scenario", "Scenario": ".sim.scenario",
     "ScenarioError": ".sim.scenario", "World": ".sim.world",
-}, ["__version__", "PRESETS", "WeightResult", "weights"])
+})
 
 
 def weights(matrix, method: str = "crisp", spread: float = 1.0) -> WeightResult:

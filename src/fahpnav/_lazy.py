@@ -10,10 +10,10 @@ import importlib
 from collections.abc import Callable
 
 
-def exports(package: str, where: dict[str, str], names: list[str]
+def exports(package: str, where: dict[str, str]
             ) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
     """``(__getattr__, __dir__)`` for ``package``: ``where`` maps each lazy name to its
-    module, relative to the package (``".engine"``); ``names`` is the package's eager ones."""
+    module, relative to the package (``".engine"``)."""
 
     def __getattr__(name: str) -> object:
         if name not in where:
@@ -23,6 +23,6 @@ def exports(package: str, where: dict[str, str], names: list[str]
         return value
 
     def __dir__() -> list[str]:  # the module's own (dunders, submodules) and the lazy ones
-        return sorted({*vars(importlib.import_module(package)), *names, *where})
+        return sorted({*vars(importlib.import_module(package)), *where})
 
     return __getattr__, __dir__

@@ -5,9 +5,9 @@ check that ``validate`` and ``run`` share."""
 from __future__ import annotations
 
 import argparse
-import difflib
 import math
 
+from ..core.errors import did_you_mean
 from ..sim.parsing import MAX_NOISE
 from .errors import UsageError
 
@@ -67,12 +67,6 @@ PLANNER_OPTIONS = {"rule": "rule", "preference": "preference", "method": "method
                    "profile": "profile"}
 
 
-def _did_you_mean(word: str, choices) -> str:
-    """``"did you mean 'x'? "`` for the closest of ``choices``, or ``""``."""
-    close = difflib.get_close_matches(str(word), list(choices), n=1)
-    return f"did you mean {close[0]!r}? " if close else ""
-
-
 def scenario_from_args(args):
     """The scenario of ``args.scenario`` with the command's options applied: ``--planner``
     (the file's planner parameters that the new planner takes carry over), ``--rule``,
@@ -83,14 +77,14 @@ def scenario_from_args(args):
     """
     from ..experiments.sweep import parse_set
     from ..io.scenarios import apply_override, load_scenario, parse_scenario
-    from ..planners.registry import PLANNERS, planner_keys
+    from ..planners.registry import PLANNERS, key_owners, planner_keys
 
     s = load_scenario(args.scenario)
     d = s.to_dict()
     name = getattr(args, "planner", None) or s.planner
     if name != s.planner:
         if name not in PLANNERS:
-            raise UsageError(f"--planner: unknown planner {name!r}; {_did_you_mean(name, PLANNERS)}"
+            raise UsageError(f"--planner: unknown planner {name!r}; {did_you_mean(name, PLANNERS)}"
                              f"choose one of {', '.join(PLANNERS)}")
         keys = planner_keys(name)
         d["planner"] = {"name": name, **{k: v for k, v in d["planner"].items() if k in keys}}
@@ -101,9 +95,9 @@ def scenario_from_args(args):
 
     def takes(option: str, key: str) -> None:
         if key not in keys:
-            owners = [n for n in PLANNERS if key in planner_keys(n)]
+            owners = key_owners(key)
             hint = (f" (a parameter of {', '.join(owners)})" if owners else
-                    "; " + (_did_you_mean(key, keys).rstrip() or f"it takes {', '.join(keys)}")
+                    "; " + (did_you_mean(key, keys).rstrip() or f"it takes {', '.join(keys)}")
                     if keys else "")
             raise UsageError(f"{option}: planner {name} has no parameter {key!r}{hint}")
 

@@ -63,12 +63,12 @@ def cmd_sweep(args) -> int:
 
 def _length_unit(rows) -> str | None:
     """px or m when every scenario of the rows has that unit (``viz.units``), else None."""
-    from ..io.scenarios import load_scenario
+    from ..io.scenarios import is_stream, load_scenario
     from ..viz.style import units
 
     found = set()
     for ref in {r["scenario"] for r in rows}:
-        if ref == "-" or (Path(ref).exists() and not Path(ref).is_file()):
+        if is_stream(ref):
             return None  # standard input or a pipe, read once by the sweep: not again here
         try:
             found.add(units(load_scenario(ref)))

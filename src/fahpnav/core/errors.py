@@ -9,11 +9,20 @@ It subclasses ``ValueError`` so that library callers who catch ``ValueError`` ke
 
 from __future__ import annotations
 
-__all__ = ["InputError", "ExternalError"]
+__all__ = ["InputError", "ExternalError", "did_you_mean"]
 
 
 class InputError(ValueError):
     """The user's input cannot be used; the message names the input and the problem."""
+
+
+def did_you_mean(word, choices) -> str:
+    """``"did you mean 'x'? "`` for the closest of ``choices`` to ``word``, or ``""``: the
+    hint a message about an unknown name puts before its list of the valid ones."""
+    import difflib
+
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1)
+    return f"did you mean {close[0]!r}? " if close else ""
 
 
 class ExternalError(RuntimeError):

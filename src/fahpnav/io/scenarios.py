@@ -4,7 +4,6 @@ that ``fahpnav generate`` writes."""
 from __future__ import annotations
 
 import copy
-import difflib
 import os
 import sys
 from importlib import resources
@@ -12,11 +11,12 @@ from pathlib import Path
 
 import yaml
 
+from ..core.errors import did_you_mean
 from ..planners.registry import check_scenario
 from ..sim.scenario import Scenario, ScenarioError, from_dict
 
-__all__ = ["load_scenario", "parse_scenario", "scenario_mapping", "bundled", "read_yaml",
-           "scenario_yaml", "apply_override"]
+__all__ = ["load_scenario", "parse_scenario", "scenario_mapping", "is_stream", "bundled",
+           "read_yaml", "scenario_yaml", "apply_override"]
 
 _PKG = "fahpnav.scenarios"
 
@@ -99,6 +99,14 @@ def read_yaml(text: str, source: str):
         raise ScenarioError(f"{source}: nested too deeply") from None
 
 
+def is_stream(ref: str) -> bool:
+    """Whether ``ref`` names a stream, readable once: ``-`` (standard input: `fahpnav
+    generate ... | fahpnav run -`) or a path that is neither a regular file nor a directory
+    (/dev/stdin, a named pipe)."""
+    path = Path(ref)
+    return ref == "-" or (path.exists() and not path.is_file() and not path.is_dir())
+
+
 def _read_text(ref: str, path: Path) -> str:
     """A scenario file's text (``-``: standard input), refused past ``MAX_YAML_BYTES``
     before it is parsed (a regular file before it is read)."""
@@ -127,9 +135,7 @@ def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
     yet validated: ``sweep`` applies ``--set`` overrides to it before ``from_dict``."""
     ref = str(ref)
     path = Path(ref)
-    if ref == "-" or (path.exists() and not path.is_dir()):
-        # "-": standard input (`fahpnav generate ... | fahpnav run -`); a path that is no
-        # regular file (/dev/stdin, a named pipe) is read as a stream the same way
+    if path.is_file() or is_stream(ref):
         text = _read_text(ref, path)
     else:
         f = resources.files(_PKG) / f"{ref}.yaml"
@@ -138,10 +144,9 @@ def scenario_mapping(ref: str | os.PathLike) -> tuple[dict, str]:
                 raise ScenarioError(f"{ref}: is a directory, not a scenario file")
             if ref.endswith((".yaml", ".yml")) or os.sep in ref:
                 raise ScenarioError(f"{ref}: no such file")
-            close = difflib.get_close_matches(ref, bundled(), n=1)
-            hint = f"did you mean {close[0]!r}? " if close else ""
             raise ScenarioError(f"unknown scenario {ref!r}: not a file nor a bundled "
-                                f"scenario; {hint}choose one of {', '.join(bundled())}")
+                                f"scenario; {did_you_mean(ref, bundled())}choose one of "
+                                f"{', '.join(bundled())}")
         text = f.read_text()
     d = read_yaml(text, ref)
     if not isinstance(d, dict):

@@ -16,10 +16,10 @@ those of them that it has too (``d_min``, ``profile``, ...) and its defaults for
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from ..core.errors import did_you_mean
 from .base import Planner
 from .config import ConfigError
 from .fahp import FahpPlanner
@@ -28,7 +28,7 @@ from .navground import NAVGROUND_PLANNERS
 from .orca import OrcaPlanner
 
 __all__ = ["PLANNERS", "SUMMARY", "make_planner", "planner_names", "planner_for",
-           "check_scenario", "planner_keys"]
+           "check_scenario", "planner_keys", "key_owners"]
 
 #: Name -> a planner class (or factory); ``.Config`` is its config class.
 PLANNERS: dict[str, Callable[..., Planner]] = {
@@ -60,6 +60,11 @@ def planner_keys(name: str) -> tuple[str, ...]:
     return cfg.keys() if cfg is not None else ()
 
 
+def key_owners(key: str) -> list[str]:
+    """The planners that take parameter ``key``, in registry order."""
+    return [n for n in PLANNERS if key in planner_keys(n)]
+
+
 def make_planner(name: str, params: Mapping[str, Any] | None = None,
                  where: str = "planner", sections: Mapping[str, str] | None = None
                  ) -> Planner:
@@ -67,14 +72,13 @@ def make_planner(name: str, params: Mapping[str, Any] | None = None,
     and bad values raise ``ConfigError`` naming ``where``.key); an unknown name raises
     ``ValueError`` naming the registered ones."""
     if name not in PLANNERS:
-        close = difflib.get_close_matches(str(name), list(PLANNERS), n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        raise ValueError(f"unknown planner {name!r}; {hint}choose one of {', '.join(PLANNERS)}")
+        raise ValueError(f"unknown planner {name!r}; {did_you_mean(name, PLANNERS)}choose one "
+                         f"of {', '.join(PLANNERS)}")
     factory = PLANNERS[name]
     cfg = getattr(factory, "Config", None)
     mine = planner_keys(name)
     for k in params or {}:  # another planner's key: say whose, not only that it is unknown
-        owners = [n for n in PLANNERS if n != name and k in planner_keys(n)]
+        owners = key_owners(k)
         if k not in mine and owners:
             raise ConfigError(f"{(sections or {}).get(k, where)}: planner {name!r} takes no "
                               f"{k!r} (a parameter of {', '.join(owners)})")

@@ -18,4 +18,4 @@ __all__ = ["Simulation", "State", "Timing", "simulate", "SimResult", "Scenario",
 __getattr__, __dir__ = exports(__name__, {
     "Simulation": ".engine", "State": ".engine", "Timing": ".engine", "simulate": ".engine",
     "SimResult": ".result", "Lidar": ".scenario", "RobotSpec": ".scenario",
-    "Scenario": ".scenario", "ScenarioError": ".scenario"}, [])
+    "Scenario": ".scenario", "ScenarioError": ".scenario"})
