@@ -340,3 +340,29 @@ def test_near_all_k_d_tree_finds_the_same_objects_as_every_pair():
     assert all(len(s) == 0 for s in segs)
     assert all(np.array_equal(x, y) for x, y in zip(discs, g._near_dense(p, np.full(400, 12.0))[1],
                                                     strict=True))
+
+
+def test_neighbours_by_every_pair_are_the_k_d_trees():
+    """``_within`` (every pair, up to DENSE_NEIGHBORS) finds each robot the same robots, in
+    the same order, as the k-d tree it replaced for small scenes: random crowds at several
+    scales, and robots exactly at the range (3-4-5 triangles: squared distances exact)."""
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(3)
+    lattice = np.array([[0.0, 0.0], [3.0, 4.0], [-3.0, -4.0], [5.0, 0.0], [0.0, -5.0],
+                        [5.0, 1e-12], [4.0, 3.0 + 1e-15], [10.0, 0.0]])
+    cases = [(lattice, 5.0), (lattice * 1e3, 5e3)]
+    cases += [(rng.uniform(0, s, (n, 2)), s / 4) for s in (1.0, 700.0, 1e6) for n in (1, 7, 12)]
+    found_edge = False
+    for k, (est, r) in enumerate(cases):
+        idx = np.arange(len(est)) if k < 2 else np.flatnonzero(rng.random(len(est)) < 0.7)
+        idx = idx if len(idx) else np.arange(1)
+        assert len(idx) * len(est) <= ngp.DENSE_NEIGHBORS
+        got = ngp._within(est, idx, r)
+        ref = cKDTree(est).query_ball_point(est[idx], r)
+        assert got == [sorted(x) for x in ref]
+        found_edge |= r == 5.0 and 1 in got[0]
+    assert found_edge  # a robot exactly at the range is a neighbour, as the tree has it
+    big = rng.uniform(0, 100, (40, 2))  # beyond DENSE_NEIGHBORS: the tree itself
+    assert [sorted(x) for x in ngp._within(big, np.arange(40), 20.0)] == \
+        [sorted(x) for x in cKDTree(big).query_ball_point(big, 20.0)]

@@ -85,6 +85,23 @@ def _set(b, name: str, value) -> None:
 
 
 
+#: ``_within`` measures every (robot, robot) pair up to this many, and asks a k-d tree
+#: beyond: the tree cost 80 us a cycle for the paper's 1 to 12 robots (a cost, not a
+#: setting: the same neighbours either way, tested).
+DENSE_NEIGHBORS = 400
+
+
+def _within(est, idx, r):
+    """For each robot of ``idx``: the robots within ``r`` of it (itself included), as
+    ``cKDTree(est).query_ball_point(est[idx], r)`` finds them (squared distances against
+    r squared, ascending indices)."""
+    if len(idx) * len(est) > DENSE_NEIGHBORS:
+        return cKDTree(est).query_ball_point(est[idx], r)
+    d = est[idx][:, None, :] - est[None, :, :]
+    close = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] <= r * r
+    return [np.flatnonzero(row).tolist() for row in close]
+
+
 class _NavgroundPlanner(RouteMixin):
     name = ""
     behavior = ""
@@ -144,7 +161,11 @@ class _NavgroundPlanner(RouteMixin):
                          "horizon": cfg.horizon, "optimal_speed": r.max_speed / L,
                          **self.properties()}.items():
                 _set(b, k, v)
+            b.position = (0.0, 0.0)  # the frame's origin, for good: nothing moves it
             self.behaviors.append(b)
+        # each behaviour's environment state, kept: reading the property costs 5 us a
+        # robot a cycle (pybind's), as every set does; the object is the behaviour's own
+        self.envs = [b.environment_state for b in self.behaviors]
         self.vel = np.zeros((s.n, 2))  # last command, world units / s
         self.stats = {"safety_margin_used": margin,
                       "navground_properties": self.properties(), "nan_commands": 0,
@@ -162,7 +183,8 @@ class _NavgroundPlanner(RouteMixin):
         pref = unit * speed[:, None]
         if self.config.perturb > 0:
             a = rng.uniform(0.0, 2.0 * np.pi, self.n)
-            pref += (self.config.perturb * speed)[:, None] * np.c_[np.cos(a), np.sin(a)]
+            # np.stack, not np.c_: the same array, without the index trick's 40 us a cycle
+            pref += (self.config.perturb * speed)[:, None] * np.stack((np.cos(a), np.sin(a)), 1)
         pref[~active] = 0.0
         return pref, unit
 
@@ -182,7 +204,7 @@ class _NavgroundPlanner(RouteMixin):
         p_l, v_l = est / L, np.where(active[:, None], vel, 0.0) / L
         r_l = (self.radii / L).tolist()
         pref_l, heading = pref / L, np.arctan2(unit[:, 1], unit[:, 0])
-        near = cKDTree(est).query_ball_point(est[idx], self.range)
+        near = _within(est, idx, self.range)
         reach = np.full(len(idx), self.range)
         if self.clip_static_to_goal:
             dist = norms(self.goals[idx] - est[idx])
@@ -196,11 +218,11 @@ class _NavgroundPlanner(RouteMixin):
             if math.hypot(p[0], p[1]) <= MIN_PREF_SPEED:
                 continue
             b, o = self.behaviors[i], p_l[i]
-            b.position, b.orientation = (0.0, 0.0), float(heading[i])
+            b.orientation = float(heading[i])
             b.twist = b.actuated_twist = core.Twist2(v_l[i], 0.0, absolute)
             js = [j for j in sorted(nbrs) if j != i and (active[j] or math.dist(
                 est[i], est[j]) - self.radii[j] <= reach[a])]
-            env = b.environment_state
+            env = self.envs[i]
             env.neighbors = [Neighbor(q, r_l[j], w, j) for j, q, w in
                              zip(js, (p_l[js] - o).tolist(), v_l[js].tolist(), strict=True)]
             env.line_obstacles = [Segment(q[0], q[1]) for q in
