@@ -132,14 +132,16 @@ def test_figure_keeps_the_worlds_aspect_ratio(tmp_path, name):
     fig = plot_results([res], ncols=1, size=6)
     save_figure(fig, tmp_path / "f.png")
     ax = fig.axes[0]
-    x0, y0, x1, y1 = res.scenario.world.bounds
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()  # the map, or the part zoomed to
     bbox = ax.get_window_extent()
     assert bbox.height / bbox.width == pytest.approx((y1 - y0) / (x1 - x0), rel=0.02)
     # the saved picture is cropped to what is drawn: no band of blank rows or columns
     img = np.asarray(Image.open(tmp_path / "f.png").convert("L"))
     for blank in ((img > 250).all(axis=1), (img > 250).all(axis=0)):
         runs = np.diff(np.flatnonzero(np.diff(np.r_[0, blank.astype(int), 0])))[::2]
-        assert runs.max(initial=0) < 0.06 * len(blank), (name, runs)
+        # a band from a wrong aspect is hundreds of px; the layout's own gaps (a title's
+        # line, 0.3 in = 33 px) are a larger share of a short, zoomed figure (sim2-2's strip)
+        assert runs.max(initial=0) < max(0.06 * len(blank), 33), (name, runs)
 
 
 def test_only_the_outer_panels_carry_tick_labels(swap):
@@ -418,3 +420,34 @@ def test_a_robot_number_is_black_on_pale_disks_and_white_on_dark_ones():
 
     assert _ink("#F0E442") == "black" and _ink("#000000") == "white"  # Okabe-Ito yellow
     assert _ink("white") == "black" and _ink("#0072B2") == "white"    # and blue
+
+
+def test_a_figure_zooms_to_where_the_robots_drive_and_says_so():
+    """Sim III's robots use a corner of the paper's map: the panels show that corner,
+    every path, start and goal inside it with ZOOM_PAD radii to spare (or the map's edge),
+    at most ZOOM_AREA of the map, and the title names the part shown. A scene whose
+    robots cross the whole map (sim2-12's circle) is drawn whole, with no such note."""
+    from fahpnav.viz.trajectories import ZOOM_AREA, ZOOM_PAD, view_bounds
+
+    res = fahpnav.run("sim3-3", noise=0.0)
+    fig = plot_results([res], ncols=1, suptitle="sim3-3")
+    ax = fig.axes[0]
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert (x0, y0, x1, y1) == pytest.approx(view_bounds([res]))
+    bx0, by0, bx1, by1 = res.scenario.world.bounds
+    assert (x1 - x0) * (y1 - y0) <= ZOOM_AREA * (bx1 - bx0) * (by1 - by0)
+    assert bx0 <= x0 and by0 <= y0 and x1 <= bx1 and y1 <= by1
+    pad = ZOOM_PAD * res.scenario.radii().max()
+    pts = np.concatenate([res.trajectories.reshape(-1, 2), res.scenario.starts(),
+                          res.scenario.goals()])
+    assert (pts[:, 0] - pad >= x0 - 1e-9).all() or x0 == bx0
+    assert (pts[:, 0] + pad <= x1 + 1e-9).all() or x1 == bx1
+    assert (pts[:, 1] - pad >= y0 - 1e-9).all() or y0 == by0
+    assert (pts[:, 1] + pad <= y1 + 1e-9).all() or y1 == by1
+    title = fig._suptitle.get_text()
+    assert title.startswith("sim3-3\nzoomed to where the robots drive") and " m " in title
+    whole = fahpnav.run("sim2-12", noise=0.0)
+    fig = plot_results([whole], ncols=1, suptitle="sim2-12")
+    assert view_bounds([whole]) == tuple(whole.scenario.world.bounds)
+    assert fig.axes[0].get_xlim() == pytest.approx(whole.scenario.world.bounds[::2])
+    assert fig._suptitle.get_text() == "sim2-12"

@@ -29,6 +29,7 @@ from ..sim.obstacles import Circle, Rect
 from .style import LABEL_MAX, MARK, legend_handles, robot_colors, units
 
 __all__ = ["draw_world", "plot_result", "plot_results", "save_figure", "figure_png",
+           "view_bounds", "zoom_note",
            "blank_figure",
            "sim1_figure", "robot_colors", "units", "label_axes", "draw_markers",
            "draw_collisions"]
@@ -134,14 +135,55 @@ def _not_arrived(result) -> np.ndarray:
     return np.flatnonzero(~np.asarray(result.arrived, dtype=bool))
 
 
+#: A figure zooms to where its robots drive (their paths, starts and goals, ``ZOOM_PAD``
+#: robot radii round them, each side at least ``ZOOM_SIDE`` of the map's) when that is at
+#: most ``ZOOM_AREA`` of the map: Sim III's four robots use a sixth of the paper's map, and
+#: drawn whole their paths were a thumbnail's (a new user's trial). The title says so.
+ZOOM_AREA, ZOOM_PAD, ZOOM_SIDE = 0.5, 4.0, 0.25
+
+
+def view_bounds(results) -> tuple[float, float, float, float]:
+    """(x0, y0, x1, y1): the part of the (common) map a figure of ``results`` shows, the
+    map's bounds unless the robots use a small part of it (``ZOOM_AREA``)."""
+    s = results[0].scenario
+    bounds = np.asarray(s.world.bounds, float)
+    pts = np.concatenate([s.starts(), s.goals()] + [r.trajectories.reshape(-1, 2)
+                                                    for r in results])
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    pad = ZOOM_PAD * float(s.radii().max(initial=0.0))
+    lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
+    side = ZOOM_SIDE * (bounds[2:] - bounds[:2])
+    short = np.maximum(side - (hi - lo), 0.0) / 2  # widen a thin view about its centre
+    lo, hi = np.maximum(lo - short, bounds[:2]), np.minimum(hi + short, bounds[2:])
+    if np.prod(hi - lo) > ZOOM_AREA * np.prod(bounds[2:] - bounds[:2]):
+        return tuple(bounds.tolist())
+    return (*lo.tolist(), *hi.tolist())
+
+
+def zoom_note(results, view) -> str:
+    """The line a zoomed figure's title gets ('' when it shows the whole map)."""
+    s = results[0].scenario
+    bounds = tuple(float(b) for b in s.world.bounds)
+    if tuple(view) == bounds:
+        return ""
+    u, (x0, y0, x1, y1) = units(s), view
+    return (f"zoomed to where the robots drive: x {x0:.0f}-{x1:.0f}, y {y0:.0f}-{y1:.0f} "
+            f"{u} of the map's {bounds[0]:.0f}-{bounds[2]:.0f} x {bounds[1]:.0f}-"
+            f"{bounds[3]:.0f} {u}")
+
+
 def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
-                colors=None, title: str | None = None, title_y: float | None = None
-                ) -> set[str]:
+                colors=None, title: str | None = None, title_y: float | None = None,
+                view=None) -> set[str]:
     """One run on ``ax``: paths, starts and goals, robots to scale at ``snapshots``
     instants, an overlap as a red X, a robot that did not arrive as a black x at its final
-    position. Returns the marker kinds drawn (for ``style.legend_handles``)."""
+    position; ``view``: the (x0, y0, x1, y1) shown (default: the map). Returns the marker
+    kinds drawn (for ``style.legend_handles``)."""
     s = result.scenario
     draw_world(ax, s.world)
+    if view is not None:
+        ax.set_xlim(view[0], view[2])
+        ax.set_ylim(view[1], view[3])
     label_axes(ax, s)
     traj = result.trajectories
     colors = colors or robot_colors(s.n)
@@ -234,9 +276,13 @@ def _lines(text) -> int:
 
 
 def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | None = None):
-    """Side-by-side panels, one per result (the same world: the first one's bounds size
-    the figure), one legend for all; returns the figure."""
+    """Side-by-side panels, one per result (the same world: the part of it ``view_bounds``
+    gives sizes the figure, and the title says when that is not the whole map), one
+    legend for all; returns the figure."""
     n = len(results)
+    view = view_bounds(results)
+    note = zoom_note(results, view)
+    suptitle = "\n".join(t for t in (suptitle, note) if t) or None
     ncols = ncols or min(n, 3)
     nrows = int(np.ceil(n / ncols))
     fig = Figure()
@@ -245,12 +291,12 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     for k, ax in enumerate(axes.flat):
         if k < n:
             kinds |= plot_result(ax, results[k], title=titles[k] if titles else None,
-                                 title_y=1.0)
+                                 title_y=1.0, view=view)
             _outer_labels(ax, k % ncols == 0, k + ncols >= n)
         else:
             ax.axis("off")
     rows = _legend(fig, kinds, ncol=3 if ncols == 1 else 6)
-    _layout(fig, results[0].scenario.world.bounds, size, nrows, ncols, n,
+    _layout(fig, view, size, nrows, ncols, n,
             max((_lines(ax.get_title()) for ax in axes.flat[:n]), default=1),
             _lines(suptitle), rows)
     if suptitle:  # in the room _layout left above the panels' titles
