@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from importlib import resources
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -428,3 +429,23 @@ def test_plot_sweep_does_not_read_a_pipe_again(tmp_path):
     os.mkfifo(fifo)
     assert _length_unit([{"scenario": str(fifo)}, {"scenario": "-"}]) is None
     assert _length_unit([{"scenario": "sim2-2"}]) == "px"
+
+
+def test_standard_input_named_twice_is_refused_before_it_is_read(tmp_path, monkeypatch,
+                                                                  capsys):
+    # `sweep - -` read the scenario once and an empty second one: "-: expected a mapping at
+    # the top level" (a new user's trial); now one line naming the cause, exit 2, and no
+    # directory made
+    import io
+
+    text = (resources.files("fahpnav.scenarios") / "sim2-2.yaml").read_text()
+
+    class Stdin:
+        buffer = io.BytesIO(text.encode())
+
+    monkeypatch.setattr("sys.stdin", Stdin())
+    out = tmp_path / "sw"
+    assert cli.main(["sweep", "-", "-", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "'-' is given twice" in err and "read once" in err and err.count("\n") == 1
+    assert Stdin.buffer.tell() == 0 and not out.exists()

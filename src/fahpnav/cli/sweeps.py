@@ -19,8 +19,13 @@ def _has_runs(path: Path) -> bool:
 def cmd_sweep(args) -> int:
     from ..experiments.compare import parse_planners
     from ..experiments.sweep import expand, parse_set, run_sweep
-    from ..io.scenarios import scenario_mapping
+    from ..io.scenarios import is_stream, scenario_mapping
 
+    twice = next((r for r in args.scenario if is_stream(r) and args.scenario.count(r) > 1),
+                 None)
+    if twice is not None:  # the second read found nothing: "expected a mapping" of '-'
+        raise UsageError(f"scenario {twice!r} is given twice: standard input or a pipe can "
+                         "be read once")
     if args.address and args.executor != "ray":
         raise UsageError("--address goes with --executor ray")
     if args.resume and args.force:
