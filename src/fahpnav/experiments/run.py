@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.errors import InputError
+from ..core.errors import InputError, did_you_mean
 from ..io.files import atomic_write, write_json
 from ..planners.registry import planner_for
 from ..sim.engine import Simulation, Timing
@@ -34,7 +34,6 @@ def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
     the closest one.
     """
     import dataclasses
-    import difflib
 
     from ..io.scenarios import load_scenario
     from ..planners.registry import planner_keys
@@ -47,9 +46,9 @@ def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
         keys = set(planner_keys(name)) if name in _names() else set()
         for k in overrides:
             if k not in fields | keys:
-                close = difflib.get_close_matches(k, sorted(fields | keys), n=1)
-                raise InputError(f"run: unknown override {k!r}"
-                                 + (f"; did you mean {close[0]!r}?" if close else ""))
+                valid = sorted(fields | keys)
+                raise InputError(f"run: unknown override {k!r}; {did_you_mean(k, valid)}"
+                                 f"valid keys: {', '.join(valid)}")
         s = s.with_(**{k: v for k, v in overrides.items() if k in fields})
         planner = planner_for(s, name, **{k: v for k, v in overrides.items() if k in keys})
     elif overrides:

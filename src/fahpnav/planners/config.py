@@ -15,12 +15,12 @@ them (``fahpnav planners`` prints it).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, TypeVar
 
+from ..core.errors import did_you_mean
 from ..sim.scenario import ScenarioError
 
 __all__ = ["AUTO", "Config", "param", "ConfigError"]
@@ -59,10 +59,8 @@ def _check(f: dataclasses.Field, v, where: str):
         return v
     if kind == "choice":
         if v not in m["choices"]:
-            close = difflib.get_close_matches(str(v), [str(c) for c in m["choices"]], n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ConfigError(f"{where}: unknown value {v!r}{hint} (choose one of "
-                              f"{', '.join(map(str, m['choices']))})")
+            raise ConfigError(f"{where}: unknown value {v!r}; {did_you_mean(v, m['choices'])}"
+                              f"choose one of {', '.join(map(str, m['choices']))}")
         return v
     if kind == "fractions":
         if not isinstance(v, list | tuple) or not all(
@@ -118,16 +116,13 @@ class Config:
         sections = sections or {}
         for k in params:
             if k not in names:
-                close = difflib.get_close_matches(str(k), names, n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else \
-                    f"; valid keys: {', '.join(names)}"
-                raise ConfigError(f"{sections.get(k, where)}: unknown key {k!r}{hint}")
+                raise ConfigError(f"{sections.get(k, where)}: unknown key {k!r}; "
+                                  f"{did_you_mean(k, names)}valid keys: {', '.join(names)}")
         profile = params.get("profile", "fahpnav")
         if profile not in cls.PROFILES:
-            close = difflib.get_close_matches(str(profile), list(cls.PROFILES), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ConfigError(f"{where}.profile: unknown profile {profile!r}{hint} (choose "
-                              f"one of {', '.join(cls.PROFILES)})")
+            raise ConfigError(f"{where}.profile: unknown profile {profile!r}; "
+                              f"{did_you_mean(profile, cls.PROFILES)}choose one of "
+                              f"{', '.join(cls.PROFILES)}")
         values = {**cls.PROFILES[profile], **params}
         fields = {f.name: f for f in dataclasses.fields(cls)}
         checked = {k: _check(fields[k], v, f"{sections.get(k, where)}.{k}")

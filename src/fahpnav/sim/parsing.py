@@ -4,10 +4,9 @@ points; each refusal names where the value sits. Shared by ``scenario`` and
 
 from __future__ import annotations
 
-import difflib
 import math
 
-from ..core.errors import InputError
+from ..core.errors import InputError, did_you_mean
 
 __all__ = ["ScenarioError", "MAX_NOISE", "AUTO", "is_auto", "keys", "num", "point"]
 
@@ -36,10 +35,8 @@ def keys(d, allowed, where):
         raise ScenarioError(f"{where}: expected a mapping, got {type(d).__name__}")
     for k in d:
         if k not in allowed:
-            close = difflib.get_close_matches(str(k), sorted(allowed), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else \
-                f"; valid keys: {', '.join(sorted(allowed))}"
-            raise ScenarioError(f"{where}: unknown key {k!r}{hint}")
+            raise ScenarioError(f"{where}: unknown key {k!r}; {did_you_mean(k, sorted(allowed))}"
+                                f"valid keys: {', '.join(sorted(allowed))}")
     return d
 
 

@@ -28,13 +28,13 @@ section (preference, method, spread) is read as more planner parameters.
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..core.errors import did_you_mean
 from .kinematics import SUBSTEPS, Kinematics, kinematics_dict, parse_kinematics
 from .obstacles import Circle, Polygon, Rect
 from .parsing import AUTO, MAX_NOISE, ScenarioError
@@ -217,9 +217,9 @@ def _obstacle(o, where):
     (kind, spec), = o.items()
     kinds = {"circle", "rect", "polygon"}
     if kind not in kinds:
-        close = difflib.get_close_matches(str(kind), sorted(kinds), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ScenarioError(f"{where}: unknown obstacle type {kind!r}{hint}")
+        raise ScenarioError(f"{where}: unknown obstacle type {kind!r}; "
+                            f"{did_you_mean(kind, sorted(kinds))}choose one of "
+                            f"{', '.join(sorted(kinds))}")
     try:
         if kind == "circle":
             _keys(spec, {"center", "radius"}, f"{where}.circle")
