@@ -449,3 +449,18 @@ def test_standard_input_named_twice_is_refused_before_it_is_read(tmp_path, monke
     err = capsys.readouterr().err
     assert "'-' is given twice" in err and "read once" in err and err.count("\n") == 1
     assert Stdin.buffer.tell() == 0 and not out.exists()
+
+
+@pytest.mark.parametrize("command", ["sweep", "ablate"])
+def test_one_pipe_under_two_names_is_refused_before_it_is_read(tmp_path, capsys, command):
+    # a named pipe and a link to it are one stream (as `-` and /dev/stdin are): the second
+    # read would find nothing; refused by (device, inode), before any directory is made
+    fifo, link = tmp_path / "ff", tmp_path / "link"
+    os.mkfifo(fifo)
+    link.symlink_to(fifo)
+    out = tmp_path / "o"
+    assert cli.main([command, str(fifo), str(link), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "are the same stream" in err and str(link) in err and not out.exists()
+    assert cli.main([command, str(fifo), str(fifo), "--out", str(out), "--quiet"]) == 2
+    assert "is given twice" in capsys.readouterr().err and not out.exists()

@@ -451,3 +451,47 @@ def test_a_figure_zooms_to_where_the_robots_drive_and_says_so():
     assert view_bounds([whole]) == tuple(whole.scenario.world.bounds)
     assert fig.axes[0].get_xlim() == pytest.approx(whole.scenario.world.bounds[::2])
     assert fig._suptitle.get_text() == "sim2-12"
+
+
+def _fake(bounds, points, radius=1.0):
+    """A result-like object for ``view_bounds``: one robot along ``points``."""
+    from types import SimpleNamespace
+
+    pts = np.asarray(points, float)
+    sc = SimpleNamespace(world=SimpleNamespace(bounds=bounds), starts=lambda: pts[:1],
+                         goals=lambda: pts[-1:], radii=lambda: np.array([radius]))
+    return SimpleNamespace(scenario=sc, trajectories=pts[:, None, :])
+
+
+def test_a_zoomed_view_keeps_its_minimum_size_and_a_sane_aspect_inside_the_map():
+    """The view's sides are at least ZOOM_SIDE of the map's, moved inside the map at its
+    edge rather than cut (a robot in a corner); its height over width stays within
+    ZOOM_ASPECT of the map's (a robot driving along one axis of a tall map made a 43-inch
+    strip: review); robots off the map on an axis give the whole map (it was an inverted
+    view, and an error)."""
+    from fahpnav.viz.trajectories import ZOOM_ASPECT, ZOOM_SIDE, view_bounds
+
+    x0, y0, x1, y1 = view_bounds([_fake((0, 0, 100, 100), [(2, 2), (3, 3)])])
+    assert (x0, y0) == (0, 0) and x1 - x0 >= ZOOM_SIDE * 100 and y1 - y0 >= ZOOM_SIDE * 100
+    x0, y0, x1, y1 = view_bounds([_fake((0, 0, 100, 200), [(50, 20), (50, 180)])])
+    assert (y1 - y0) / (x1 - x0) <= ZOOM_ASPECT * 2 + 1e-12  # the map's aspect is 2
+    assert 0 <= x0 < 50 - 4 < 50 + 4 < x1 <= 100 and 0 <= y0 <= 16 and 184 <= y1 <= 200
+    x0, y0, x1, y1 = view_bounds([_fake((0, 0, 400, 100), [(10, 50), (390, 50)])])
+    assert (y1 - y0) / (x1 - x0) >= 0.25 / ZOOM_ASPECT - 1e-12  # a wide strip too
+    assert view_bounds([_fake((0, 0, 100, 100), [(200, 50), (210, 50)])]) == (0, 0, 100, 100)
+
+
+def test_the_zoom_note_of_a_one_panel_figure_stays_inside_it():
+    """A one-panel figure is 4-6 inches wide: its zoom note goes on two lines, and the
+    title fits the figure (one line overhung it by 75 px each side: review)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    res = fahpnav.run("sim3-1", noise=0.0)
+    for size, title in ((4.0, "sim3-1"), (6.0, None)):
+        fig = plot_results([res], ncols=1, size=size, suptitle=title)
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        text = fig._suptitle.get_text()
+        assert text.count("\n") == (2 if title else 1) and "zoomed to where" in text
+        box = fig._suptitle.get_window_extent(canvas.get_renderer())
+        assert box.x0 >= 0 and box.x1 <= fig.bbox.width

@@ -11,6 +11,7 @@ import warnings
 from collections.abc import Callable
 
 from ..core import ahp as fahp
+from ..core.errors import did_you_mean
 from .errors import UsageError
 from .options import check_startup, scenario_from_args
 from .outputs import OutDir, OutFile
@@ -60,7 +61,8 @@ def cmd_planners(args) -> int:
               "planner.KEY=VALUE)")
         return 0
     if args.name not in PLANNERS:
-        raise UsageError(f"planners: unknown planner {args.name!r}; choose one of "
+        raise UsageError(f"planners: unknown planner {args.name!r}; "
+                         f"{did_you_mean(args.name, PLANNERS)}choose one of "
                          f"{', '.join(PLANNERS)}")
     cfg = getattr(PLANNERS[args.name], "Config", None)
     keys = [{"key": k, "default": d, "paper": p, "doc": doc}

@@ -16,16 +16,35 @@ def _has_runs(path: Path) -> bool:
     return any((path / "parts").glob("*.parquet")) or (path / "runs.parquet").is_file()
 
 
+def _streams_once(refs) -> None:
+    """Refuse one stream (standard input, a pipe) named twice, under one name or two (`-`
+    and /dev/stdin): the second read found nothing and said "-: expected a mapping at the
+    top level" (a new user's trial)."""
+    import os
+
+    from ..io.scenarios import is_stream
+
+    seen: dict = {}
+    for k, ref in enumerate(refs):
+        if not is_stream(ref):
+            continue
+        try:
+            st = os.fstat(0) if ref == "-" else os.stat(ref)
+        except OSError:  # closed standard input: reading it says so
+            continue
+        first = refs[seen.setdefault((st.st_dev, st.st_ino), k)]
+        if seen[st.st_dev, st.st_ino] != k:
+            same = f"{ref!r} is given twice" if first == ref else \
+                f"{first!r} and {ref!r} are the same stream"
+            raise UsageError(f"scenario {same}: standard input or a pipe can be read once")
+
+
 def cmd_sweep(args) -> int:
     from ..experiments.compare import parse_planners
     from ..experiments.sweep import expand, parse_set, run_sweep
-    from ..io.scenarios import is_stream, scenario_mapping
+    from ..io.scenarios import scenario_mapping
 
-    twice = next((r for r in args.scenario if is_stream(r) and args.scenario.count(r) > 1),
-                 None)
-    if twice is not None:  # the second read found nothing: "expected a mapping" of '-'
-        raise UsageError(f"scenario {twice!r} is given twice: standard input or a pipe can "
-                         "be read once")
+    _streams_once(args.scenario)
     if args.address and args.executor != "ray":
         raise UsageError("--address goes with --executor ray")
     if args.resume and args.force:
@@ -124,6 +143,7 @@ def cmd_ablate(args) -> int:
     from ..viz.ablation import EFFECT_LABELS, plot_effects
     from ..viz.trajectories import save_figure
 
+    _streams_once(args.scenario)
     profiles = ("fahpnav", "paper") if args.profile is None else (args.profile,)
     if args.profile not in (None, "fahpnav", "paper"):
         raise UsageError(f"--profile: unknown profile {args.profile!r}; choose fahpnav or "

@@ -46,9 +46,10 @@ def run(scenario: Scenario | str, planner=None, seed: int | None = 0,
         keys = set(planner_keys(name)) if name in _names() else set()
         for k in overrides:
             if k not in fields | keys:
-                valid = sorted(fields | keys)
-                raise InputError(f"run: unknown override {k!r}; {did_you_mean(k, valid)}"
-                                 f"valid keys: {', '.join(valid)}")
+                valid = sorted(fields | keys)  # the hint, else (about 50 of) them all
+                hint = did_you_mean(k, valid).removesuffix(" ") or \
+                    f"valid keys: {', '.join(valid)}"
+                raise InputError(f"run: unknown override {k!r}; {hint}")
         s = s.with_(**{k: v for k, v in overrides.items() if k in fields})
         planner = planner_for(s, name, **{k: v for k, v in overrides.items() if k in keys})
     elif overrides:

@@ -106,7 +106,8 @@ def check_scenario(scenario, source: str = "scenario") -> None:
     range against the steps)."""
     if scenario.planner not in PLANNERS:
         raise ConfigError(f"{source}: planner.name: unknown planner {scenario.planner!r}; "
-                          f"choose one of {', '.join(PLANNERS)}")
+                          f"{did_you_mean(scenario.planner, PLANNERS)}choose one of "
+                          f"{', '.join(PLANNERS)}")
     fahp = {k: f"{source}: fahp" for k in scenario.fahp_params
             if k not in scenario.planner_params}
     p = make_planner(scenario.planner, scenario.params, f"{source}: planner", fahp)

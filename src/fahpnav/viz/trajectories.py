@@ -136,10 +136,13 @@ def _not_arrived(result) -> np.ndarray:
 
 
 #: A figure zooms to where its robots drive (their paths, starts and goals, ``ZOOM_PAD``
-#: robot radii round them, each side at least ``ZOOM_SIDE`` of the map's) when that is at
-#: most ``ZOOM_AREA`` of the map: Sim III's four robots use a sixth of the paper's map, and
-#: drawn whole their paths were a thumbnail's (a new user's trial). The title says so.
-ZOOM_AREA, ZOOM_PAD, ZOOM_SIDE = 0.5, 4.0, 0.25
+#: robot radii round them; each side at least ``ZOOM_SIDE`` of the map's, and the view's
+#: height over width within ``ZOOM_ASPECT`` times the map's either way, so that a robot
+#: driving along one axis does not make a figure a strip metres long) when that is at most
+#: ``ZOOM_AREA`` of the map: Sim III's four robots use a fifth to a third of the paper's
+#: map, and drawn whole their paths were a thumbnail's (a new user's trial). The title
+#: says so.
+ZOOM_AREA, ZOOM_PAD, ZOOM_SIDE, ZOOM_ASPECT = 0.5, 4.0, 0.25, 2.0
 
 
 def view_bounds(results) -> tuple[float, float, float, float]:
@@ -147,29 +150,44 @@ def view_bounds(results) -> tuple[float, float, float, float]:
     map's bounds unless the robots use a small part of it (``ZOOM_AREA``)."""
     s = results[0].scenario
     bounds = np.asarray(s.world.bounds, float)
+    b0, b1 = bounds[:2], bounds[2:]
+    whole = tuple(bounds.tolist())
     pts = np.concatenate([s.starts(), s.goals()] + [r.trajectories.reshape(-1, 2)
                                                     for r in results])
     pts = pts[np.isfinite(pts).all(axis=1)]
+    if not len(pts) or not np.isfinite(bounds).all():
+        return whole
     pad = ZOOM_PAD * float(s.radii().max(initial=0.0))
-    lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
-    side = ZOOM_SIDE * (bounds[2:] - bounds[:2])
-    short = np.maximum(side - (hi - lo), 0.0) / 2  # widen a thin view about its centre
-    lo, hi = np.maximum(lo - short, bounds[:2]), np.minimum(hi + short, bounds[2:])
-    if np.prod(hi - lo) > ZOOM_AREA * np.prod(bounds[2:] - bounds[:2]):
-        return tuple(bounds.tolist())
-    return (*lo.tolist(), *hi.tolist())
+    lo, hi = np.maximum(pts.min(axis=0) - pad, b0), np.minimum(pts.max(axis=0) + pad, b1)
+    if (hi <= lo).any():  # the robots lie off the map on an axis: nothing to zoom to
+        return whole
+    span = np.maximum(hi - lo, ZOOM_SIDE * (b1 - b0))
+    aspect = (b1[1] - b0[1]) / (b1[0] - b0[0])  # the map's height over width
+    span[0] = max(span[0], span[1] / (ZOOM_ASPECT * aspect))
+    span[1] = max(span[1], span[0] * aspect / ZOOM_ASPECT)
+    span = np.minimum(span, b1 - b0)
+    # widened about its centre, then moved inside the map (not cut by its edge)
+    lo = np.clip((lo + hi) / 2 - span / 2, b0, b1 - span)
+    if np.prod(span) > ZOOM_AREA * np.prod(b1 - b0):
+        return whole
+    return (*lo.tolist(), *(lo + span).tolist())
 
 
-def zoom_note(results, view) -> str:
-    """The line a zoomed figure's title gets ('' when it shows the whole map)."""
+def zoom_note(results, view, narrow: bool = False) -> str:
+    """The line a zoomed figure's title gets ('' when it shows the whole map), its numbers
+    to three significant digits of the map's size; ``narrow`` (a figure of one panel): in
+    two lines."""
     s = results[0].scenario
     bounds = tuple(float(b) for b in s.world.bounds)
     if tuple(view) == bounds:
         return ""
-    u, (x0, y0, x1, y1) = units(s), view
-    return (f"zoomed to where the robots drive: x {x0:.0f}-{x1:.0f}, y {y0:.0f}-{y1:.0f} "
-            f"{u} of the map's {bounds[0]:.0f}-{bounds[2]:.0f} x {bounds[1]:.0f}-"
-            f"{bounds[3]:.0f} {u}")
+    size = max(bounds[2] - bounds[0], bounds[3] - bounds[1])
+    dec = max(0, 2 - int(np.floor(np.log10(size))))
+    x0, y0, x1, y1 = (f"{v:.{dec}f}" for v in view)
+    m0, n0, m1, n1 = (f"{v:.{dec}f}" for v in bounds)
+    u = units(s)
+    return (f"zoomed to where the robots drive:{chr(10) if narrow else ' '}x {x0}-{x1}, "
+            f"y {y0}-{y1} {u} of the map's {m0}-{m1} x {n0}-{n1} {u}")
 
 
 def plot_result(ax, result, *, snapshots: int = 4, label: str | None = None,
@@ -246,9 +264,10 @@ def _legend(fig, kinds, ncol: int = 6) -> int:
 #: nothing.
 Y_LABELS, X_LABELS, TITLE_LINE, SUPTITLE_LINE, LEGEND_ROW = 0.75, 0.5, 0.3, 0.32, 0.2
 GAP, COLUMN_GAP = 0.15, 0.35
-#: Each further line of a panel's title, the margin under the legend, and how far the
-#: figure's title hangs from the top edge (inches).
-MORE_TITLE_LINE, BELOW_LEGEND, SUPTITLE_DROP = 0.17, 0.1, 0.08
+#: Each further line of a panel's title (9 pt) and of the figure's (10 pt: a zoomed
+#: figure's note), the margin under the legend, and how far the figure's title hangs from
+#: the top edge (inches).
+MORE_TITLE_LINE, MORE_SUPTITLE_LINE, BELOW_LEGEND, SUPTITLE_DROP = 0.17, 0.19, 0.1, 0.08
 
 
 def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, legend_rows):
@@ -262,7 +281,8 @@ def _layout(fig, bounds, size, nrows, ncols, n, titles_lines, suptitle_lines, le
     # x labels under a panel of a row above the last: one with none below it
     upper_x = any(k + ncols >= n for k in range(min(n, (nrows - 1) * ncols)))
     hgap = title + (X_LABELS if upper_x else GAP)
-    top = title + SUPTITLE_LINE * suptitle_lines
+    top = title + (SUPTITLE_LINE + MORE_SUPTITLE_LINE * (suptitle_lines - 1)
+                   if suptitle_lines else 0.0)
     bottom = X_LABELS + LEGEND_ROW * legend_rows + BELOW_LEGEND
     w = Y_LABELS + ncols * aw + (ncols - 1) * COLUMN_GAP + GAP
     h = top + nrows * ah + (nrows - 1) * hgap + bottom
@@ -280,10 +300,10 @@ def plot_results(results, titles=None, ncols=None, size=4.5, suptitle: str | Non
     gives sizes the figure, and the title says when that is not the whole map), one
     legend for all; returns the figure."""
     n = len(results)
-    view = view_bounds(results)
-    note = zoom_note(results, view)
-    suptitle = "\n".join(t for t in (suptitle, note) if t) or None
     ncols = ncols or min(n, 3)
+    view = view_bounds(results)
+    note = zoom_note(results, view, narrow=ncols == 1)
+    suptitle = "\n".join(t for t in (suptitle, note) if t) or None
     nrows = int(np.ceil(n / ncols))
     fig = Figure()
     axes = fig.subplots(nrows, ncols, squeeze=False)
