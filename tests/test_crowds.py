@@ -81,17 +81,19 @@ def test_everybody_gets_through_a_doorway(seed):
     _everybody_home(r)
 
 
-def test_a_corridor_one_robot_wide_mostly_clears():
-    """Four robots from both ends of a corridor one robot wide: a known limit (docs/crowds.md,
-    'What is not met'): in 3 of noise seeds 0-9 the two sides meet inside and wait for ever
-    (ORCA and HRVO get nobody through, in any seed). Guarded at the measured rate: every
-    robot home in at least 7 of the 10 seeds, and never an overlap."""
-    home = 0
+def test_a_corridor_one_robot_wide_clears():
+    """Four robots from both ends of a corridor one robot wide: without giving way
+    (``retreat_after: 0``) the two sides meet inside and wait for ever in 3 of noise seeds
+    0-9 (0, 7 and 9; docs/crowds.md; ORCA and HRVO get nobody through in any seed); with
+    it (planners/retreat.py) every robot gets home in every seed, never an overlap."""
+    failed = []
     for seed in range(10):
         _, r = _run(passages.corridor(4), seed)
-        assert not r.collisions and not r.obstacle_collisions
-        home += bool(r.arrived.all())
-    assert home >= 7, home
+        _everybody_home(r)
+        _, r0 = _run(passages.corridor(4), seed, retreat_after=0)
+        if not r0.arrived.all():
+            failed.append(seed)
+    assert failed == [0, 7, 9], failed  # the deadlocks the rule breaks are there to break
 
 
 def test_the_pocket_robot_goes_around():

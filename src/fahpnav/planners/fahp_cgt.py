@@ -45,6 +45,7 @@ from .config import AUTO, ConfigError, param
 from .config import _is_auto as isauto
 from .fahp import PAPER_FAHP, ROUTE_DOC, ROUTES, FahpConfig, FahpPlanner
 from .game_round import BATCH_ELEMS, Round, groups, pair_sides, zero_loss
+from .retreat import Retreats
 
 #: The planner's budget of the compiled game search (``FahpCgtConfig.dfs_node_limit``).
 DFS_NODE_LIMIT = 100_000
@@ -59,7 +60,7 @@ __all__ = ["FahpCgtPlanner", "FahpCgtConfig"]
 PAPER_CGT = {**PAPER_FAHP, "rule": "nash-loss", "horizon": 1, "conflict": "end-points",
              "hold": False, "patience": 1.0, "slow_fractions": (), "pass_sides": False,
              "interaction": "sensing", "hold_below_best": False, "wait_turn": 0,
-             "safety": "all", "horizon_clip": False, "max_game": 0}
+             "safety": "all", "horizon_clip": False, "max_game": 0, "retreat_after": 0}
 
 
 @dataclass(frozen=True)
@@ -129,6 +130,22 @@ class FahpCgtConfig(FahpConfig):
         "turns in place as one with no move does, so that its fan covers the way back: two "
         "robots meeting head-on where neither can swerve (a corridor) otherwise wait for "
         "ever; 0: never", "int", lo=0, unit="cycles")
+    retreat_after: int = param(
+        24, "a robot that has not come R/4 closer to its goal for this many cycles, in a "
+        "narrow place, head-on with a robot of a lower index just ahead, gives way: it backs "
+        "out along its own path, and the robots it holds behind it do too "
+        "(planners/retreat.py); 0: never", "int", lo=0, unit="cycles")
+    retreat_cycles: int = param(
+        60, "a robot gives way for this many cycles (driving back, then waiting there), "
+        "then steers at its goal again", "int", lo=1, unit="cycles")
+    retreat_width: float = param(
+        4.5, "a narrow place: the free width across the robot's way (a ray each side) "
+        "below this, too little for two robots to pass (2 R each, d_min 2.1 R between "
+        "centres); elsewhere nobody gives way", "float", lo=0.0, unit="R")
+    retreat_extra: float = param(
+        4.0, "a robot giving way backs out to the last place on its path out of the "
+        "narrow place, and this much path beyond (room for the others to come out)",
+        "float", lo=0.0, unit="R")
     hold_below_best: bool = param(
         True, "holding is worth at most the robot's best move, so a robot in no conflict "
         "moves as FAHP alone does (else its patience-scored hold could beat its sideways "
@@ -239,6 +256,9 @@ class FahpCgtPlanner(FahpPlanner):
         self.held = np.zeros(s.n, dtype=int)
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
+        cfg = self.config
+        self.retreats = Retreats(self.goals, self.radii, cfg.retreat_after,
+                                 cfg.retreat_cycles, cfg.retreat_width, cfg.retreat_extra)
 
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "inexact_solves": 0, "anytime_games": 0, "game_robot_steps": 0,
@@ -248,6 +268,15 @@ class FahpCgtPlanner(FahpPlanner):
         self._headings = state.headings  # for the sensing fan (interaction: sensing)
         self._state = state  # for the motion model (kinematics: aware)
         return super().plan(state, rng)
+
+    def _targets(self, state, goals) -> np.ndarray:
+        """The route layer's aims, but where a robot gives way (``planners.retreat``)."""
+        aims = super()._targets(state, goals)
+        if not self.retreats.on:
+            return aims
+        out = self.retreats.aims(self.s.world, state.est, state.active, self.held, aims)
+        self.stats["retreats"] = self.retreats.stats["retreats"]
+        return out
 
     def _turners(self, c, idx, choice) -> np.ndarray:
         w = self.config.wait_turn

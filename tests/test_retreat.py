@@ -1,0 +1,80 @@
+"""Giving way in a narrow passage (``fahpnav.planners.retreat``): who gives way, where to,
+for how long; and that nobody does in open space."""
+
+import numpy as np
+
+from fahpnav.planners.retreat import Retreats
+from fahpnav.sim import passages
+from fahpnav.sim.scenario import from_dict
+
+R = 20.0
+#: The generated corridor (``passages.corridor``): rooms 18 R wide, the corridor from
+#: x = 18 R to 30 R, 3 R wide about y = 12 R.
+WORLD = from_dict(passages.corridor(2)).world
+X0, X1, Y = 18 * R, 30 * R, 12 * R
+
+
+def _drive(r, paths, held, cycles):
+    """Feed ``r`` the robots' positions along ``paths`` (a (T, n, 2) array), then
+    ``cycles`` more at the last one with ``held``; the aims of the last cycle."""
+    aims = r.goals
+    for p in paths:
+        aims = r.aims(WORLD, p, np.ones(len(p), bool), np.zeros(len(p), int), r.goals)
+    for _ in range(cycles):
+        aims = r.aims(WORLD, paths[-1], np.ones(len(held), bool), held, r.goals)
+    return aims
+
+
+def _path(start, end, steps):
+    return np.linspace(start, end, steps)
+
+
+def test_the_robot_with_the_shorter_way_back_gives_way_and_its_queue_follows():
+    # a came in from the left 3 R deep, b from the right 6.8 R deep: a backs out (its way
+    # back is shorter), b keeps its goal; c, queued behind a in the corridor, backs out
+    # once a backs toward it and it is held
+    goals = np.array([[36 * R, Y], [6 * R, Y], [36 * R, Y]])
+    r = Retreats(goals, np.full(3, R), after=24, cycles=60, width=4.5, extra=4.0)
+    a = _path([10 * R, Y], [X0 + 3 * R, Y], 20)
+    b = _path([38 * R, Y], [X0 + 5.2 * R, Y], 20)
+    c = _path([6 * R, Y], [X0 + 0.5 * R, Y], 20)
+    paths = np.stack([a, b, c], axis=1)
+    aims = _drive(r, paths, np.array([24, 24, 0]), 24)
+    assert np.isfinite(r.to[0, 0]) and np.isnan(r.to[1, 0]) and np.isnan(r.to[2, 0])
+    # back along its own path: out of the corridor, 4 R beyond its mouth's last narrow spot
+    assert r.to[0, 0] < X0 - 3 * R and abs(r.to[0, 1] - Y) < 1e-9
+    assert np.array_equal(aims[0], r.to[0]) and np.array_equal(aims[1], goals[1])
+    aims = _drive(r, paths[-1:], np.array([0, 1, 1]), 1)  # c is held by a backing at it
+    assert np.isfinite(r.to[2, 0]) and r.to[2, 0] < X0 - 3 * R
+    assert r.stats["retreats"] == 2
+
+
+def test_giving_way_lasts_its_cycles_then_the_goal_again():
+    goals = np.array([[36 * R, Y], [6 * R, Y]])
+    r = Retreats(goals, np.full(2, R), after=24, cycles=10, width=4.5, extra=4.0)
+    paths = np.stack([_path([10 * R, Y], [X0 + 2 * R, Y], 20),
+                      _path([38 * R, Y], [X0 + 4.2 * R, Y], 20)], axis=1)
+    held = np.array([24, 24])
+    _drive(r, paths, held, 24)
+    assert np.isfinite(r.to[0, 0])
+    aims = _drive(r, paths[-1:], np.zeros(2, int), 8)  # 9 calls: 10 cycles in all
+    assert np.array_equal(aims[0], r.to[0])
+    aims = _drive(r, paths[-1:], np.zeros(2, int), 0)
+    assert np.isnan(r.to[0, 0]) and np.array_equal(aims, goals)
+
+
+def test_nobody_gives_way_in_open_space_nor_to_a_robot_bound_the_same_way():
+    # the same stall head-on in the open room: the free width across their way is large
+    goals = np.array([[16 * R, 20 * R], [2 * R, 20 * R]])
+    r = Retreats(goals, np.full(2, R), after=24, cycles=60, width=4.5, extra=4.0)
+    paths = np.stack([_path([2 * R, 20 * R], [8 * R, 20 * R], 20),
+                      _path([16 * R, 20 * R], [10.2 * R, 20 * R], 20)], axis=1)
+    _drive(r, paths, np.array([30, 30]), 30)
+    assert r.stats["retreats"] == 0
+    # in the corridor, one behind the other, both bound right: nobody is head-on
+    goals = np.array([[36 * R, Y], [36 * R, Y]])
+    r = Retreats(goals, np.full(2, R), after=24, cycles=60, width=4.5, extra=4.0)
+    paths = np.stack([_path([10 * R, Y], [X0 + 5 * R, Y], 20),
+                      _path([8 * R, Y], [X0 + 2.8 * R, Y], 20)], axis=1)
+    _drive(r, paths, np.array([30, 30]), 30)
+    assert r.stats["retreats"] == 0
