@@ -85,7 +85,15 @@ class Retreats:
             self.since[done] = 0  # a fresh count after giving way
         active = np.asarray(active, bool)
         back = np.isfinite(self.to[:, 0])
-        maybe = np.flatnonzero(active & ~back & ((self.since >= self.after) | (held >= 1)))
+        # who could give way: the stalled, and the held near one giving way (a handful in
+        # a crowd; every held robot each cycle cost (held x robots) arrays)
+        free = active & ~back
+        maybe = free & (self.since >= self.after)
+        if back.any():
+            held_ = np.flatnonzero(free & (held >= 1))
+            d = norms(est[held_, None, :] - est[None, back, :])
+            maybe[held_[(d < self.reach).any(axis=1)]] = True
+        maybe = np.flatnonzero(maybe)
         if len(maybe):
             self._start(world, est, active, held, aims, back, maybe)
             back = np.isfinite(self.to[:, 0])
@@ -96,7 +104,7 @@ class Retreats:
         unit = _units(aims - est)  # the direction of travel (waypoint or goal)
         # in a narrow place only: out of it (the room at the passage's mouth) a robot
         # backed toward moves aside as the game has it; made to back out there too, the
-        # robots waiting in the rooms backed in turn, for ever (12 of 40 corridor robots
+        # robots waiting in the rooms backed in turn, for ever (19 of 40 corridor robots
         # home over 10 seeds, against 40 of 40)
         narrow = self._width(world, est[maybe], unit[maybe]) < self.width[maybe]
         maybe = maybe[narrow]
