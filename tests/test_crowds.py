@@ -83,17 +83,17 @@ def test_everybody_gets_through_a_doorway(seed):
 
 def test_a_corridor_one_robot_wide_clears():
     """Four robots from both ends of a corridor one robot wide: without giving way
-    (``retreat_after: 0``) the two sides meet inside and wait for ever in 3 of noise seeds
-    0-9 (0, 7 and 9; docs/crowds.md; ORCA and HRVO get nobody through in any seed); with
-    it (planners/retreat.py) every robot gets home in every seed, never an overlap."""
-    failed = []
-    for seed in range(10):
+    (``retreat_after: 0``) the two sides meet inside and wait for ever in some noise seeds
+    (3 of seeds 0-9 when measured: docs/crowds.md; ORCA and HRVO get nobody through in
+    any seed); with it (planners/retreat.py) every robot gets home in every seed, never an
+    overlap. Seeds 30-39 were in none of the rule's measurements."""
+    failed = 0
+    for seed in [0, 7, 9, *range(30, 40)]:
         _, r = _run(passages.corridor(4), seed)
         _everybody_home(r)
         _, r0 = _run(passages.corridor(4), seed, retreat_after=0)
-        if not r0.arrived.all():
-            failed.append(seed)
-    assert failed == [0, 7, 9], failed  # the deadlocks the rule breaks are there to break
+        failed += not r0.arrived.all()
+    assert failed >= 3, failed  # the deadlocks the rule breaks are there to break
 
 
 def test_the_pocket_robot_goes_around():

@@ -2,6 +2,7 @@
 for how long; and that nobody does in open space."""
 
 import numpy as np
+import pytest
 
 from fahpnav.planners.retreat import Retreats
 from fahpnav.sim import passages
@@ -78,3 +79,35 @@ def test_nobody_gives_way_in_open_space_nor_to_a_robot_bound_the_same_way():
                       _path([8 * R, Y], [X0 + 2.8 * R, Y], 20)], axis=1)
     _drive(r, paths, np.array([30, 30]), 30)
     assert r.stats["retreats"] == 0
+
+
+def test_a_stalled_robots_rocking_neither_lengthens_its_way_back_nor_fills_its_trail():
+    # its path is recorded as crumbs a quarter radius apart: 60 cycles of rocking in place
+    # (noise of 0.05 R) add none, so its way back stays the path it drove (it read the
+    # noise as path, and the deeper robot of a pair gave way: review)
+    goals = np.array([[36 * R, Y]])
+    r = Retreats(goals, np.full(1, R), after=24, cycles=60, width=4.5, extra=4.0)
+    path = _path([10 * R, Y], [X0 + 3 * R, Y], 23)  # 0.5 R steps
+    rng = np.random.default_rng(0)
+    rock = path[-1] + rng.normal(0, 0.05 * R, (60, 2))
+    for p in np.concatenate([path, rock]):
+        r.aims(WORLD, p[None], np.ones(1, bool), np.zeros(1, int), goals)
+    assert r.k[0] == 23  # one crumb a step driven, none while rocking
+    to, length = r._way_back(WORLD, 0, rock[-1], np.array([1.0, 0.0]))
+    # back out of the corridor's mouth (x0) and 4 R of path beyond, along the path
+    assert to[0] < X0 - 3 * R and abs(to[1] - Y) < 1e-9
+    assert length == pytest.approx((rock[-1][0] - to[0]), abs=0.6 * R)
+
+
+def test_unicycles_never_give_way():
+    # backing out, a unicycle turns round in the passage, and the game's braking model of
+    # that let pairs overlap (docs/crowds.md): the rule leaves them alone, to the bit
+    from fahpnav.planners import planner_for
+    from fahpnav.sim import Simulation
+
+    s = from_dict(passages.corridor(4)).with_kinematics("unicycle")
+    p = planner_for(s, "fahp-cgt")
+    r = Simulation(s, p).run(1)
+    off = Simulation(s, planner_for(s, "fahp-cgt", retreat_after=0)).run(1)
+    assert not p.retreats.on and p.stats.get("retreats", 0) == 0
+    assert r.trajectories.tobytes() == off.trajectories.tobytes()

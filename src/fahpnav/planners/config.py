@@ -51,8 +51,11 @@ def _is_auto(v) -> bool:
 def _check(f: dataclasses.Field, v, where: str):
     """``v`` as the field's kind, or ``ConfigError`` naming ``where``."""
     m, kind = f.metadata, f.metadata["kind"]
-    if kind == "any" or (kind == "float" and _is_auto(v)):
-        return v
+    if kind == "any" or (kind == "float" and _is_auto(v) and _is_auto(f.default)):
+        return v  # AUTO (a NaN) only where the field has one: elsewhere a NaN is refused
+    if kind == "float" and _is_auto(v):  # (it passed every bound test, and a rule with a
+        # NaN never fired: retreat_width, review)
+        raise ConfigError(f"{where}: expected a number, got nan (this field has no AUTO)")
     if kind == "bool":
         if not isinstance(v, bool):
             raise ConfigError(f"{where}: expected true or false, got {v!r}")

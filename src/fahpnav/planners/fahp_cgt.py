@@ -131,10 +131,13 @@ class FahpCgtConfig(FahpConfig):
         "robots meeting head-on where neither can swerve (a corridor) otherwise wait for "
         "ever; 0: never", "int", lo=0, unit="cycles")
     retreat_after: int = param(
-        24, "a robot that has not come R/4 closer to its goal for this many cycles, in a "
-        "narrow place, head-on with a robot of a lower index just ahead, gives way: it backs "
-        "out along its own path, and the robots it holds behind it do too "
-        "(planners/retreat.py); 0: never", "int", lo=0, unit="cycles")
+        40, "a robot that has not come R/4 closer to its goal for this many cycles, in a "
+        "narrow place, head-on with a robot just ahead, gives way if its way back is the "
+        "shorter (the lower index keeps the way on a tie): it backs out along its own path, "
+        "and the robots it holds behind it do too (planners/retreat.py); 40 by measurement "
+        "(corridors of 2-14 robots, 65 runs: 335 -> 365 of 371 home; on the first 44, 24 "
+        "cycles brought 243 of 250 and 40 cycles 249, docs/crowds.md); 0: never", "int",
+        lo=0, unit="cycles")
     retreat_cycles: int = param(
         60, "a robot gives way for this many cycles (driving back, then waiting there), "
         "then steers at its goal again", "int", lo=1, unit="cycles")
@@ -257,8 +260,12 @@ class FahpCgtPlanner(FahpPlanner):
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         cfg = self.config
+        # unicycles never give way: one must turn round in the passage to back out, and
+        # the game's braking model of that let 3 pairs overlap in one of 8 corridor runs
+        # (docs/crowds.md); holonomic robots of a mixed fleet still do
         self.retreats = Retreats(self.goals, self.radii, cfg.retreat_after,
-                                 cfg.retreat_cycles, cfg.retreat_width, cfg.retreat_extra)
+                                 cfg.retreat_cycles, cfg.retreat_width, cfg.retreat_extra,
+                                 able=~self.motion.uni)
 
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "inexact_solves": 0, "anytime_games": 0, "game_robot_steps": 0,
