@@ -134,7 +134,8 @@ class FahpCgtConfig(FahpConfig):
         40, "a robot that has not come R/4 closer to its goal for this many cycles, in a "
         "narrow place, head-on with a robot just ahead, gives way if its way back is the "
         "shorter (the lower index keeps the way on a tie): it backs out along its own path, "
-        "and the robots it holds behind it do too (planners/retreat.py); 40 by measurement "
+        "and the robots it holds behind it do too (planners/retreat.py; unicycles never "
+        "do); 40 by measurement "
         "(corridors of 2-14 robots, 65 runs: 335 -> 365 of 371 home; on the first 44, 24 "
         "cycles brought 243 of 250 and 40 cycles 249, docs/crowds.md); 0: never", "int",
         lo=0, unit="cycles")
@@ -142,13 +143,14 @@ class FahpCgtConfig(FahpConfig):
         60, "a robot gives way for this many cycles (driving back, then waiting there), "
         "then steers at its goal again", "int", lo=1, unit="cycles")
     retreat_width: float = param(
-        4.5, "a narrow place: the free width across the robot's way (a ray each side) "
-        "below this, too little for two robots to pass (2 R each, d_min 2.1 R between "
-        "centres); elsewhere nobody gives way", "float", lo=0.0, unit="R")
+        4.5, "a narrow place: the narrowest of 8 chords through it below this, too little "
+        "for two robots to pass (2 R each, d_min 2.1 R between centres), for 4 R along the "
+        "robot's way (a door is none); elsewhere nobody gives way", "float", lo=0.0,
+        unit="R")
     retreat_extra: float = param(
-        4.0, "a robot giving way backs out to the last place on its path out of the "
-        "narrow place, and this much path beyond (room for the others to come out)",
-        "float", lo=0.0, unit="R")
+        4.0, "a robot giving way backs out along its own path to the first wide place "
+        "behind it, and this much path beyond (room for the others to come out)", "float",
+        lo=0.0, unit="R")
     hold_below_best: bool = param(
         True, "holding is worth at most the robot's best move, so a robot in no conflict "
         "moves as FAHP alone does (else its patience-scored hold could beat its sideways "
