@@ -417,3 +417,19 @@ def test_norms_are_numpys_bit_for_bit():
         assert (ref.view(np.int64) == got.view(np.int64)).all()
     w = rng.normal(size=(4, 33, 2))
     assert (np.linalg.norm(w, axis=-1).view(np.int64) == norms(w).view(np.int64)).all()
+
+
+def test_unit_vectors_are_the_division_with_zero_where_no_length():
+    # the one helper the planners' "direction to the goal" now share: v / length row by
+    # row, bit for bit, and 0 (not NaN) for a zero or negative length
+    from fahpnav.core.geometry import norms, unit_vectors
+
+    rng = np.random.default_rng(2)
+    v = rng.normal(0, 300, (50, 2))
+    v[3] = 0.0
+    n = norms(v)
+    u = unit_vectors(v, n)
+    ok = n > 0
+    assert (u[ok] == v[ok] / n[ok][:, None]).all() and (u[~ok] == 0).all()
+    h = np.hypot(v[:, 0], v[:, 1])  # another caller's lengths: its own division
+    assert (unit_vectors(v, h)[ok] == v[ok] / h[ok][:, None]).all()

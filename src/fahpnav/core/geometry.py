@@ -13,7 +13,8 @@ import numpy as np
 from . import kernels
 from .spatial import near_pairs
 
-__all__ = ["wrap_angle", "raycast_disks", "point_segment_distance", "segment_segment_distance",
+__all__ = ["wrap_angle", "unit_vectors", "raycast_disks", "point_segment_distance",
+           "segment_segment_distance",
            "points_in_polygon", "PARALLEL_EPS", "EDGE_PARAM_EPS",
            "NEAR_MIN_PAIRS", "norms"]
 
@@ -128,6 +129,16 @@ def norms(v) -> np.ndarray:
     v = np.asarray(v, dtype=float)
     x, y = v[..., 0], v[..., 1]
     return np.sqrt(x * x + y * y)
+
+
+def unit_vectors(v, lengths) -> np.ndarray:
+    """``v / lengths`` row by row, and 0 where a length is not positive (a robot on its
+    goal has no direction): ``v`` (N, 2), ``lengths`` (N,) the caller's own (``norms`` or
+    ``np.hypot``, which may round differently), so each caller keeps its values bit for
+    bit."""
+    v = np.asarray(v, dtype=float)
+    n = np.asarray(lengths, dtype=float)[:, None]
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
 def _directions(angles, n: int) -> np.ndarray:

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import _directions, wrap_angle
+from ..core.geometry import _directions, unit_vectors, wrap_angle
 from ..core.spatial import near_pairs
 from ..sim.world import World
 from . import scoring
@@ -77,7 +77,7 @@ def candidate_points(est, headings, goals, steps, angles, goal_tol, dirs=None):
     to_goal = goals - est
     dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
     reach = dist <= steps
-    unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal), where=dist[:, None] > 0)
+    unit = unit_vectors(to_goal, dist)
     goalward = np.where(reach[:, None], goals, est + unit * steps[:, None])
     dirs = ray_directions(angles) if dirs is None else dirs
     rays = est[:, None, :] + steps[:, None, None] * dirs

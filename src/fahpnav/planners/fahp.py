@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import norms, wrap_angle
+from ..core.geometry import norms, unit_vectors, wrap_angle
 from ..sim.sensing import ray_angles, scan
 from .candidates import (
     SWEEP_MARGIN,
@@ -156,7 +156,7 @@ class RouteMixin:
         w, rem = self._waypoints(state, on)
         d = w - est
         n = np.hypot(d[:, 0], d[:, 1])
-        unit = np.divide(d, n[:, None], out=np.zeros_like(d), where=n[:, None] > 0)
+        unit = unit_vectors(d, n)
         virtual = est + unit * (n + rem)[:, None]
         return np.where(on[:, None], virtual, goals)
 

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from ..core.geometry import norms
+from ..core.geometry import norms, unit_vectors
 from ..sim.obstacles import Circle
 from ..sim.scenario import D_MIN_R
 from .config import AUTO, Config, ConfigError, param
@@ -191,8 +191,7 @@ class OrcaPlanner(RouteMixin):
         to_goal = self._virtual_goals(state, self.goals) - est
         dist = norms(to_goal)
         speed = np.minimum(self.vmax, dist / dt)
-        unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
-                         where=dist[:, None] > 0)
+        unit = unit_vectors(to_goal, dist)
         pref = unit * speed[:, None]
         if self.config.perturb > 0:
             a = rng.uniform(0.0, 2.0 * np.pi, n)

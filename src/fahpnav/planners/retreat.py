@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.geometry import norms
+from ..core.geometry import norms, unit_vectors
 from .fahp import _stall_tick
 
 __all__ = ["Retreats", "AHEAD_R", "AHEAD_COS", "ONCOMING_COS", "TRAIL", "CRUMB", "CHORDS",
@@ -218,5 +218,4 @@ class Retreats:
 
 
 def _units(v):
-    n = norms(v)
-    return np.divide(v, n[:, None], out=np.zeros_like(v), where=n[:, None] > 0)
+    return unit_vectors(v, norms(v))

@@ -37,7 +37,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ...core.geometry import norms
+from ...core.geometry import norms, unit_vectors
 from ..fahp import RouteMixin
 from .configs import (
     HlConfig,
@@ -178,8 +178,7 @@ class _NavgroundPlanner(RouteMixin):
         to_goal = (self.goals if goals is None else goals) - est
         dist = norms(to_goal)
         speed = np.minimum(self.vmax, dist / self.dt)
-        unit = np.divide(to_goal, dist[:, None], out=np.zeros_like(to_goal),
-                         where=dist[:, None] > 0)
+        unit = unit_vectors(to_goal, dist)
         pref = unit * speed[:, None]
         if self.config.perturb > 0:
             a = rng.uniform(0.0, 2.0 * np.pi, self.n)
