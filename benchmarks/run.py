@@ -23,7 +23,6 @@ import contextlib
 import cProfile
 import datetime
 import io
-import math
 import pstats
 import subprocess
 import sys
@@ -38,6 +37,14 @@ sys.path.insert(0, str(HERE))
 
 import bench_game  # noqa: E402
 import bench_recorded  # noqa: E402
+from bench_decision import (  # noqa: E402
+    BATCH_COLUMNS,
+    BATCH_GAP_R,
+    BATCH_SIZES,
+    FAHP_COLUMNS,
+    bench_batch,
+    bench_fahp,
+)
 from bench_kernels import bench_kernels  # noqa: E402
 from common import (  # noqa: E402
     fmt,
@@ -53,8 +60,8 @@ from docmerge import merge_document  # noqa: E402
 from targets import SCENES, TARGETS_HEADING, game_median, summary_text  # noqa: E402
 
 from fahpnav.io.files import atomic_write  # noqa: E402
-from fahpnav.planners import make_planner, planner_for  # noqa: E402
-from fahpnav.sim import State, generate, simulate  # noqa: E402
+from fahpnav.planners import planner_for  # noqa: E402
+from fahpnav.sim import simulate  # noqa: E402
 from fahpnav.sim.scenario import from_dict  # noqa: E402
 
 __all__ = ["markdown_table", "summary_text", "game_median", "WHOLE_COLUMNS"]
@@ -81,75 +88,6 @@ WHOLE_COLUMNS = ("scene", "N", "planner", "seeds", "arrived %", "stuck", "collis
 
 
 # --------------------------------------------------------------------------- sections
-
-
-def bench_fahp(calls: int, repeats: int) -> list[dict]:
-    """``FahpPlanner.plan`` for one robot alone: open space, and the Sim I obstacles."""
-    from fahpnav.io.scenarios import load_scenario
-
-    rows = []
-    for label, s in (("open space (circle, 1 robot)", from_dict(generate.circle(1))),
-                     ("Sim I obstacles (sim1-dist)", load_scenario("sim1-dist")),
-                     ("warehouse shelves (1 robot)", from_dict(generate.warehouse(1)))):
-        for name in ("fahp", "fahp-cgt"):
-            times = time_plan(name, s, calls, repeats)
-            rows.append({"scene": label, "planner": name, "obstacles": len(s.world.obstacles),
-                         "us/robot-step": 1e6 * float(np.median(times)),
-                         "min us": 1e6 * min(times)})
-            say(f"fahp: {label}, {name}: {rows[-1]['us/robot-step']:.0f} us")
-    return rows
-
-
-def time_plan(name: str, s, calls: int, repeats: int) -> list[float]:
-    """Seconds per ``plan`` call of a fresh ``name`` planner on scenario ``s`` at its start
-    (every robot active, noise sigma 0.03), one figure per repeat of ``calls`` calls, after
-    three calls of warm-up. The robots stay where they are: the same decision every call."""
-    p = make_planner(name)
-    p.reset(s)
-    state = State(0.0, 0, s.starts(), np.array([r.heading for r in s.robots]),
-                  np.ones(s.n, dtype=bool), s.starts(), 0.03)
-    rng = np.random.default_rng(0)
-    for _ in range(3):
-        p.plan(state, rng)
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        for _ in range(calls):
-            p.plan(state, rng)
-        times.append((time.perf_counter() - t) / calls)
-    return times
-
-
-#: The batch table's fleet sizes, and the spacing of its robots in R: twice the LiDAR
-#: range (10 R), so none senses another and no game forms (each decision is one robot's).
-BATCH_SIZES, BATCH_GAP_R = (1, 10, 100, 1000), 20.0
-
-
-def lone_robots(n: int, radius: float = 10.0) -> object:
-    """n robots on a square grid BATCH_GAP_R apart in an empty world, each 5 R from a goal
-    due east, facing it."""
-    side, gap = math.ceil(math.sqrt(n)), BATCH_GAP_R * radius
-    starts = [(gap * (1 + i % side), gap * (1 + i // side)) for i in range(n)]
-    return from_dict({
-        "name": f"lone-{n}", "world": {"bounds": [0, 0, gap * (side + 2), gap * (side + 2)]},
-        "robot": {"radius": radius}, "planner": {"name": "fahp-cgt"},
-        "robots": [{"start": list(p), "goal": [p[0] + 5 * radius, p[1]], "heading": 0.0}
-                   for p in starts]})
-
-
-def bench_batch(calls: int, repeats: int, sizes=BATCH_SIZES) -> list[dict]:
-    """One ``plan`` call decides for every robot at once (vectorised): its cost per robot
-    with n robots that never meet, n = 1 (the table above's fixed cost of a call) to
-    1,000."""
-    rows = []
-    for name in ("fahp", "fahp-cgt"):
-        for n in sizes:
-            times = time_plan(name, lone_robots(n), max(3, calls // n), repeats)
-            rows.append({"planner": name, "robots": n,
-                         "us per call": 1e6 * float(np.median(times)),
-                         "us per robot": 1e6 * float(np.median(times)) / n})
-            say(f"batch: {name}, {n} robots: {rows[-1]['us per robot']:.1f} us per robot")
-    return rows
 
 
 def bench_whole(kinds, sizes, seeds, budget: float, planners=PLANNERS) -> list[dict]:
@@ -311,8 +249,13 @@ def render(m: dict, sections: dict, opts: dict) -> str:
     if "fahp" in sections:
         out += ["## FAHP decision cost, one robot alone", "",
                 f"`planner.plan` for a single robot with no neighbours (LiDAR scan, candidate "
-                f"scoring, choice; no game can form), {opts['calls']} calls per repeat, median "
-                f"of {opts['repeats']} repeats; noise sigma 0.03 as in the bundled scenes.", "",
+                f"scoring, choice; no game can form; `benchmarks/bench_decision.py`), noise "
+                f"sigma 0.03 as in the bundled scenes. *us/robot-step*, *min us*: the robot "
+                f"held in place, the same decision {opts['calls']} times a repeat, median and "
+                f"least of {opts['repeats']} repeats (held, it counts as stalled: from its "
+                f"20th call it queries its route, from its 40th fahp-cgt tests whether it "
+                f"gives way). *trip*: every decision of a whole run of the robot alone, start "
+                f"to goal (seed 0), the median and the mean.", "",
                 sections["fahp"], ""]
         if sections.get("batch"):
             out += [f"The same decision for many robots in one call (`plan` is vectorised "
@@ -436,12 +379,10 @@ def main(argv=None) -> int:
     fahp, batch = [], []
     if "fahp" not in skip:
         fahp = bench_fahp(opts["calls"], opts["repeats"])
-        sec["fahp"] = markdown_table(("scene", "planner", "obstacles", "us/robot-step",
-                                      "min us"), fahp)
+        sec["fahp"] = markdown_table(FAHP_COLUMNS, fahp)
         batch = bench_batch(10 * opts["calls"], opts["repeats"],
                             BATCH_SIZES[:2] if args.quick else BATCH_SIZES)
-        sec["batch"] = markdown_table(("planner", "robots", "us per call", "us per robot"),
-                                      batch)
+        sec["batch"] = markdown_table(BATCH_COLUMNS, batch)
     if "kernels" not in skip:
         sec["kernels"] = bench_kernels(opts["calls"], opts["kernel_repeats"])
     if "recorded" not in skip:

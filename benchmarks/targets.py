@@ -92,13 +92,16 @@ def summary_text(whole, game_text, repro, demo, fahp=None, batch=None) -> str:
                          "measured": f"{r['wall_s']:.1f} s" + ("" if r["ok"] else " (failed)"),
                          "met": "yes" if r["ok"] and r["wall_s"] <= target else "no"})
     if fahp:
-        us = [r["us/robot-step"] for r in fahp]
+        # held in place and driving a whole trip alone: the target holds for both
+        us = [r["us/robot-step"] for r in fahp] + [r["trip median us"] for r in fahp
+                                                   if r.get("trip median us") is not None]
         big = max(batch or [], key=lambda r: (r["robots"], r["us per robot"]), default=None)
         per = ([r["us per robot"] for r in batch if r["robots"] == big["robots"]]
                if big else [])
         rows.append({"target": f"one robot's decision alone <= {TARGET_DECISION_US:g} us",
                      "measured": f"{min(us):.0f}-{max(us):.0f} us (the scenes and planners of "
-                                 f"\"FAHP decision cost\")"
+                                 f"\"FAHP decision cost\", held in place and over a whole "
+                                 f"trip)"
                                  + (f"; {min(per):.1f}-{max(per):.1f} us per robot when one "
                                     f"call decides for {big['robots']:,} robots that do not "
                                     f"meet (the call's fixed cost shared)" if big else ""),

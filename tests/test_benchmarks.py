@@ -114,11 +114,17 @@ def test_decision_target_is_the_worst_scene_of_the_decision_table():
     fahp = [{"scene": "a", "planner": "fahp", "us/robot-step": 19.0},
             {"scene": "b", "planner": "fahp-cgt", "us/robot-step": 21.0}]
     met = _met(run.summary_text([], None, None, None, fahp))
-    assert met["one robot's decision alone <= 20 us"] == ("19-21 us (the scenes and planners "
-                                                         "of \"FAHP decision cost\")", "no")
+    assert met["one robot's decision alone <= 20 us"] == (
+        "19-21 us (the scenes and planners of \"FAHP decision cost\", held in place and "
+        "over a whole trip)", "no")
     fahp[1]["us/robot-step"] = 20.0
     assert _met(run.summary_text([], None, None, None, fahp))[
         "one robot's decision alone <= 20 us"][1] == "yes"
+    # the driving reading counts too: a trip's median over the target misses it
+    fahp[0]["trip median us"] = 23.0
+    met = _met(run.summary_text([], None, None, None, fahp))
+    assert met["one robot's decision alone <= 20 us"][1] == "no"
+    assert met["one robot's decision alone <= 20 us"][0].startswith("19-23 us")
 
 
 OLD_DOC = """# Benchmarks
