@@ -111,3 +111,55 @@ def test_unicycles_never_give_way():
     off = Simulation(s, planner_for(s, "fahp-cgt", retreat_after=0)).run(1)
     assert not p.retreats.on and p.stats.get("retreats", 0) == 0
     assert r.trajectories.tobytes() == off.trajectories.tobytes()
+
+
+def _numpy_tick(r, est, active):
+    """The numpy code ``retreat._tick`` replaced (main at 5ec3387), the reference: the
+    crumbs, the stall count (``fahp._stall_tick``) and the countdown; (giving way, may)."""
+    from fahpnav.core.geometry import norms
+    from fahpnav.planners.fahp import _stall_tick
+    from fahpnav.planners.retreat import CRUMB, TRAIL
+
+    last = r.path[(r.k - 1) % TRAIL, np.arange(len(est))]
+    lay = (r.k == 0) | ~(norms(est - last) < CRUMB * r.radii)
+    r.path[r.k[lay] % TRAIL, np.flatnonzero(lay)] = est[lay]
+    r.k[lay] += 1
+    dist = norms(r.goals - est)
+    _stall_tick(r.closest, r.since, dist, r.radii / 4)
+    going = r.left > 0
+    r.left[going] -= 1
+    done = going & (r.left <= 0)
+    r.to[done], r.since[done], r.closest[done] = np.nan, 0, dist[done]
+    back = np.isfinite(r.to[:, 0])
+    return back, active & ~back & r.able & (r.since >= r.after)
+
+
+def test_the_compiled_tick_is_the_numpy_code_bit_for_bit():
+    # random walks (steps of 0 to 0.9 R: some lay a crumb, some not; some closer to the
+    # goal, some not), robots of two radii, some giving way with countdowns that end
+    # during the run, some inactive or not able; every array compared after every cycle
+    from fahpnav.planners.retreat import TRAIL, _tick
+
+    rng = np.random.default_rng(7)
+    n = 40
+    radii = np.where(np.arange(n) % 2, R, 1.5 * R)
+    goals = rng.uniform(0, 40 * R, (n, 2))
+    a = Retreats(goals, radii, after=6, cycles=60, width=4.5, extra=4.0,
+                 able=np.arange(n) % 5 != 0)
+    b = Retreats(goals, radii, after=6, cycles=60, width=4.5, extra=4.0,
+                 able=np.arange(n) % 5 != 0)
+    to = rng.uniform(0, 40 * R, (8, 2))
+    for r in (a, b):
+        r.to[:8], r.left[:8] = to, np.arange(1, 9) * 4
+    est = rng.uniform(0, 40 * R, (n, 2))
+    for cycle in range(2 * TRAIL):  # past the ring's wrap
+        est = est + rng.uniform(0, 0.9 * R, (n, 1)) * rng.normal(size=(n, 2)) / 1.4
+        active = rng.random(n) > 0.1
+        want = _numpy_tick(a, est, active)
+        got = _tick(b.path, b.k, est, b.radii, b.goals, b.closest, b.since, b.left, b.to,
+                    0.25, active, b.able, b.after)
+        for x, y in [*zip(want, got, strict=True), (a.path, b.path), (a.k, b.k),
+                     (a.closest, b.closest), (a.since, b.since), (a.left, b.left),
+                     (a.to, b.to)]:
+            assert x.dtype == y.dtype and np.array_equal(x, y, equal_nan=True), cycle
+    assert (a.k > TRAIL).any() and (a.since >= a.after).any() and np.isnan(a.to).all()

@@ -29,10 +29,12 @@ in a corridor", where the readings tried and dropped are measured too).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..core.geometry import norms, unit_vectors
-from .fahp import _stall_tick
+from ..core.kernels import entry
 
 __all__ = ["Retreats", "AHEAD_R", "AHEAD_COS", "ONCOMING_COS", "TRAIL", "CRUMB", "CHORDS",
            "PASSAGE"]
@@ -85,29 +87,15 @@ class Retreats:
     def aims(self, world, est, active, held, aims) -> np.ndarray:
         """This cycle's aims: ``aims`` (each robot's waypoint or goal), the retreat point
         of those giving way. ``held``: cycles each robot has been held in a row so far."""
-        est = np.asarray(est, float)
-        last = self.path[(self.k - 1) % TRAIL, np.arange(len(est))]
-        lay = (self.k == 0) | ~(norms(est - last) < CRUMB * self.radii)
-        if lay.any():
-            self.path[self.k[lay] % TRAIL, np.flatnonzero(lay)] = est[lay]
-            self.k[lay] += 1
-        dist = norms(self.goals - est)
-        _stall_tick(self.closest, self.since, dist, self.radii / 4)
-        going = self.left > 0
-        if going.any():
-            self.left[going] -= 1
-            done = going & (self.left <= 0)
-            self.to[done] = np.nan
-            self.since[done] = 0  # a fresh count after giving way, from where it is
-            self.closest[done] = dist[done]
-        active = np.asarray(active, bool)
-        back = np.isfinite(self.to[:, 0])
-        # who could give way: the stalled, and the held near one giving way (a handful in
-        # a crowd; every held robot each cycle cost (held x robots) arrays)
-        free = active & ~back & self.able
-        maybe = free & (self.since >= self.after)
+        est, active = np.asarray(est, float), np.asarray(active, bool)
+        # the crumbs, the stall counts and the retreats' countdown (``_tick``); who could
+        # give way: the stalled, and the held near one giving way (a handful in a crowd;
+        # every held robot each cycle cost (held x robots) arrays)
+        back, maybe = _tick(self.path, self.k, est, self.radii, self.goals, self.closest,
+                            self.since, self.left, self.to, CRUMB, active, self.able,
+                            self.after)
         if back.any():
-            held_ = np.flatnonzero(free & (held >= 1))
+            held_ = np.flatnonzero(active & ~back & self.able & (held >= 1))
             d = norms(est[held_, None, :] - est[None, back, :])
             maybe[held_[(d < self.reach).any(axis=1)]] = True
         maybe = np.flatnonzero(maybe)
@@ -219,3 +207,42 @@ class Retreats:
 
 def _units(v):
     return unit_vectors(v, norms(v))
+
+
+@entry
+def _tick(path, k, est, radii, goals, closest, since, left, to, crumb, active, able,
+          after):  # pragma: no cover - compiled
+    """One cycle of ``Retreats``' bookkeeping, in place, robot by robot: lay a crumb
+    where a robot is if it has none or is ``crumb`` R from its last; count its cycles
+    without coming R/4 closer to its goal (``fahp._stall_tick``'s rule); count down a
+    retreat, and at its end clear the retreat point and start a fresh count from where
+    it is. Returns (N,) the robots giving way and (N,) the active others that may start
+    to (stalled ``after`` cycles; ``able``). The expressions and their order are the
+    numpy ones it replaced (``norms``: sqrt(x * x + y * y)), so the values are the same
+    bit for bit (tests/test_retreat.py checks them against that numpy code); one call
+    for what was two dozen array calls a cycle, a quarter of a lone fahp-cgt robot's
+    decision (docs/benchmarks.md)."""
+    trail, n = path.shape[0], len(est)
+    back = np.empty(n, dtype=np.bool_)
+    maybe = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        x, y = est[i, 0], est[i, 1]
+        j = (k[i] - 1) % trail
+        dx, dy = x - path[j, i, 0], y - path[j, i, 1]
+        if k[i] == 0 or not math.sqrt(dx * dx + dy * dy) < crumb * radii[i]:
+            path[k[i] % trail, i, 0], path[k[i] % trail, i, 1] = x, y
+            k[i] += 1
+        gx, gy = goals[i, 0] - x, goals[i, 1] - y
+        d = math.sqrt(gx * gx + gy * gy)
+        if d < closest[i] - radii[i] / 4:
+            closest[i], since[i] = d, 0
+        else:
+            since[i] += 1
+        if left[i] > 0:
+            left[i] -= 1
+            if left[i] <= 0:
+                to[i, 0], to[i, 1] = np.nan, np.nan
+                since[i], closest[i] = 0, d
+        back[i] = math.isfinite(to[i, 0])
+        maybe[i] = active[i] and not back[i] and able[i] and since[i] >= after
+    return back, maybe
