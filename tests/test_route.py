@@ -388,7 +388,7 @@ def test_a_planner_reset_uses_the_shared_roadmap_and_drives_the_same():
 
 
 def _advance_numpy(p, idx, cur, end, P, A, tube, rounds):
-    """The numpy loop ``route_kernels.advance`` replaced (``Routes.waypoints`` before it),
+    """The numpy loop ``route_kernels.query`` replaced (``Routes.waypoints`` before it),
     the reference: rounds over all robots at once."""
     cur = cur.copy()
     seg_dist = route_geometry.seg_dist
@@ -404,11 +404,14 @@ def _advance_numpy(p, idx, cur, end, P, A, tube, rounds):
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_compiled_advance_matches_the_numpy_loop_bit_for_bit(seed):
+def test_compiled_query_matches_the_numpy_loop_bit_for_bit(seed):
     """Random routes (repeated vertices: zero-length edges; robots on their last entry;
-    tubes of zero; a NaN position) and robots near them: the compiled step moves every
-    robot to the same entry and finds the same robots off their tube as numpy's rounds."""
-    from fahpnav.planners.route_kernels import advance
+    tubes of zero; a NaN position) and robots near them, some inactive, some blind: the
+    compiled query moves every robot to the same entry, finds the same robots off their
+    tube as numpy's rounds, and the same due their check and able to pull ahead as the
+    numpy lines it replaced (``Routes.waypoints`` at 5ec3387); ``pending`` the same robots
+    to plan."""
+    from fahpnav.planners.route_kernels import pending, query
 
     rng = np.random.default_rng(seed)
     n, m = 40, 200
@@ -423,15 +426,84 @@ def test_compiled_advance_matches_the_numpy_loop_bit_for_bit(seed):
     cur = np.minimum(beg + rng.integers(0, 3, n), end - 1).astype(np.intp)
     p = P[np.minimum(cur + rng.integers(0, 3, n), end - 1)] + rng.normal(0, 1.5, (n, 2))
     p[rng.integers(n)] = np.nan
-    idx = np.flatnonzero(rng.random(n) < 0.8).astype(np.intp)
+    active, blind = rng.random(n) < 0.8, rng.random(n) < 0.1
+    cycle = int(rng.integers(1000))
+    idx = np.flatnonzero(active)
+    fresh = cur.copy()
+    fresh[rng.random(n) < 0.1] = -1
+    want_new = idx[(fresh[idx] < 0) | (blind[idx] & ((idx + cycle) % route.RETRY == 0))]
+    np.testing.assert_array_equal(pending(active, fresh, blind, cycle, route.RETRY),
+                                  want_new)
+    idx = idx[~blind[idx]]
     want_cur, want_off = _advance_numpy(p, idx, cur, end, P, A, tube, route.ADVANCE)
     got_cur = cur.copy()
-    got_off = advance(p, idx, got_cur, end, P, A, tube, route.ADVANCE)
+    got_idx, got_off, due, ahead = query(p, active, blind, got_cur, end, P, A, tube,
+                                         route.ADVANCE, cycle, route.PERIOD)
     # exercised: robots that pass one vertex, several, and the most a cycle; on and off
     assert {1, 2, route.ADVANCE} <= set((got_cur - cur).tolist())
     assert want_off.any() and not want_off.all()
+    np.testing.assert_array_equal(got_idx, idx)
     np.testing.assert_array_equal(got_cur, want_cur)
     np.testing.assert_array_equal(got_off, want_off)
+    want_due = ((idx + cycle) % route.PERIOD == 0) & ~want_off
+    assert want_due.any()  # some checks due
+    np.testing.assert_array_equal(due, want_due)
+    np.testing.assert_array_equal(ahead, want_due & (want_cur[idx] + 1 < end[idx]))
+
+
+def _slack_numpy(raster, p, w, need, a, b, slack):
+    """The numpy code ``route_kernels.slack`` replaced (``route._slack`` at 5ec3387), the
+    reference."""
+    if not len(p):
+        return np.zeros(0)
+    ln = np.hypot(*(d := w - p).T)
+
+    def vouch(row, t, s):  # margin of the sample at t of segment row, spacing s
+        x = p[row] + t[:, None] * d[row]
+        return np.maximum(raster.bound(x)[0] - need,
+                          slack[row] - route_geometry.seg_dist(x, a[row], b[row])) - s / 2
+    n = np.ceil(ln / (route.COARSE * raster.h)).astype(np.intp) + 1
+    row, first, t = route_geometry.ramp(n)
+    big = np.repeat(ln / np.maximum(n - 1, 1), n)
+    got = vouch(row, t, big)
+    bad = np.flatnonzero(got < 0)
+    fine = np.repeat(np.clip(slack, raster.h / 4, raster.h), n)[bad]
+    m = np.ceil(big[bad] / fine).astype(np.intp) + 1
+    r2, _, t2 = route_geometry.ramp(m)
+    s2 = np.repeat(big[bad] / np.maximum(m - 1, 1), m)
+    t2 = np.clip(np.repeat(t[bad], m) + (t2 - 0.5) * np.repeat(big[bad] / np.maximum(
+        ln[row[bad]], 1e-300), m), 0, 1)
+    got[bad] = np.inf
+    out = np.minimum.reduceat(got, first)
+    np.minimum.at(out, row[bad][r2], vouch(row[bad][r2], t2, s2))
+    return np.where(out >= 0, out, -np.inf)
+
+
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_slack_matches_the_numpy_code_bit_for_bit(seed):
+    """Segments on a warehouse's raster: long and short, of zero length, reaching past
+    the raster's edge, near shelves (samples that cannot vouch, resampled) and in the
+    open; tubes of zero to a few cells, the tube's segment near or far. The compiled
+    margins are the numpy code's, -inf where it shows none."""
+    s = from_dict(generate.warehouse(20, seed=seed))
+    rm = route.Roadmap.build(s.world, float(s.radii().max()), 0.5)
+    raster = rm.raster
+    rng = np.random.default_rng(seed)
+    m = 300
+    lo, hi = np.array(s.world.bounds[:2]), np.array(s.world.bounds[2:])
+    p = rng.uniform(lo - 2 * rm.radius, hi + 2 * rm.radius, (m, 2))
+    w = p + rng.normal(0, 1, (m, 1)) * rng.normal(0, 4 * rm.radius, (m, 2))
+    w[:10] = p[:10]  # zero length
+    a = p + rng.normal(0, rm.radius, (m, 2))
+    b = np.where(rng.random((m, 1)) < 0.5, w, w + rng.normal(0, 2 * rm.radius, (m, 2)))
+    tube = rng.choice([0.0, 0.3, 1.0, 3.0], m) * raster.h
+    need = float(rm.radius * 1.1)
+    want = _slack_numpy(raster, p, w, need, a, b, tube)
+    got = route._slack(raster, p, w, need, a, b, tube)
+    assert np.isfinite(want).any() and np.isneginf(want).any()  # both outcomes exercised
+    np.testing.assert_array_equal(got, want)
 
 
 def test_a_first_plan_kept_on_the_roadmap_is_the_plan_made_anew():

@@ -31,8 +31,9 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .route_blockers import Blockers
-from .route_geometry import inflated_corners, ramp, seg_dist, tangent
-from .route_kernels import advance
+from .route_geometry import inflated_corners, ramp, tangent
+from .route_kernels import pending, query
+from .route_kernels import slack as slack_kernel
 
 #: A sweep is free when its clearance is >= need (1 - VIS_RTOL): an edge along an inflated
 #: face lies exactly rho from it and rounding must not drop it (1e-9 >> float64 ulps).
@@ -153,30 +154,16 @@ def _slack(raster, p, w, need, a, b, slack):
     not shown. A sample x vouches for the points within s / 2 of it by the raster
     (clearance >= lb) or by the tube (within ``slack`` of a -> b, a segment need + slack
     clear). Samples COARSE h apart first; only where one cannot vouch for its stretch is
-    that stretch resampled min(h, slack) apart (so open space costs few look-ups)."""
+    that stretch resampled min(h, slack) apart (so open space costs few look-ups).
+    Compiled (``route_kernels.slack``; ``need`` a float): the numpy formulas cost 20-30
+    times as much a call for 1-12 robots, asked every PERIOD cycles by each robot with a
+    vertex ahead (docs/benchmarks.md, "Route and give-way bookkeeping compiled")."""
     if not len(p):
         return np.zeros(0)
-    ln = np.hypot(*(d := w - p).T)
-
-    def vouch(row, t, s):  # margin of the sample at t of segment row, spacing s
-        x = p[row] + t[:, None] * d[row]
-        return np.maximum(raster.bound(x)[0] - need,
-                          slack[row] - seg_dist(x, a[row], b[row])) - s / 2
-    n = np.ceil(ln / (COARSE * raster.h)).astype(np.intp) + 1
-    row, first, t = ramp(n)
-    big = np.repeat(ln / np.maximum(n - 1, 1), n)
-    got = vouch(row, t, big)
-    bad = np.flatnonzero(got < 0)
-    fine = np.repeat(np.clip(slack, raster.h / 4, raster.h), n)[bad]
-    m = np.ceil(big[bad] / fine).astype(np.intp) + 1
-    r2, _, t2 = ramp(m)
-    s2 = np.repeat(big[bad] / np.maximum(m - 1, 1), m)
-    t2 = np.clip(np.repeat(t[bad], m) + (t2 - 0.5) * np.repeat(big[bad] / np.maximum(
-        ln[row[bad]], 1e-300), m), 0, 1)
-    got[bad] = np.inf
-    out = np.minimum.reduceat(got, first)
-    np.minimum.at(out, row[bad][r2], vouch(row[bad][r2], t2, s2))
-    return np.where(out >= 0, out, -np.inf)
+    p, w, a, b = (np.ascontiguousarray(x, float).reshape(-1, 2) for x in (p, w, a, b))
+    return slack_kernel(raster.lb, np.asarray(raster.origin, float), float(raster.h), p, w,
+                        float(need), a, b, np.ascontiguousarray(slack, float),
+                        COARSE * raster.h)
 
 
 def _pairs(points, tree, k):
@@ -419,22 +406,21 @@ class Routes:
         swept disk of ``need`` and the geodesic from it to the goal; ``active`` (N,) bool:
         only those are updated."""
         p, self.cycle = np.asarray(positions, float).reshape(-1, 2), self.cycle + 1
-        idx = np.arange(len(p)) if active is None else np.flatnonzero(active)
-        new = idx[(self.cur[idx] < 0) | (self.blind[idx] & ((idx + self.cycle) % RETRY == 0))]
+        act = np.ones(len(p), bool) if active is None else np.asarray(active, bool)
+        new = pending(act, self.cur, self.blind, self.cycle, RETRY)
         if len(new):
             self._plan(new, p[new])
-        idx = idx[~self.blind[idx]]
-        self.stats["queries"] += len(idx)
         # into the tube of the next edge (its end is in reach), ADVANCE vertices at most;
-        # then off the tube of the edge it is on: compiled (route_kernels)
-        off = (advance(p, idx, self.cur, self.end, self.P, self.A, self.tube, ADVANCE)
-               if len(idx) else np.zeros(0, bool))
-        c = self.cur[idx]
-        due = ((idx + self.cycle) % PERIOD == 0) & ~off
+        # then off the tube of the edge it is on; due its check every PERIOD cycles:
+        # compiled (route_kernels), for the robots with a route
+        idx, off, due, ahead = query(p, act, self.blind, self.cur, self.end, self.P,
+                                     self.A, self.tube, ADVANCE, self.cycle, PERIOD)
+        self.stats["queries"] += len(idx)
         if self.blockers.present and due.any():  # a robot parked across the way since
-            off[due] = self.blockers.blocked(p[idx[due]], self.P[c[due]], idx[due],
-                                             goal=c[due] == self.end[idx[due]] - 1)
-        pull = due & (c + 1 < self.end[idx]) & ~off
+            c = self.cur[idx[due]]
+            off[due] = self.blockers.blocked(p[idx[due]], self.P[c], idx[due],
+                                             goal=c == self.end[idx[due]] - 1)
+        pull = ahead & ~off
         self._recheck(idx[off], p, optional=False)
         self._recheck(idx[pull], p, optional=True)
         return self.P[self.cur], self.rem[self.cur]

@@ -1,16 +1,17 @@
 """Compiled loops (numba) for the route layer: the per-cycle query
-(``route.Routes.waypoints``: each robot passes the vertices of its route whose edge tube it
-is already in, then is checked against the tube of the edge it is on), and the test of
-segments against parked robots (``route_blockers.Blockers.blocked``).
+(``route.Routes.waypoints``: which robots to plan, then each robot passes the vertices of
+its route whose edge tube it is already in, is checked against the tube of the edge it is
+on, and is due its periodic check), the string-pulling certificate (``route._slack``), and
+the test of segments against parked robots (``route_blockers.Blockers.blocked``).
 
 The one implementation of each. They evaluate ``route_geometry.seg_dist``'s expressions in
 the same order (``core.kernels._point_segment``, as the world queries do), with no
 fast-math, so the results are numpy's bit for bit (tests/test_route.py checks the
-waypoints against the numpy loop they replaced, kept there as the reference, and the
-blocked segments against a brute-force numpy definition). For one robot numpy's per-call
-overhead was a quarter of a decision: two ``seg_dist`` calls and a dozen index operations
-per round of up to ``ADVANCE``; the blocked-segment test built lists of candidate pairs
-(docs/benchmarks.md).
+waypoints and the certificate against the numpy code they replaced, kept there as the
+reference, and the blocked segments against a brute-force numpy definition). For one
+robot numpy's per-call overhead was a quarter of a decision: two ``seg_dist`` calls and a
+dozen index operations per round of up to ``ADVANCE``, thirty array calls a certificate;
+the blocked-segment test built lists of candidate pairs (docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -19,22 +20,49 @@ import math
 
 import numpy as np
 
-from ..core.kernels import _point_segment, entry, jit
+from ..core.kernels import _mn, _point_segment, entry, jit
 
-__all__ = ["advance", "segments_blocked"]
+__all__ = ["pending", "query", "slack", "segments_blocked"]
 
 
 @entry
-def advance(p, idx, cur, end, P, A, tube, rounds):  # pragma: no cover - compiled
-    """For each robot ``idx[n]`` at ``p[idx[n]]``: while its next route entry exists and it
-    lies within ``tube`` of the edge to it (``P[c] -> P[c + 1]``, up to ``rounds`` times),
-    move ``cur`` on to it, in place; then return (len(idx),) True where the robot is off
-    the tube of the edge it is on (``A[c] -> P[c]``). A robot that fails a round fails
+def pending(active, cur, blind, cycle, retry):  # pragma: no cover - compiled
+    """(M,) the robots of ``active`` (N,) bool to plan this cycle, in order: those with
+    no route yet (``cur`` -1), and those without one found (``blind``) whose retry is due
+    (``(i + cycle) % retry == 0``)."""
+    out = np.empty(len(active), dtype=np.intp)
+    m = 0
+    for i in range(len(active)):
+        if active[i] and (cur[i] < 0 or (blind[i] and (i + cycle) % retry == 0)):
+            out[m] = i
+            m += 1
+    return out[:m]
+
+
+@entry
+def query(p, active, blind, cur, end, P, A, tube, rounds, cycle,
+          period):  # pragma: no cover - compiled
+    """One cycle's query of the robots ``idx`` of ``active`` with a route (not ``blind``),
+    robot ``i`` at ``p[i]``: while its next route entry exists and it lies within
+    ``tube`` of the edge to it (``P[c] -> P[c + 1]``, up to ``rounds`` times), move
+    ``cur`` on to it, in place. Returns ``idx`` and, for each, ``off``: True where it is
+    off the tube of the edge it is on (``A[c] -> P[c]``); ``due``: on it, and its
+    periodic check due (``(i + cycle) % period == 0``); ``ahead``: due, with an entry
+    after its current one (string pulling may take it). A robot that fails a round fails
     every later one (nothing it is measured by changes), so one robot's rounds are
     numpy's rounds over all robots."""
-    off = np.empty(len(idx), dtype=np.bool_)
-    for n in range(len(idx)):
-        i = idx[n]
+    n = 0
+    idx = np.empty(len(active), dtype=np.intp)
+    for i in range(len(active)):
+        if active[i] and not blind[i]:
+            idx[n] = i
+            n += 1
+    idx = idx[:n]
+    off = np.empty(n, dtype=np.bool_)
+    due = np.empty(n, dtype=np.bool_)
+    ahead = np.empty(n, dtype=np.bool_)
+    for k in range(n):
+        i = idx[k]
         c = cur[i]
         for _ in range(rounds):
             if c + 1 >= end[i]:
@@ -45,9 +73,74 @@ def advance(p, idx, cur, end, P, A, tube, rounds):  # pragma: no cover - compile
             else:
                 break
         cur[i] = c
-        off[n] = _point_segment(p[i, 0] - A[c, 0], p[i, 1] - A[c, 1], P[c, 0] - A[c, 0],
+        off[k] = _point_segment(p[i, 0] - A[c, 0], p[i, 1] - A[c, 1], P[c, 0] - A[c, 0],
                                 P[c, 1] - A[c, 1]) > tube[c]
-    return off
+        due[k] = (i + cycle) % period == 0 and not off[k]
+        ahead[k] = due[k] and c + 1 < end[i]
+    return idx, off, due, ahead
+
+
+@jit
+def _cell(u, origin, h, n):  # pragma: no cover - compiled
+    """``Raster.bound``'s cell index on one axis, as numpy has it:
+    ``clip(floor((u - origin) / h).astype(intp), 0, n - 1)``, where a quotient beyond
+    int64 (or NaN) casts to int64's least, which clips to 0."""
+    q = math.floor((u - origin) / h)
+    if not (-9223372036854775808.0 <= q < 9223372036854775808.0):
+        return 0
+    return min(max(int(q), 0), n - 1)
+
+
+@jit
+def _vouch(lb, ox, oy, h, nx, ny, px, py, dx, dy, t, need32, sl, ax, ay, bx, by,
+           s):  # pragma: no cover - compiled
+    """The margin of the sample at ``t`` of p -> p + d, samples ``s`` apart: the raster's
+    lower bound less need (in float32, as numpy subtracts a float from the float32
+    raster) or the tube's (``sl`` less the distance to a -> b), the larger (numpy's
+    ``maximum``: NaN if either is), less s / 2."""
+    x, y = px + t * dx, py + t * dy
+    lo = np.float64(lb[_cell(x, ox, h, nx), _cell(y, oy, h, ny)] - need32)
+    tube = sl - _point_segment(x - ax, y - ay, bx - ax, by - ay)
+    return (lo if (lo >= tube or lo != lo) else tube) - s / 2
+
+
+@entry
+def slack(lb, origin, h, p, w, need, a, b, sl, coarse):  # pragma: no cover - compiled
+    """``route._slack`` segment by segment (its docstring): for each p[i] -> w[i], the
+    least margin over samples ``coarse`` apart (``coarse``: COARSE x the raster's cell
+    ``h``), each sample that cannot vouch for its stretch replaced by the stretch
+    resampled min(h, slack) apart; -inf where it is negative. The samples, their
+    spacings and their margins are the numpy code's (tests/test_route.py keeps it as
+    the reference), and a minimum does not depend on the order it is taken in."""
+    nx, ny = lb.shape[0], lb.shape[1]
+    ox, oy = origin[0], origin[1]
+    need32 = np.float32(need)
+    out = np.empty(len(p))
+    for i in range(len(p)):
+        px, py = p[i, 0], p[i, 1]
+        dx, dy = w[i, 0] - px, w[i, 1] - py
+        ln = math.hypot(dx, dy)
+        n = int(math.ceil(ln / coarse)) + 1
+        big = ln / max(n - 1, 1)
+        fine = min(max(sl[i], h / 4), h)
+        least = np.inf
+        for k in range(n):
+            t = k / max(n - 1, 1)
+            got = _vouch(lb, ox, oy, h, nx, ny, px, py, dx, dy, t, need32, sl[i], a[i, 0],
+                         a[i, 1], b[i, 0], b[i, 1], big)
+            if not got < 0:
+                least = _mn(least, got)
+                continue
+            m = int(math.ceil(big / fine)) + 1
+            s2 = big / max(m - 1, 1)
+            half = big / max(ln, 1e-300)
+            for q in range(m):
+                t2 = min(max(t + (q / max(m - 1, 1) - 0.5) * half, 0.0), 1.0)
+                least = _mn(least, _vouch(lb, ox, oy, h, nx, ny, px, py, dx, dy, t2,
+                                          need32, sl[i], a[i, 0], a[i, 1], b[i, 0],
+                                          b[i, 1], s2))
+        out[i] = least if least >= 0 else -np.inf
+    return out
 
 
 @jit
