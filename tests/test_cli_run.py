@@ -47,6 +47,22 @@ def test_run_json_and_noise_override(cli):
     assert r["noise"] == 0.0 and r["planner"] == "fahp"
 
 
+def test_a_robot_that_starts_on_its_goal_is_home_with_spl_1(cli, tmp_path):
+    # its straight line and its path are both 0: SPL (straight / max(path, straight)) was
+    # 0 / 0, a NaN the JSON writer refused ("internal error", exit 1: a new user's trial);
+    # its shortest path is the one it drove, so 1, and the other robot's 200 / 200 is 1
+    f = tmp_path / "home.yaml"
+    f.write_text(yaml.safe_dump({
+        "name": "home", "world": {"bounds": [0, 0, 760, 620]}, "robot": {"radius": 20},
+        "robots": [{"start": [70, 140], "goal": [70, 140]},
+                   {"start": [300, 300], "goal": [500, 300]}]}))
+    code, out, err = cli("run", str(f), "--json", "--out", str(tmp_path / "o"))
+    assert code == 0 and "Warning" not in err, err
+    r = json.loads(out)
+    assert r["robots"][0]["arrived"] and r["robots"][0]["path_length"] == 0.0
+    assert r["summary"]["spl"] == 1.0 and r["summary"]["arrived"] == 2
+
+
 def test_a_robot_that_did_not_arrive_shows_no_increase(cli, tmp_path):
     # 2 s is 8 steps of a 620 px trip: nobody arrives, and a path stopped short is no
     # "increase" (it read -87.10%; a stuck robot's -35.69% misled a new user)

@@ -130,8 +130,11 @@ class SimResult:
         arr = self.arrived
         ok = arr & ~self.collided
         extra = (self.arrival_time - self.straight_line / speed)[arr]
-        spl = np.where(ok, self.straight_line / np.maximum(self.path_length,
-                                                           self.straight_line), 0.0)
+        # SPL: straight / max(path, straight) per robot home clean; 1 for one that starts
+        # on its goal (its shortest path, 0, is what it drove), not 0 / 0
+        longest = np.maximum(self.path_length, self.straight_line)
+        spl = np.where(ok, np.divide(self.straight_line, longest, out=np.ones(n),
+                                     where=longest > 0), 0.0)
         timeout = ~arr & ~self.stuck
         return {
             "robots": n,
