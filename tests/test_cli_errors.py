@@ -118,6 +118,19 @@ def test_interrupt_is_130(monkeypatch, capsys):
 def test_version(cli, capsys):
     code, out, _ = cli("--version")
     assert code == 0 and out.strip() == f"fahpnav {fahpnav.__version__}"
+    code, out, _ = cli("run", "sim2-2", "--version")  # after the command too (README)
+    assert code == 0 and out.strip() == f"fahpnav {fahpnav.__version__}"
+
+
+@pytest.mark.parametrize("args", [("compare", "sim2-2", "--seed", "1"),
+                                  ("run", "sim2-2", "--pl", "orca"),
+                                  ("sweep", "sim2-2", "--seed", "2", "--out", "x")])
+def test_a_prefix_of_an_option_is_refused_not_taken_for_it(cli, tmp_path, args):
+    # argparse's default took `compare --seed 1` for --seeds 1 and `sweep --seed 2` for
+    # seeds 0-1, silently (a new user's trial): a different experiment than asked for
+    code, out, err = cli(*args, cwd=tmp_path)
+    assert code == 2 and out == "" and "unrecognized arguments: " + args[2] in err, err
+    assert not any(tmp_path.iterdir())
 
 
 def test_bare_fahpnav_prints_the_help_and_exits_2(cli):

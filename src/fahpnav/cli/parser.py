@@ -30,6 +30,12 @@ _ARG = re.compile(r"^argument ([^:/ ]+)(?:/[^:]+)?: ")
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        # no prefixes of options: `compare --seed 1` ran `--seeds 1`, and `sweep --seed 2`
+        # seeds 0 and 1, without a word (a new user's trial); a mistyped option is refused
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # one line naming the option, no usage dump
         raise UsageError(_ARG.sub(r"\1: ", message))
 
@@ -53,8 +59,10 @@ def _sub(sub, name: str, help_: str, description: str):
 
 
 def _common() -> argparse.ArgumentParser:
-    """--debug and --quiet, accepted after the subcommand too."""
-    p = argparse.ArgumentParser(add_help=False)
+    """--debug, --quiet and --version, accepted after the subcommand too."""
+    p = argparse.ArgumentParser(add_help=False, allow_abbrev=False)
+    p.add_argument("--version", action="version", version=f"fahpnav {__version__}",
+                   help="print the version and exit")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                    help="on an error, also print the traceback")
     p.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
