@@ -57,6 +57,10 @@ def test_parse_set_reads_numbers_words_and_yaml():
     assert parse_set("noise.sigma=0,3e-2") == ("noise.sigma", [0, 0.03])
     key, vals = parse_set("fahp.preference=dist,'1,2,4;1/2,1,1;1/4,1,1',[[1,2],[0.5,1]]")
     assert vals == ["dist", "1,2,4;1/2,1,1;1/4,1,1", [[1, 2], [0.5, 1]]]
+    # a bare matrix as rows, --preference's form, is one value (it read as seven, and was
+    # refused: "the value 1 is listed twice")
+    assert parse_set("fahp.preference=1,2,4;1/2,1,1;1/4,1,1") == \
+        ("fahp.preference", ["1,2,4;1/2,1,1;1/4,1,1"])
     assert parse_set("robots.0.goal=[100,100]") == ("robots.0.goal", [[100, 100]])
     assert parse_set("name=2020-01-01") == ("name", ["2020-01-01"])  # not a YAML date
 

@@ -102,7 +102,8 @@ def _value(token: str):
 def parse_set(text: str) -> tuple[str, list]:
     """``"fahp.spread=0.5,1,2"`` -> ``("fahp.spread", [0.5, 1, 2])``. Values are numbers,
     words, or YAML (``[[1,2,4],...]``, ``'1,2,4;1/2,1,1;1/4,1,1'``); commas inside brackets
-    or quotes do not split."""
+    or quotes do not split, nor do they in a bare matrix as rows (a value with ``;`` and no
+    quotes or brackets: ``fahp.preference=1,2,4;1/2,1,1;1/4,1,1`` is one value)."""
     key, sep, rest = str(text).partition("=")
     key = key.strip()
     if not sep or not key:
@@ -113,10 +114,15 @@ def parse_set(text: str) -> tuple[str, list]:
         raise InputError(f"--set {key}: not a scenario parameter here"
                          + ("; give planners with --planners" if key.startswith("planner")
                             else ""))
-    try:
-        tokens = _split_top(rest)
-    except ValueError as exc:
-        raise InputError(f"--set {key}: {exc}") from None
+    if ";" in rest and not any(c in rest for c in "'\"[{"):
+        # a matrix as rows, --preference's form ('1,2,4;1/2,1,1;1/4,1,1'): one value,
+        # not seven (a new user's trial); several matrices are quoted each
+        tokens = [rest.strip()]
+    else:
+        try:
+            tokens = _split_top(rest)
+        except ValueError as exc:
+            raise InputError(f"--set {key}: {exc}") from None
     if any(t == "" for t in tokens):
         raise InputError(f"--set {key}: empty value in {rest!r}")
     try:
