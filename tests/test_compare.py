@@ -49,6 +49,12 @@ def test_cli_compare_writes_three_files(cli, tmp_path):
     (["--seeds", "two"], "--seeds: expected an integer >= 1, got 'two'"),
     (["--video", "webm"], "--video: invalid choice: 'webm'"),
     (["--video"], "--video needs --out"),
+    # a planner parameter none of the planners compared takes: refused, as run and sweep
+    # refuse it (it ran as if not given: a new user's trial)
+    (["--planners", "orca,hrvo", "--set", "planner.rule=nash-loss"],
+     "--set planner.rule: none of the planners compared (orca, hrvo) takes 'rule' (a "
+     "parameter of fahp-cgt)"),
+    (["--planners", "orca", "--set", "fahp.method=buckley"], "takes 'method'"),
 ])
 def test_cli_compare_usage_errors(cli, args, needle):
     code, out, err = cli("compare", "sim2-2", *args)

@@ -291,6 +291,7 @@ def cmd_compare(args) -> int:
     from ..experiments.run import write_animation
 
     names = parse_planners(args.planners)
+    _taken_by_some(names, args.set or [])
     s = scenario_from_args(args)
     video = _video_format(args)
     out = OutDir(args.out, force=args.force) if args.out else None
@@ -308,6 +309,25 @@ def cmd_compare(args) -> int:
     if out is not None:
         print(f"\nwrote {out.path}/{', '.join(written)}")
     return 0
+
+
+def _taken_by_some(names, sets) -> None:
+    """A planner parameter (``--set planner.K`` or ``fahp.K``) that none of the planners
+    compared takes is refused, as ``run`` and ``sweep`` refuse it (``compare`` ran
+    ``--planners orca,hrvo --set planner.rule=nash-loss`` as if the rule were not there)."""
+    from ..experiments.sweep import parse_set
+    from ..planners.registry import key_owners, planner_keys
+
+    for text in sets:
+        key = parse_set(text)[0]
+        if key.split(".")[0] not in ("planner", "fahp") or "." not in key:
+            continue
+        k = key.split(".")[1]
+        if not any(k in planner_keys(n) for n in names):
+            owners = key_owners(k)
+            raise UsageError(f"--set {key}: none of the planners compared ({', '.join(names)})"
+                             f" takes {k!r}" + (f" (a parameter of {', '.join(owners)})" if owners
+                                                  else ""))
 
 
 def cmd_generate(args) -> int:
