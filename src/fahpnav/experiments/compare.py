@@ -186,6 +186,12 @@ def markdown_table(c: Comparison) -> str:
     return "\n".join(lines)
 
 
+#: What a panel's "path +x%" is, for a figure's title: Table 8's Sim III figure in the
+#: report is over each robot driving alone, and Sim I's in metres (a new user read the
+#: figure's +1.17% against the table's 0.48%).
+PATH_NOTE = "path: the mean increase over the straight line of the robots that arrived"
+
+
 def _path(res) -> str:
     sm = res.summary()
     inc = sm["mean_increase_pct"]
@@ -226,7 +232,8 @@ def write_compare(c: Comparison, out) -> None:
     if results:
         titles = [f"{res.planner}: {panel_title(res)}" for res in results]
         fig = plot_results(results, titles=titles, ncols=len(results),
-                           suptitle=f"{results[0].scenario.name}: the exact runs (noise 0)")
+                           suptitle=f"{results[0].scenario.name}: the exact runs (noise 0)\n"
+                                    f"{PATH_NOTE}")
     else:
         fig = blank_figure("no planner ran")
     save_figure(fig, out / "compare.png")

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
-from .compare import panel_title
+from .compare import PATH_NOTE, panel_title
 from .paper import PAPER, PAPER_UNIT, VARIANTS, variants
 
 __all__ = ["write_report", "cell_text", "paper_text", "draw_figure", "figure_jobs"]
@@ -133,7 +133,8 @@ def draw_figure(job) -> tuple[str, bytes]:
         return stem, figure_png(sim1_figure(results))
     return stem, figure_png(plot_results(
         results, ncols=min(4, len(results)), titles=titles, size=4.0,
-        suptitle=f"{stem}: each column's exact run (noise 0)"))
+        suptitle=f"{stem}: each column's exact run (noise 0)\n{PATH_NOTE}"
+        + (" (the table: over each robot driving alone)" if stem.startswith("sim3") else "")))
 
 
 def figure_jobs(names, cells: dict, kin: str) -> list[tuple[str, frozenset, list, list | None]]:
