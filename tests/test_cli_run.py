@@ -72,6 +72,7 @@ def test_a_robot_that_did_not_arrive_shows_no_increase(cli, tmp_path):
     rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["0"], ["1"])]
     assert len(rows) == 2 and all(r[1] == "no" and r[5] == "-" for r in rows), out
     assert float(rows[0][3]) < float(rows[0][4])  # the path is shorter than the straight line
+    assert "timed out [0, 1] (time limit 2 s)" in out.splitlines()[-2]  # the summary says why
 
 
 def test_scenarios_lists_bundled(cli):

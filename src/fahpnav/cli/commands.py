@@ -260,7 +260,10 @@ def print_run_table(res, timing) -> None:
           f"+ {sm['obstacle_collisions']} with obstacles, mean increase over the straight line "
           f"of the robots that arrived {inc}{over}, makespan "
           f"{'-' if sm['makespan'] is None else format(sm['makespan'], '.2f') + ' s'}, "
-          f"stuck {sm['stuck'] or 'none'}, {sm['steps']} steps in {sm['wall_s']:.2f} s")
+          f"stuck {sm['stuck'] or 'none'}, "
+          + (f"timed out {sm['timed_out']} (time limit {res.scenario.time_limit:g} s), "
+             if sm["timed_out"] else "")
+          + f"{sm['steps']} steps in {sm['wall_s']:.2f} s")
 
 
 def cmd_run(args) -> int:
