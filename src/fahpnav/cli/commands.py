@@ -101,8 +101,11 @@ def weights_table(result: fahp.WeightResult, names=None) -> str:
     names = names or (OBJECTIVES if n == 3 else [f"objective {i + 1}" for i in range(n)])
     lines = [f"method {result.method}, spread {result.spread:g}"]
     lines += [f"  {name:<18} {w:.4f}" for name, w in zip(names, result.weights, strict=True)]
-    lines.append(f"  lambda_max {result.lambda_max:.4f}   CI {result.ci:.4f}   "
-                 f"CR {result.cr:.4f} (limit {fahp.CR_LIMIT})")
+    # CI = (lambda_max - n) / (n - 1) >= 0; a consistent matrix's rounding (-1e-16) is 0,
+    # not "-0.0000"
+    ci, cr = (0.0 if abs(x) < 5e-5 else x for x in (result.ci, result.cr))
+    lines.append(f"  lambda_max {result.lambda_max:.4f}   CI {ci:.4f}   "
+                 f"CR {cr:.4f} (limit {fahp.CR_LIMIT})")
     lines += [f"  warning: {w}" for w in result.warnings]
     return "\n".join(lines)
 

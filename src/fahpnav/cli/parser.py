@@ -89,7 +89,8 @@ def _video(p, what: str) -> None:
 def _add_weights(sub) -> None:
     w = _sub(sub, "weights", "objective weights of a preference matrix",
              "The weights of the three objectives (distance to target, collision safety, "
-             "rotation) of a 3x3\npairwise preference matrix, with lambda_max, CI and CR. "
+             "rotation) of a 3x3\npairwise preference matrix (the planners take only 3x3; "
+             "here any n x n, its\nobjectives numbered), with lambda_max, CI and CR. "
              "A matrix that is not reciprocal,\nor whose CR is not below 0.1, is refused.")
     src = w.add_mutually_exclusive_group(required=True)
     src.add_argument("--preset", help=f"one of {', '.join(fahp.PRESETS)} (the paper's)")
@@ -310,7 +311,8 @@ def _add_plot_sweep(sub) -> None:
 def _add_demo(sub) -> None:
     d = _sub(sub, "demo", "the main job of `make demo`",
              "The weights of the paper's matrices, then `reproduce` (what `make demo` runs: "
-             "about 30 s on\ntwo cores).")
+             "about 25 s on\ntwo cores, twice that the first time, when numba compiles "
+             "its kernels).")
     _out(d, "output directory", default="out/demo")
     d.add_argument("--seeds", type=positive_int, default=3,
                    help="noise seeds per scenario (default: 3, as `make demo`)")
