@@ -418,8 +418,16 @@ def test_plot_sweep_out_policy(reference, tmp_path, capsys):
     assert cli.main([*args, "--out", str(png), "--force"]) == 0
     assert png.read_bytes()[:4] == b"\x89PNG"
     assert cli.main(args) == 0  # the default path: DIR/Y-vs-X.png
+    assert (ref_out / "mean_increase_pct-vs-planner.rule.png").is_file()
     assert cli.main(args) == 2  # ... is not overwritten either
     assert "the default --out" in capsys.readouterr().err
+    # by a hue: a file of its own (the same x and y by another hue was refused as existing)
+    assert cli.main([*args, "--hue", "planner"]) == 0
+    assert (ref_out / "mean_increase_pct-vs-planner.rule-by-planner.png").is_file()
+    capsys.readouterr()
+    assert cli.main([*args, "--out", str(tmp_path / "p.txt")]) == 2  # PNG bytes in a .txt
+    assert "give a name ending in .png" in capsys.readouterr().err
+    assert not (tmp_path / "p.txt").exists()
 
 
 def test_plot_sweep_does_not_read_a_pipe_again(tmp_path):

@@ -228,6 +228,23 @@ def test_sweep_plot_labels_units():
     assert axis_label("robots", None, {"robots": "robots"}) == "robots"  # not "robots (robots)"
 
 
+def test_sweep_plot_shows_coinciding_lines_and_counts_from_zero():
+    # three planners all at 0 collisions: only the last line drawn showed, on an axis
+    # from -0.04 robot pairs (a new user's trial); now each has its marker, the markers
+    # smaller line by line, and a count's axis starts at 0 (a length's is not forced)
+    zeros = [(h, [2, 4], [0.0, 0.0], [0.0, 0.0], [1, 1]) for h in ("a", "b", "c")]
+    fig = plot_sweep(zeros, "robots", "collisions", hue="planner", note="not shown: x")
+    ax = fig.axes[0]
+    lines = [ln for ln in ax.get_lines() if ln.get_marker() in "osD^v<>p"]  # not the caps
+    assert len({ln.get_marker() for ln in lines}) == 3
+    assert sorted((ln.get_markersize() for ln in lines), reverse=True) == \
+        [ln.get_markersize() for ln in lines] and lines[0].get_markersize() > \
+        lines[-1].get_markersize()
+    assert ax.get_ylim() == (0.0, 1.0) and ax.get_title().endswith("\nnot shown: x")
+    spans = [(None, [1, 2], [15.5, 16.0], [0.1, 0.1], [3, 3])]
+    assert plot_sweep(spans, "robots", "makespan").axes[0].get_ylim()[0] > 10
+
+
 def test_animation_frames_and_formats(jam, tmp_path):
     frames = _Frames(jam, max_frames=200, dpi=60)
     w, h = frames.size

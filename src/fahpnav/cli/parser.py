@@ -304,7 +304,8 @@ def _add_plot_sweep(sub) -> None:
     ps.add_argument("--x", required=True, help="a parameter (or scenario, planner, robots)")
     ps.add_argument("--y", required=True, help="a metric, e.g. mean_increase_pct")
     ps.add_argument("--hue", help="one line per value of this parameter")
-    _out(ps, "the PNG to write (default DIR/Y-vs-X.png)", file=True)
+    _out(ps, "the PNG to write (default DIR/Y-vs-X.png, DIR/Y-vs-X-by-HUE.png with --hue)",
+         file=True)
     ps.set_defaults(func=sw.cmd_plot_sweep)
 
 

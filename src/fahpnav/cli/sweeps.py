@@ -115,7 +115,11 @@ def cmd_plot_sweep(args) -> int:
                              f"{', '.join(columns)}")
     if args.y not in METRICS:
         raise UsageError(f"--y {args.y!r}: a metric, one of {', '.join(METRICS)}")
-    out = Path(args.out) if args.out else Path(args.dir) / f"{args.y}-vs-{args.x}.png"
+    if args.out and Path(args.out).suffix.lower() != ".png":
+        raise UsageError(f"--out {args.out}: the figure is a PNG; give a name ending in .png")
+    # the hue in the default name: two plots of one x and y by different hues are two files
+    stem = f"{args.y}-vs-{args.x}" + (f"-by-{args.hue}" if args.hue else "")
+    out = Path(args.out) if args.out else Path(args.dir) / f"{stem}.png"
     OutFile(out, force=args.force, option="--out" if args.out else "the default --out")
     data = series(rows, args.x, args.y, args.hue)
     if not any(xs for _, xs, *_ in data):
@@ -131,8 +135,11 @@ def cmd_plot_sweep(args) -> int:
         for k in ["scenario", "planner", *params]:
             point.setdefault((r[args.x], r[args.hue] if args.hue else None, k), set()).add(r[k])
     pooled = list(dict.fromkeys(k for (_, _, k), vals in point.items() if len(vals) > 1))
-    save_figure(plot_sweep(data, args.x, args.y, args.hue, pooled, length=_length_unit(rows)),
-                out)
+    # the runs of planners the x key did not reach have no place on the x axis: say whose
+    absent = sorted({r["planner"] for r in rows if r[args.x] is None})
+    note = f"not shown: {', '.join(absent)} (no {args.x})" if absent else None
+    save_figure(plot_sweep(data, args.x, args.y, args.hue, pooled, length=_length_unit(rows),
+                           note=note), out)
     print(f"wrote {out}")
     return 0
 

@@ -42,27 +42,46 @@ def axis_label(name: str, length: str | None, units: dict) -> str:
     return f"{name} ({u})" if u and u != name else name  # not "robots (robots)"
 
 
+#: One marker and line style per hue value, the markers smaller line by line: lines that
+#: coincide (every planner at 0 collisions) stay visible as nested markers, not only the
+#: last one drawn (a new user's trial).
+_MARKERS, _DASHES = "osD^v<>p", ("-", "--", "-.", ":")
+#: The units of counts and rates: their axis starts at 0 (a length or a time is zoomed).
+_COUNTS = {"robots", "robot pairs", "events", "games", "fraction", "fraction of robots",
+           "0 or 1", "0-1"}
+
+
 def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=(),
-               length: str | None = None):
+               length: str | None = None, note: str | None = None):
     """A sweep's ``y`` against ``x``: the mean with std error bars, one line per ``hue``
     value (``metrics.series`` gives the points). Non-numeric x values are categories.
-    ``length``: the scenarios' length unit (px or m), for the labels of lengths."""
+    ``length``: the scenarios' length unit (px or m), for the labels of lengths; ``note``:
+    a line under the title (what is not shown). A count or a rate that no point takes below
+    0 has its axis from 0."""
     fig = Figure(figsize=(7, 4.5), layout="constrained")
     ax = fig.subplots()
     values = list(dict.fromkeys(v for _, xs, *_ in series for v in xs))
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
-    for h, xs, means, stds, _ in series:
+    for k, (h, xs, means, stds, _) in enumerate(series):
         pos = xs if numeric else [values.index(v) for v in xs]
-        ax.errorbar(pos, means, yerr=stds, marker="o", capsize=4, lw=1.5,
+        ax.errorbar(pos, means, yerr=stds, marker=_MARKERS[k % len(_MARKERS)],
+                    ms=max(9 - 1.5 * k, 3), ls=_DASHES[k % len(_DASHES)], capsize=4, lw=1.5,
+                    mfc="none" if k else None, clip_on=False,  # markers on the 0 line whole
                     label=None if hue is None else f"{hue} = {h}")
+    low = [m - (sd or 0) for _, _, means, stds, _ in series
+           for m, sd in zip(means, stds, strict=True)]
+    if METRIC_UNITS.get(y) in _COUNTS and low and min(low) >= 0:  # from 0, not -0.04 robots
+        top = max(m + (sd or 0) for _, _, means, stds, _ in series
+                  for m, sd in zip(means, stds, strict=True))
+        ax.set_ylim(0, None if top > 0 else 1)
     if not numeric:
         ax.set_xticks(range(len(values)), [str(v) for v in values])
     elif len(values) <= 12:
         ax.set_xticks(values, [f"{v:g}" for v in values])
     ax.set_xlabel(axis_label(x, length, PARAM_UNITS))
     ax.set_ylabel(axis_label(y, length, METRIC_UNITS) + ", mean +- std")
-    ax.set_title(f"{y} vs {x}" + (f" (pooled over {', '.join(pooled)})" if pooled else ""),
-                 fontsize=10)
+    ax.set_title(f"{y} vs {x}" + (f" (pooled over {', '.join(pooled)})" if pooled else "")
+                 + (f"\n{note}" if note else ""), fontsize=10)
     if hue is not None:
         ax.legend(fontsize=8, title=hue, title_fontsize=8)
     ax.grid(alpha=0.3)
