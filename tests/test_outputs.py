@@ -54,6 +54,10 @@ def test_force_writes_into_a_non_empty_directory(cli, tmp_path):
     code, _, err = cli("run", "sim2-2", "--noise", "0", "--out", str(full), "--force")
     assert code == 0, err
     assert {"keep.txt", "result.json", "trajectory.png"} <= {p.name for p in full.iterdir()}
+    # what was there before and is not this run's is kept, and named (a compare's old
+    # videos beside a new table misled a new user)
+    assert "also holds 1 older file, not from this run: keep.txt" in err
+    assert (full / "keep.txt").read_text() == "mine\n"
 
 
 def test_an_empty_existing_directory_is_fine_without_force(cli, tmp_path):

@@ -288,7 +288,14 @@ def cmd_run(args) -> int:
         print_run_table(res, timing)
         if out is not None:
             print(f"wrote {out.path}/{', '.join(names)}")
+    _note_stale(out, names)
     return 0
+
+
+def _note_stale(out, written) -> None:
+    note = out.stale(written) if out is not None else None
+    if note:
+        print(note, file=sys.stderr)
 
 
 def cmd_compare(args) -> int:
@@ -314,6 +321,7 @@ def cmd_compare(args) -> int:
     print(markdown_table(c))
     if out is not None:
         print(f"\nwrote {out.path}/{', '.join(written)}")
+    _note_stale(out, written)
     return 0
 
 

@@ -46,6 +46,7 @@ class OutDir:
         self.path, self.option = Path(path), option
         self.existed = self.path.exists()
         p = self.path
+        self.before = {q.name for q in p.iterdir()} if p.is_dir() else set()
         if p.exists() and not p.is_dir():
             raise UsageError(f"{option} {p}: is a file, not a directory")
         if p.is_dir():
@@ -58,6 +59,17 @@ class OutDir:
                                  "choose another")
         else:
             _creatable(p, option, "directory")
+
+    def stale(self, written) -> str | None:
+        """A note naming what an earlier command left in the directory beside ``written``
+        (--force replaces only the files of the same name: a compare with --video, then one
+        without, left the old videos beside the new table; a new user's trial), or None."""
+        old = sorted(self.before - set(written))
+        if not old:
+            return None
+        shown = ", ".join(old[:5]) + (f" and {len(old) - 5} more" if len(old) > 5 else "")
+        return (f"fahpnav: note: {self.path} also holds {len(old)} older file"
+                f"{'s' * (len(old) > 1)}, not from this run: {shown}")
 
     def make(self) -> Path:
         self.path.mkdir(parents=True, exist_ok=True)
