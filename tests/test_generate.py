@@ -167,6 +167,10 @@ def test_cli_round_trip_byte_identical(cli, tmp_path):
      "--seed: expected a non-negative integer, got '-1'"),
     (["maze", "--robots", "4"], "invalid choice: 'maze'"),
     (["corridor", "--robots", "20"], "--robots must be at most 14"),
+    # 10^8 robots ran for minutes with no word (a new user's trial)
+    (["circle", "--robots", "100000000"], "--robots must be at most 50,000"),
+    (["random-swap", "--robots", "4", "--obstacles", "60000"],
+     "--obstacles must be at most 50,000"),
     (["pocket", "--robots", "2"], "unrecognized arguments: --robots 2"),
     (["circle"], "required: --robots"),
     (["circle", "--robots", "3", "--out", "/no/such/dir/x.yaml"],

@@ -89,9 +89,19 @@ class GenerateError(InputError):
     """Arguments that cannot give a scene (one line, naming the argument)."""
 
 
+#: The most robots (and obstacles) a generated scene has: ten times the largest fleet
+#: measured (5,000, docs/benchmarks.md); 10^8 robots ran for minutes with no word (a new
+#: user's trial), and its file would pass the scenario reader's 50 MB.
+MAX_GENERATED = 50_000
+
+
 def _check(robots, radius, obstacles=0):
     if isinstance(robots, bool) or not isinstance(robots, int | np.integer) or robots < 1:
         raise GenerateError(f"--robots must be an integer >= 1, got {robots!r}")
+    if robots > MAX_GENERATED or obstacles > MAX_GENERATED:
+        what = "--robots" if robots > MAX_GENERATED else "--obstacles"
+        raise GenerateError(f"{what} must be at most {MAX_GENERATED:,} (ten times the largest "
+                            f"scene measured), got {max(robots, obstacles):,}")
     if not (isinstance(radius, int | float) and math.isfinite(radius) and radius > 0):
         raise GenerateError(f"--radius must be a finite number > 0, got {radius!r}")
     if isinstance(obstacles, bool) or not isinstance(obstacles, int | np.integer) \
@@ -135,9 +145,11 @@ def circle(robots: int, radius: float = RADIUS_PX) -> dict:
     starts = c + rho * np.column_stack([np.cos(th), np.sin(th)])
     starts = np.array([_rounder(radius)(p) for p in starts])
     goals = 2.0 * c - starts  # exactly antipodal after rounding
-    desc = (f"Generated: {robots} robots on a ring of radius {rho:g} (centre ({c}, {c})) swap "
-            f"with the antipode; arc {2 * math.pi * rho / robots / (2 * radius):.2f} robot "
-            f"diameters between neighbours (fahpnav generate circle).")
+    arc = (f"; arc {2 * math.pi * rho / robots / (2 * radius):.2f} robot diameters between "
+           f"neighbours" if robots > 1 else "")
+    desc = (f"Generated: {robots} robot{'s' * (robots > 1)} on a ring of radius {rho:g} "
+            f"(centre ({c}, {c})) swap{'s' * (robots == 1)} with the antipode{arc} "
+            f"(fahpnav generate circle).")
     return _scenario(f"circle-{robots}", desc, [0, 0, 2 * c, 2 * c], [], starts, goals, radius)
 
 
