@@ -86,7 +86,7 @@ def run_ablation(scenarios, out, *, seeds: int = 10, profiles=("fahpnav", "paper
     ``out``/runs; its rows."""
     specs = plan(scenarios, seeds, profiles)
     res = run_sweep(specs, Path(out) / "runs", workers=workers, resume=resume,
-                    progress=progress, force=force,
+                    progress=progress, force=force, label="ablate",
                     describe={"ablate": list(scenarios), "seeds": seeds,
                               "profiles": list(profiles)})
     from ..io.sweep_store import read_rows
@@ -145,10 +145,14 @@ def markdown(summary: list[dict], seeds: int) -> str:
     """One table per scenario: each variant's figures (mean +- 95% CI) and the effect of
     its switch on the path increase and the makespan against its base (paired by seed;
     bold: significant)."""
-    lines = [f"Over {seeds} noise seeds per variant, common random numbers (a variant and "
-             "its base see the same noise at each seed). Each cell: mean +- 95% CI (Student "
-             "t). *Effect*: mean +- 95% CI of the per-seed difference from the base; **bold** "
-             "where the interval excludes 0. Path figures over the robots that arrived.", ""]
+    one = ("" if seeds > 1 else " With one seed there is no interval: each cell is that "
+           "run's figure, each effect one difference, none significant; give --seeds 2 or "
+           "more.")
+    lines = [f"Over {seeds} noise seed{'s' * (seeds != 1)} per variant, common random numbers "
+             "(a variant and its base see the same noise at each seed). Each cell: mean +- 95% "
+             "CI (Student t). *Effect*: mean +- 95% CI of the per-seed difference from the "
+             "base; **bold** where the interval excludes 0. Path figures over the robots that "
+             "arrived." + one, ""]
     for scen in dict.fromkeys(r["scenario"] for r in summary):
         lines += [f"### {scen}", "", "| variant | " + " | ".join(
             lab for _, lab in ABLATE_METRICS) + " | effect on path | effect on makespan |",

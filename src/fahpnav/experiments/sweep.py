@@ -225,7 +225,8 @@ def execute(spec: RunSpec) -> dict:
 
 def run_sweep(specs, out, *, executor: str = "local", workers: int | None = None,
               address: str | None = None, resume: bool = False, progress: bool = True,
-              describe: dict | None = None, force: bool = False) -> dict:
+              describe: dict | None = None, force: bool = False,
+              label: str = "sweep") -> dict:
     """Run every spec not yet recorded in ``out``; return counts and where the files are.
 
     Each finished row is stored durably before the next one is awaited (``SweepStore``),
@@ -233,7 +234,7 @@ def run_sweep(specs, out, *, executor: str = "local", workers: int | None = None
     end the rows are compacted, in grid order, and aggregated. ``out`` is checked first and
     laid out only once the executor is up: an executor that cannot start (no Ray, an
     unreachable cluster) leaves nothing behind. ``force``: start anew in a non-empty
-    ``out`` (the previous sweep's files are removed).
+    ``out`` (the previous sweep's files are removed). ``label``: the progress bar's.
     """
     store = SweepStore.plan(out, specs, METRICS | TIMING, resume=resume, describe=describe,
                             force=force)
@@ -242,11 +243,13 @@ def run_sweep(specs, out, *, executor: str = "local", workers: int | None = None
     t0 = time.monotonic()
     if todo:
         with make_executor(executor, workers, address) as pool, \
-                Bar(len(specs), "sweep", progress, done=len(specs) - len(todo)) as bar:
+                Bar(len(specs), label, progress, done=len(specs) - len(todo)) as bar:
             store.lay_out()
-            for r in pool.map_unordered(execute, todo):
+            keys = [k for k, _ in specs[0].params]  # each run's point of the grid: the bar
+            for r in pool.map_unordered(execute, todo):  # repeated "sim2-4 fahp-cgt seed 0"
                 store.append(r)
-                bar.step(f"{r['scenario']} {r['planner']} seed {r['seed']}")
+                bar.step(" ".join([r["scenario"], r["planner"], *(f"{k}={r[k]}" for k in keys),
+                                   f"seed {r['seed']}"]))
     else:
         store.lay_out()
     rows = store.finish()
