@@ -253,6 +253,12 @@ def print_run_table(res, timing) -> None:
     if short:
         print(f"(a negative incr%: the robot arrived within the goal tolerance, "
               f"{res.scenario.goal_tolerance:g} {u}, before the goal itself)")
+    # the columns a new user could not read (their trial)
+    lidar = max(r.lidar.range for r in res.scenario.robots)
+    print(f"(clear: least edge-to-edge distance to an obstacle or wall, exact up to the "
+          f"LiDAR range ({lidar:g} {u}: beyond, at least that); sep: least centre-to-centre "
+          f"distance to another robot, below the two radii an overlap; safety: the mean of "
+          f"100 min(1, clearance / 2R) over the cycles)")
     sm = d["summary"]
     over = ""
     if sm.get("mean_increase_over_alone_pct") is not None:

@@ -164,5 +164,10 @@ class Config:
             d = "AUTO" if _is_auto(f.default) else repr(f.default)
             p = repr(paper[f.name]) if f.name in paper else "same"
             unit = f" [{f.metadata['unit']}]" if f.metadata.get("unit") else ""
-            out.append((f.name, d, p, f.metadata["doc"] + unit))
+            doc = f.metadata["doc"]
+            if f.name == "profile" and not any(cls.PROFILES.values()):  # ORCA, HRVO, ...
+                doc = ("'fahpnav' or 'paper': the same defaults for this planner (a baseline: "
+                       "no addition of ours, no paper's reading to choose); accepted so that "
+                       "one --profile runs every column")
+            out.append((f.name, d, p, doc + unit))
         return out
