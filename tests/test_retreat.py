@@ -3,10 +3,13 @@ for how long; and that nobody does in open space."""
 
 import numpy as np
 import pytest
+from benchmark_module import load
 
 from fahpnav.planners.retreat import Retreats
 from fahpnav.sim import passages
 from fahpnav.sim.scenario import from_dict
+
+REF = load("numpy_route")  # the numpy code the compiled loops replaced
 
 R = 20.0
 #: The generated corridor (``passages.corridor``): rooms 18 R wide, the corridor from
@@ -113,27 +116,6 @@ def test_unicycles_never_give_way():
     assert r.trajectories.tobytes() == off.trajectories.tobytes()
 
 
-def _numpy_tick(r, est, active):
-    """The numpy code ``retreat._tick`` replaced (main at 5ec3387), the reference: the
-    crumbs, the stall count (``fahp._stall_tick``) and the countdown; (giving way, may)."""
-    from fahpnav.core.geometry import norms
-    from fahpnav.planners.fahp import _stall_tick
-    from fahpnav.planners.retreat import CRUMB, TRAIL
-
-    last = r.path[(r.k - 1) % TRAIL, np.arange(len(est))]
-    lay = (r.k == 0) | ~(norms(est - last) < CRUMB * r.radii)
-    r.path[r.k[lay] % TRAIL, np.flatnonzero(lay)] = est[lay]
-    r.k[lay] += 1
-    dist = norms(r.goals - est)
-    _stall_tick(r.closest, r.since, dist, r.radii / 4)
-    going = r.left > 0
-    r.left[going] -= 1
-    done = going & (r.left <= 0)
-    r.to[done], r.since[done], r.closest[done] = np.nan, 0, dist[done]
-    back = np.isfinite(r.to[:, 0])
-    return back, active & ~back & r.able & (r.since >= r.after)
-
-
 def test_the_compiled_tick_is_the_numpy_code_bit_for_bit():
     # random walks (steps of 0 to 0.9 R: some lay a crumb, some not; some closer to the
     # goal, some not), robots of two radii, some giving way with countdowns that end
@@ -155,7 +137,7 @@ def test_the_compiled_tick_is_the_numpy_code_bit_for_bit():
     for cycle in range(2 * TRAIL):  # past the ring's wrap
         est = est + rng.uniform(0, 0.9 * R, (n, 1)) * rng.normal(size=(n, 2)) / 1.4
         active = rng.random(n) > 0.1
-        want = _numpy_tick(a, est, active)
+        want = REF.numpy_tick(a, est, active)
         got = _tick(b.path, b.k, est, b.radii, b.goals, b.closest, b.since, b.left, b.to,
                     0.25, active, b.able, b.after)
         for x, y in [*zip(want, got, strict=True), (a.path, b.path), (a.k, b.k),

@@ -7,6 +7,7 @@ import networkx as nx
 import numpy as np
 import pytest
 import shapely
+from benchmark_module import load
 from shapely.geometry import LineString, Point
 from shapely.geometry import Polygon as SPoly
 
@@ -15,6 +16,8 @@ import fahpnav.planners.route_geometry as route_geometry
 from fahpnav.sim import generate
 from fahpnav.sim.scenario import from_dict
 from fahpnav.sim.world import Circle, Rect, World
+
+REF = load("numpy_route")  # the numpy code the compiled loops replaced
 
 R = 1.0
 
@@ -451,36 +454,6 @@ def test_compiled_query_matches_the_numpy_loop_bit_for_bit(seed):
     np.testing.assert_array_equal(ahead, want_due & (want_cur[idx] + 1 < end[idx]))
 
 
-def _slack_numpy(raster, p, w, need, a, b, slack):
-    """The numpy code ``route_kernels.slack`` replaced (``route._slack`` at 5ec3387), the
-    reference."""
-    if not len(p):
-        return np.zeros(0)
-    ln = np.hypot(*(d := w - p).T)
-
-    def vouch(row, t, s):  # margin of the sample at t of segment row, spacing s
-        x = p[row] + t[:, None] * d[row]
-        return np.maximum(raster.bound(x)[0] - need,
-                          slack[row] - route_geometry.seg_dist(x, a[row], b[row])) - s / 2
-    n = np.ceil(ln / (route.COARSE * raster.h)).astype(np.intp) + 1
-    row, first, t = route_geometry.ramp(n)
-    big = np.repeat(ln / np.maximum(n - 1, 1), n)
-    got = vouch(row, t, big)
-    bad = np.flatnonzero(got < 0)
-    fine = np.repeat(np.clip(slack, raster.h / 4, raster.h), n)[bad]
-    m = np.ceil(big[bad] / fine).astype(np.intp) + 1
-    r2, _, t2 = route_geometry.ramp(m)
-    s2 = np.repeat(big[bad] / np.maximum(m - 1, 1), m)
-    t2 = np.clip(np.repeat(t[bad], m) + (t2 - 0.5) * np.repeat(big[bad] / np.maximum(
-        ln[row[bad]], 1e-300), m), 0, 1)
-    got[bad] = np.inf
-    out = np.minimum.reduceat(got, first)
-    np.minimum.at(out, row[bad][r2], vouch(row[bad][r2], t2, s2))
-    return np.where(out >= 0, out, -np.inf)
-
-
-
-
 @pytest.mark.parametrize("seed", range(4))
 def test_compiled_slack_matches_the_numpy_code_bit_for_bit(seed):
     """Segments on a warehouse's raster: long and short, of zero length, reaching past
@@ -500,7 +473,7 @@ def test_compiled_slack_matches_the_numpy_code_bit_for_bit(seed):
     b = np.where(rng.random((m, 1)) < 0.5, w, w + rng.normal(0, 2 * rm.radius, (m, 2)))
     tube = rng.choice([0.0, 0.3, 1.0, 3.0], m) * raster.h
     need = float(rm.radius * 1.1)
-    want = _slack_numpy(raster, p, w, need, a, b, tube)
+    want = REF.numpy_slack(raster, p, w, need, a, b, tube)
     got = route._slack(raster, p, w, need, a, b, tube)
     assert np.isfinite(want).any() and np.isneginf(want).any()  # both outcomes exercised
     np.testing.assert_array_equal(got, want)
