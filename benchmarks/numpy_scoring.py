@@ -53,3 +53,28 @@ def numpy_blocked(origin, points, radii, centers, disk_radii, scale, i, j):
     hit = np.zeros((n, k), dtype=np.intp)
     np.add.at(hit, i, blocked)
     return hit
+
+
+def numpy_candidate_points(est, goals, steps, dirs):
+    """``candidates.candidate_points`` as numpy formulas (at 5ec3387, before
+    ``scoring.candidate_points``): (points (N, 1 + R, 2), goal within the step (N,))."""
+    from fahpnav.core.geometry import unit_vectors
+
+    to_goal = goals - est
+    dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
+    reach = dist <= steps
+    unit = unit_vectors(to_goal, dist)
+    goalward = np.where(reach[:, None], goals, est + unit * steps[:, None])
+    rays = est[:, None, :] + steps[:, None, None] * dirs
+    return np.concatenate([goalward[:, None, :], rays], axis=1), reach
+
+
+def numpy_choose(feasible, scores):
+    """``candidates.choose_moves`` as numpy formulas (at 5ec3387, before ``scoring.choose``):
+    the lowest index within ``ahp.TIE_TOL`` of the best feasible score, -1 for none."""
+    t = np.where(feasible, scores, -np.inf)
+    if t.shape[1] == 0:
+        return np.full(len(t), -1, dtype=int)
+    best = t.max(axis=1)
+    pick = np.argmax(t >= (best - ahp.TIE_TOL)[:, None], axis=1)
+    return np.where(np.isfinite(best), pick, -1).astype(int)

@@ -177,3 +177,47 @@ def test_benefits_take_the_directions_given_and_refuse_a_wrong_shape():
         np.testing.assert_array_equal(got, want)
     with pytest.raises(ValueError, match="dirs"):
         candidates.benefits(*args, 0.05, dirs[:, :-1])
+
+
+@pytest.mark.parametrize("n", [1, 3, 40])
+def test_candidate_points_are_the_numpy_values(n):
+    # goals within a step, beyond, exactly on the robot; an unknown position; rays of
+    # every direction
+    rng = np.random.default_rng(10 + n)
+    for _ in range(20):
+        est = rng.uniform(0, 20, (n, 2))
+        goals = est + rng.normal(0, 2, (n, 2)) * rng.choice([0.0, 0.1, 1.0], (n, 1))
+        steps = rng.uniform(0.1, 1.0, n)
+        angles = rng.uniform(-np.pi, np.pi, (n, 13))
+        if n > 2:
+            est[2] = np.nan
+        dirs = candidates.ray_directions(angles)
+        got = candidates.candidate_points(est, None, goals, steps, angles, 0.05, dirs)
+        want = REF.numpy_candidate_points(est, goals, steps, dirs)
+        for g, w in zip(got, want, strict=True):
+            assert g.dtype == w.dtype
+            np.testing.assert_array_equal(g, w)
+
+
+def test_the_choice_is_the_numpy_choice_ties_and_nan_included():
+    # scores of few distinct values (ties, within TIE_TOL of each other), rows with none
+    # feasible, a NaN among the feasible (numpy's max: NaN, no choice) and among the
+    # infeasible (ignored), infinities; and no candidates at all
+    from fahpnav.core import ahp
+
+    rng = np.random.default_rng(3)
+    for k in (0, 1, 5, 14):
+        for _ in range(50):
+            n = 30
+            scores = rng.choice([0.1, 0.5, 0.5 + ahp.TIE_TOL / 2, 0.7, 0.7 - 1e-9], (n, k))
+            feas = rng.random((n, k)) < 0.6
+            feas[:3] = False
+            if k:
+                scores[3, 0], feas[3, 0] = np.nan, True
+                scores[4, 0], feas[4, 0] = np.nan, False
+                scores[5, -1], feas[5, -1] = np.inf, True
+            c = candidates.Candidates(None, None, feas, None, scores, None, None)
+            got = candidates.choose_moves(c)
+            want = REF.numpy_choose(feas, scores)
+            np.testing.assert_array_equal(got, want)
+            assert k == 0 or (got[:3] == -1).all() and got[3] == -1

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import ahp
-from ..core.geometry import _directions, unit_vectors, wrap_angle
+from ..core.geometry import _directions, wrap_angle
 from ..core.spatial import near_pairs
 from ..sim.world import World
 from . import scoring
@@ -74,15 +74,9 @@ class Candidates:
 def candidate_points(est, headings, goals, steps, angles, goal_tol, dirs=None):
     """Move end points (N, 1 + R, 2): goal-ward first, then the rays; and 'reaches goal'.
     ``dirs``: the rays' directions (N, R, 2) (``ray_directions``), if the caller has them."""
-    to_goal = goals - est
-    dist = np.hypot(to_goal[:, 0], to_goal[:, 1])
-    reach = dist <= steps
-    unit = unit_vectors(to_goal, dist)
-    goalward = np.where(reach[:, None], goals, est + unit * steps[:, None])
     dirs = ray_directions(angles) if dirs is None else dirs
-    rays = est[:, None, :] + steps[:, None, None] * dirs
-    pts = np.concatenate([goalward[:, None, :], rays], axis=1)
-    return pts, reach
+    return scoring.candidate_points(*(np.ascontiguousarray(x, float) for x in
+                                      (est, goals, steps, dirs)))
 
 
 def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,
@@ -242,9 +236,5 @@ def choose_moves(c: Candidates) -> np.ndarray:
     """Eq. 20 per robot: the index of the best feasible move, or -1 (hold) if none is
     (``ahp.choose`` for all robots at once: ties within ``ahp.TIE_TOL`` go to the lowest
     index)."""
-    t = np.where(c.feasible, c.scores, -np.inf)
-    if t.shape[1] == 0:
-        return np.full(len(t), -1, dtype=int)
-    best = t.max(axis=1)
-    pick = np.argmax(t >= (best - ahp.TIE_TOL)[:, None], axis=1)
-    return np.where(np.isfinite(best), pick, -1).astype(int)
+    return scoring.choose(np.asarray(c.feasible, bool), np.asarray(c.scores, float),
+                          ahp.TIE_TOL)

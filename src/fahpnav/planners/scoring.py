@@ -1,6 +1,6 @@
-"""Compiled loops (numba) for ``fahpnav.planners.candidates``: the FAHP benefits and
-candidate weights of every robot's candidates, and the swept test against other robots'
-disks.
+"""Compiled loops (numba) for ``fahpnav.planners.candidates``: the candidates' end points,
+the FAHP benefits and candidate weights of every robot's candidates, the swept test against
+other robots' disks, and the choice of eq. 20.
 
 They are the one implementation of those steps. They evaluate the numpy expressions they
 replaced in the same order, with no fast-math, and return their values bit for bit
@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.kernels import _point_segment, entry, jit
 
-__all__ = ["benefits", "disks_blocked_all", "disks_blocked_pairs"]
+__all__ = ["benefits", "candidate_points", "choose", "disks_blocked_all", "disks_blocked_pairs"]
 
 
 @jit
@@ -41,6 +41,56 @@ def _clip01(x):  # pragma: no cover - compiled
     if x > 1.0:
         return 1.0
     return x
+
+
+@entry
+def candidate_points(est, goals, steps, dirs):  # pragma: no cover - compiled
+    """``candidates.candidate_points``: the move end points (N, 1 + R, 2), the goal-ward
+    step first (the goal itself when within a step), then the rays' (``dirs`` (N, R, 2)
+    their unit vectors) at one step; and (N,) whether the goal is within the step. The
+    numpy expressions' values: the distance by ``hypot`` (numpy's is the C library's),
+    the unit vector 0 on the goal (``unit_vectors``)."""
+    n, r = dirs.shape[0], dirs.shape[1]
+    pts = np.empty((n, r + 1, 2))
+    reach = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        ex, ey, s = est[i, 0], est[i, 1], steps[i]
+        tx, ty = goals[i, 0] - ex, goals[i, 1] - ey
+        d = math.hypot(tx, ty)
+        reach[i] = d <= s
+        if reach[i]:
+            pts[i, 0, 0], pts[i, 0, 1] = goals[i, 0], goals[i, 1]
+        else:
+            ux, uy = (tx / d, ty / d) if d > 0 else (0.0, 0.0)
+            pts[i, 0, 0], pts[i, 0, 1] = ex + ux * s, ey + uy * s
+        for j in range(r):
+            pts[i, j + 1, 0] = ex + s * dirs[i, j, 0]
+            pts[i, j + 1, 1] = ey + s * dirs[i, j, 1]
+    return pts, reach
+
+
+@entry
+def choose(feasible, scores, tol):  # pragma: no cover - compiled
+    """``candidates.choose_moves``: per robot the lowest index whose feasible score is
+    within ``tol`` of the best, or -1 where none is feasible or the best is not finite
+    (numpy's maximum: a NaN score makes the best NaN)."""
+    n, k = scores.shape[0], scores.shape[1]
+    out = np.full(n, -1, dtype=np.int64)
+    for i in range(n):
+        best = -np.inf
+        for j in range(k):
+            v = scores[i, j] if feasible[i, j] else -np.inf
+            if v > best or v != v:
+                best = v
+                if v != v:
+                    break
+        if not math.isfinite(best):
+            continue
+        for j in range(k):
+            if (scores[i, j] if feasible[i, j] else -np.inf) >= best - tol:
+                out[i] = j
+                break
+    return out
 
 
 @entry
