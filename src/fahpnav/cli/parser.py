@@ -312,7 +312,7 @@ def _add_plot_sweep(sub) -> None:
 def _add_demo(sub) -> None:
     d = _sub(sub, "demo", "the main job of `make demo`",
              "The weights of the paper's matrices, then `reproduce` (what `make demo` runs: "
-             "about 25 s on\ntwo cores, twice that the first time, when numba compiles "
+             "about 15-25 s on\ntwo cores, 35 s the first time, when numba compiles "
              "its kernels).")
     _out(d, "output directory", default="out/demo")
     d.add_argument("--seeds", type=positive_int, default=3,
