@@ -159,7 +159,14 @@ def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = No
     write_json(out / "result.json", result_dict(res, timing))
     with atomic_write(out / "trajectories.csv") as fh:
         fh.write(trajectories_csv(res))
-    save_figure(plot_results([res], ncols=1, size=6), out / "trajectory.png")
+    from .compare import PATH_NOTE, panel_title
+
+    # how the run ended in its title, and large enough to read the robots' numbers (a new
+    # user's trial: 647 x 551 px and no outcome, where compare's panels say it)
+    title = (f"{res.scenario.name} - {res.planner}, seed {res.seed}, noise {res.noise:g}\n"
+             f"{panel_title(res)}")
+    save_figure(plot_results([res], ncols=1, size=8, titles=[title], suptitle=PATH_NOTE),
+                out / "trajectory.png")
     names = ["result.json", "trajectories.csv", "trajectory.png"]
     video = video or ("gif" if gif else None)
     if video:
