@@ -81,8 +81,28 @@ def test_scenarios_lists_bundled(cli):
 
 
 def test_validate_ok(cli):
-    code, out, _ = cli("validate", "sim2-8")
-    assert code == 0 and "8 robot(s)" in out
+    code, out, err = cli("validate", "sim2-8")
+    assert code == 0 and "8 robot(s)" in out and "warning" not in err
+
+
+def test_validate_warns_of_a_goal_walled_in(cli, tmp_path):
+    # robot 0's goal inside a closed box of four walls; robot 1's in the open. validate
+    # said "ok" and the run drove 2,210 m before the stuck rule parked it (a new user's
+    # trial): still ok (a test of the stuck rule is a fair scene), with a warning
+    f = tmp_path / "walled.yaml"
+    f.write_text(yaml.safe_dump({
+        "name": "walled", "world": {"bounds": [0, 0, 760, 620], "obstacles": [
+            {"rect": {"min": [500, 290], "max": [700, 310]}},
+            {"rect": {"min": [500, 390], "max": [700, 410]}},
+            {"rect": {"min": [500, 290], "max": [520, 410]}},
+            {"rect": {"min": [680, 290], "max": [700, 410]}}]},
+        "robot": {"radius": 20},
+        "robots": [{"start": [100, 350], "goal": [600, 350]},
+                   {"start": [100, 100], "goal": [300, 100]}]}))
+    code, out, err = cli("validate", str(f))
+    assert code == 0 and ": ok - 2 robot(s)" in out
+    assert "warning" in err and "for robot 0 from start to goal" in err
+    assert len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -196,7 +196,32 @@ def cmd_validate(args) -> int:
 
     print(f"{args.scenario}: ok - {s.n} robot(s), {len(s.world.obstacles)} obstacle(s), "
           f"units {units(s)}, planner {s.planner}, noise {s.noise:g}")
+    shut = _shut_in(s)
+    if len(shut):  # a plausible file (a test of the stuck rule), but rarely what was meant
+        print(f"fahpnav: warning: {args.scenario}: no way round the static map was found for "
+              f"robot{'s' * (len(shut) > 1)} {', '.join(map(str, shut))} from start to goal (a "
+              f"disk of its radius; the other robots aside): it will end stuck",
+              file=sys.stderr)
     return 0
+
+
+def _shut_in(s) -> list[int]:
+    """The robots of scenario ``s`` whose goal the route layer finds no way to from their
+    start, round the static map, for a disk of their own radius and no margin (a goal
+    walled in ran 2,210 m before the stuck rule parked it: a new user's trial). A route
+    search per robot: seconds for a 1,000-robot warehouse."""
+    import numpy as np
+
+    from ..planners.route import Roadmap, Routes
+
+    radii, out = s.radii(), []
+    for r in np.unique(radii):
+        who = np.flatnonzero(radii == r)
+        routes = Routes(Roadmap.shared(s.world, float(r), 0.0), s.goals()[who],
+                        s.starts()[who])
+        routes.waypoints(s.starts()[who])
+        out += who[routes.blind].tolist()
+    return sorted(out)
 
 
 def _video_format(args) -> str | None:
