@@ -136,6 +136,8 @@ def test_the_compiled_tick_is_the_numpy_code_bit_for_bit():
     est = rng.uniform(0, 40 * R, (n, 2))
     for cycle in range(2 * TRAIL):  # past the ring's wrap
         est = est + rng.uniform(0, 0.9 * R, (n, 1)) * rng.normal(size=(n, 2)) / 1.4
+        if cycle % 7 == 6:  # robot 1 (radius R) exactly CRUMB R from its last crumb
+            est[1] = a.path[(a.k[1] - 1) % TRAIL, 1] + (0.25 * R, 0.0)
         active = rng.random(n) > 0.1
         want = REF.numpy_tick(a, est, active)
         got = _tick(b.path, b.k, est, b.radii, b.goals, b.closest, b.since, b.left, b.to,

@@ -479,6 +479,22 @@ def test_compiled_slack_matches_the_numpy_code_bit_for_bit(seed):
     np.testing.assert_array_equal(got, want)
 
 
+def test_the_certificate_far_off_the_raster_and_of_an_unknown_position():
+    # a segment 1e300 off the map (numpy's cell index: beyond int64, read as the first
+    # cell) gives numpy's margin; an unknown (NaN) position, whose sample count numpy could
+    # not form (it raised), no certificate (-inf) rather than an error or +inf (review)
+    s = from_dict(generate.warehouse(6, seed=0))
+    rm = route.Roadmap.build(s.world, float(s.radii().max()), 0.5)
+    far = np.array([[1e300, 1e300], [-1e300, 5.0], [5.0, 1e300]])
+    w, sl = far + 1.0, np.full(3, 2.0)
+    with np.errstate(invalid="ignore"):  # numpy's cast of 1e300 / h to an index
+        want = REF.numpy_slack(rm.raster, far, w, 1.2, far, w, sl)
+    np.testing.assert_array_equal(route._slack(rm.raster, far, w, 1.2, far, w, sl), want)
+    p = np.array([[np.nan, 1.0], [10.0, 10.0]])
+    got = route._slack(rm.raster, p, p + 1.0, 1.2, p, p + 1.0, np.full(2, 2.0))
+    assert got[0] == -np.inf and not np.isnan(got[1])
+
+
 def test_a_first_plan_kept_on_the_roadmap_is_the_plan_made_anew():
     """The second ``Routes`` of the same robots on a roadmap starts from the first plan it
     kept (``Roadmap.first``): the same state as a plan made on a new roadmap, the same

@@ -191,12 +191,19 @@ def test_candidate_points_are_the_numpy_values(n):
         angles = rng.uniform(-np.pi, np.pi, (n, 13))
         if n > 2:
             est[2] = np.nan
+            est[1], goals[1], steps[1] = (1.0, 2.0), (4.0, 6.0), 5.0  # the goal exactly a step
         dirs = candidates.ray_directions(angles)
         got = candidates.candidate_points(est, None, goals, steps, angles, 0.05, dirs)
         want = REF.numpy_candidate_points(est, goals, steps, dirs)
         for g, w in zip(got, want, strict=True):
             assert g.dtype == w.dtype
             np.testing.assert_array_equal(g, w)
+        if n > 2:
+            assert got[1][1] and np.array_equal(got[0][1, 0], goals[1])  # reached: the goal
+    if n > 1:
+        with pytest.raises(ValueError, match="candidate_points"):  # no read past est
+            candidates.candidate_points(est[:1], None, goals[:1], steps[:1], angles, 0.05,
+                                        dirs)
 
 
 def test_the_choice_is_the_numpy_choice_ties_and_nan_included():
@@ -209,7 +216,9 @@ def test_the_choice_is_the_numpy_choice_ties_and_nan_included():
     for k in (0, 1, 5, 14):
         for _ in range(50):
             n = 30
-            scores = rng.choice([0.1, 0.5, 0.5 + ahp.TIE_TOL / 2, 0.7, 0.7 - 1e-9], (n, k))
+            # 0.7 - TIE_TOL: exactly at the tie's edge (>=, not >)
+            scores = rng.choice([0.1, 0.5, 0.5 + ahp.TIE_TOL / 2, 0.7, 0.7 - 1e-9,
+                                 0.7 - ahp.TIE_TOL], (n, k))
             feas = rng.random((n, k)) < 0.6
             feas[:3] = False
             if k:

@@ -358,8 +358,10 @@ def cmd_compare(args) -> int:
 
 def _taken_by_some(names, sets) -> None:
     """A planner parameter (``--set planner.K`` or ``fahp.K``) that none of the planners
-    compared takes is refused, as ``run`` and ``sweep`` refuse it (``compare`` ran
-    ``--planners orca,hrvo --set planner.rule=nash-loss`` as if the rule were not there)."""
+    compared takes is refused (``compare`` ran ``--planners orca,hrvo --set
+    planner.rule=nash-loss`` as if the rule were not there), as ``sweep`` refuses it; one
+    that some take goes to those. (The scenario's own planner must take it too:
+    ``scenario_from_args`` sets it there.)"""
     from ..experiments.sweep import parse_set
     from ..planners.registry import key_owners, planner_keys
 

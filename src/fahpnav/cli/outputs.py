@@ -46,7 +46,6 @@ class OutDir:
         self.path, self.option = Path(path), option
         self.existed = self.path.exists()
         p = self.path
-        self.before = {q.name for q in p.iterdir()} if p.is_dir() else set()
         if p.exists() and not p.is_dir():
             raise UsageError(f"{option} {p}: is a file, not a directory")
         if p.is_dir():
@@ -59,6 +58,7 @@ class OutDir:
                                  "choose another")
         else:
             _creatable(p, option, "directory")
+        self.before = {q.name for q in p.iterdir()} if p.is_dir() else set()
 
     def stale(self, written) -> str | None:
         """A note naming what an earlier command left in the directory beside ``written``

@@ -102,8 +102,9 @@ def _value(token: str):
 def parse_set(text: str) -> tuple[str, list]:
     """``"fahp.spread=0.5,1,2"`` -> ``("fahp.spread", [0.5, 1, 2])``. Values are numbers,
     words, or YAML (``[[1,2,4],...]``, ``'1,2,4;1/2,1,1;1/4,1,1'``); commas inside brackets
-    or quotes do not split, nor do they in a bare matrix as rows (a value with ``;`` and no
-    quotes or brackets: ``fahp.preference=1,2,4;1/2,1,1;1/4,1,1`` is one value)."""
+    or quotes do not split, nor do they in a bare preference matrix as rows (a
+    ``*.preference`` value with ``;`` and no quotes or brackets:
+    ``fahp.preference=1,2,4;1/2,1,1;1/4,1,1`` is one value)."""
     key, sep, rest = str(text).partition("=")
     key = key.strip()
     if not sep or not key:
@@ -114,7 +115,7 @@ def parse_set(text: str) -> tuple[str, list]:
         raise InputError(f"--set {key}: not a scenario parameter here"
                          + ("; give planners with --planners" if key.startswith("planner")
                             else ""))
-    if ";" in rest and not any(c in rest for c in "'\"[{"):
+    if key.endswith(".preference") and ";" in rest and not any(c in rest for c in "'\"[{"):
         # a matrix as rows, --preference's form ('1,2,4;1/2,1,1;1/4,1,1'): one value,
         # not seven (a new user's trial); several matrices are quoted each
         tokens = [rest.strip()]
@@ -248,7 +249,8 @@ def run_sweep(specs, out, *, executor: str = "local", workers: int | None = None
             keys = [k for k, _ in specs[0].params]  # each run's point of the grid: the bar
             for r in pool.map_unordered(execute, todo):  # repeated "sim2-4 fahp-cgt seed 0"
                 store.append(r)
-                bar.step(" ".join([r["scenario"], r["planner"], *(f"{k}={r[k]}" for k in keys),
+                bar.step(" ".join([r["scenario"], r["planner"], *(f"{k}={r[k]}" for k in keys
+                                                                  if r[k] is not None),
                                    f"seed {r['seed']}"]))
     else:
         store.lay_out()

@@ -75,8 +75,15 @@ def candidate_points(est, headings, goals, steps, angles, goal_tol, dirs=None):
     """Move end points (N, 1 + R, 2): goal-ward first, then the rays; and 'reaches goal'.
     ``dirs``: the rays' directions (N, R, 2) (``ray_directions``), if the caller has them."""
     dirs = ray_directions(angles) if dirs is None else dirs
-    return scoring.candidate_points(*(np.ascontiguousarray(x, float) for x in
-                                      (est, goals, steps, dirs)))
+    est, goals, steps, dirs = (np.ascontiguousarray(x, float) for x in (est, goals, steps, dirs))
+    n = len(est)
+    # the compiled loop indexes without bounds checks: wrong shapes must not reach it
+    if est.shape != (n, 2) or goals.shape != (n, 2) or steps.shape != (n,) or \
+            dirs.ndim != 3 or dirs.shape[0] != n or dirs.shape[2] != 2:
+        raise ValueError(f"candidate_points: est and goals (N, 2), steps (N,), dirs "
+                         f"(N, R, 2); got {est.shape}, {goals.shape}, {steps.shape}, "
+                         f"{dirs.shape}")
+    return scoring.candidate_points(est, goals, steps, dirs)
 
 
 def disks_clear(origin, points, radii, centers, disk_radii, exclude=None,

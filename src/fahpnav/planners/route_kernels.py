@@ -85,10 +85,12 @@ def _cell(u, origin, h, n):  # pragma: no cover - compiled
     """``Raster.bound``'s cell index on one axis, as numpy has it:
     ``clip(floor((u - origin) / h).astype(intp), 0, n - 1)``, where a quotient beyond
     int64 (or NaN) casts to int64's least, which clips to 0."""
-    q = math.floor((u - origin) / h)
+    q = (u - origin) / h
+    # tested as a float: numba's floor of a float is already an integer, and one beyond
+    # int64 (or NaN) has none (the same trap as ``_cells``'s)
     if not (-9223372036854775808.0 <= q < 9223372036854775808.0):
         return 0
-    return min(max(int(q), 0), n - 1)
+    return min(max(int(math.floor(q)), 0), n - 1)
 
 
 @jit
@@ -120,6 +122,9 @@ def slack(lb, origin, h, p, w, need, a, b, sl, coarse):  # pragma: no cover - co
         px, py = p[i, 0], p[i, 1]
         dx, dy = w[i, 0] - px, w[i, 1] - py
         ln = math.hypot(dx, dy)
+        if not math.isfinite(ln):  # numpy's sample count had none (it raised): no certificate
+            out[i] = -np.inf
+            continue
         n = int(math.ceil(ln / coarse)) + 1
         big = ln / max(n - 1, 1)
         fine = min(max(sl[i], h / 4), h)

@@ -98,15 +98,15 @@ MAX_GENERATED = 50_000
 def _check(robots, radius, obstacles=0):
     if isinstance(robots, bool) or not isinstance(robots, int | np.integer) or robots < 1:
         raise GenerateError(f"--robots must be an integer >= 1, got {robots!r}")
-    if robots > MAX_GENERATED or obstacles > MAX_GENERATED:
-        what = "--robots" if robots > MAX_GENERATED else "--obstacles"
-        raise GenerateError(f"{what} must be at most {MAX_GENERATED:,} (ten times the largest "
-                            f"scene measured), got {max(robots, obstacles):,}")
     if not (isinstance(radius, int | float) and math.isfinite(radius) and radius > 0):
         raise GenerateError(f"--radius must be a finite number > 0, got {radius!r}")
     if isinstance(obstacles, bool) or not isinstance(obstacles, int | np.integer) \
             or obstacles < 0:
         raise GenerateError(f"--obstacles must be an integer >= 0, got {obstacles!r}")
+    for what, v in (("--robots", robots), ("--obstacles", obstacles)):
+        if v > MAX_GENERATED:
+            raise GenerateError(f"{what} must be at most {MAX_GENERATED:,} (ten times the "
+                                f"largest scene measured), got {v:,}")
 
 
 def _rounder(radius):
