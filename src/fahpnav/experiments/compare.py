@@ -19,7 +19,7 @@ from ..core.errors import InputError
 from ..io.files import atomic_write, jsonable, write_json
 from ..planners.registry import PLANNERS, planner_for
 from .metrics import ci95, row
-from .run import timed_run
+from .run import PATH_NOTE, panel_title, timed_run
 
 __all__ = ["Comparison", "parse_planners", "compare", "markdown_table", "write_compare"]
 
@@ -184,36 +184,6 @@ def markdown_table(c: Comparison) -> str:
             f"{_ci(r['extra_time_p90_seeds'])} | {_ci(r['min_time_to_collision_seeds'])} | "
             f"{r['stuck']} | {r['us_per_robot_step']:.1f} |")
     return "\n".join(lines)
-
-
-#: What a panel's "path +x%" is, for a figure's title: Table 8's Sim III figure in the
-#: report is over each robot driving alone, and Sim I's in metres (a new user read the
-#: figure's +1.17% against the table's 0.48%).
-PATH_NOTE = "path: the mean increase over the straight line of the robots that arrived"
-
-
-def _path(res) -> str:
-    sm = res.summary()
-    inc = sm["mean_increase_pct"]
-    arrived = f"{sm['arrived']}/{sm['robots']} arrived"
-    return arrived if inc is None else f"path {inc:+.2f}% ({arrived})"
-
-
-def _outcome(res) -> str:
-    """'success', or what failed ('FAIL: 18 colliding pairs'): a title said only 'FAIL'."""
-    if res.success:
-        return "success"
-    sm = res.summary()
-    pairs, hits = sm["collisions"], sm["obstacle_collisions"]
-    why = [f"{pairs} colliding pair{'s' * (pairs != 1)}" if pairs else "",
-           f"{hits} obstacle hit{'s' * (hits != 1)}" if hits else ""]
-    return "FAIL: " + ", ".join(w for w in why if w) if any(why) else "FAIL"  # (k/n arrived)
-
-
-def panel_title(res) -> str:
-    """A run's outcome for a figure's panel: 'success, path +5.63% (12/12 arrived)', or
-    what failed."""
-    return f"{_outcome(res)}, {_path(res)}"
 
 
 def write_compare(c: Comparison, out) -> None:

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from ..io.files import atomic_write, jsonable, write_json
-from .compare import PATH_NOTE, panel_title
 from .paper import PAPER, PAPER_UNIT, VARIANTS, variants
+from .run import PATH_NOTE, panel_title
 
 __all__ = ["write_report", "cell_text", "paper_text", "draw_figure", "figure_jobs"]
 

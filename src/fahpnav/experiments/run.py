@@ -148,6 +148,36 @@ def trajectories_csv(res: SimResult) -> str:
     return buf.getvalue()
 
 
+#: What a panel's "path +x%" is, for a figure's title: Table 8's Sim III figure in the
+#: report is over each robot driving alone, and Sim I's in metres (a new user read the
+#: figure's +1.17% against the table's 0.48%).
+PATH_NOTE = "path: the mean increase over the straight line of the robots that arrived"
+
+
+def _path(res) -> str:
+    sm = res.summary()
+    inc = sm["mean_increase_pct"]
+    arrived = f"{sm['arrived']}/{sm['robots']} arrived"
+    return arrived if inc is None else f"path {inc:+.2f}% ({arrived})"
+
+
+def _outcome(res) -> str:
+    """'success', or what failed ('FAIL: 18 colliding pairs'): a title said only 'FAIL'."""
+    if res.success:
+        return "success"
+    sm = res.summary()
+    pairs, hits = sm["collisions"], sm["obstacle_collisions"]
+    why = [f"{pairs} colliding pair{'s' * (pairs != 1)}" if pairs else "",
+           f"{hits} obstacle hit{'s' * (hits != 1)}" if hits else ""]
+    return "FAIL: " + ", ".join(w for w in why if w) if any(why) else "FAIL"  # (k/n arrived)
+
+
+def panel_title(res) -> str:
+    """A run's outcome for a figure's panel: 'success, path +5.63% (12/12 arrived)', or
+    what failed."""
+    return f"{_outcome(res)}, {_path(res)}"
+
+
 def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = None, *,
               video: str | None = None, progress: bool = False) -> list[str]:
     """result.json, trajectories.csv, trajectory.png (and run.mp4 or run.gif: ``video``
@@ -159,8 +189,6 @@ def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = No
     write_json(out / "result.json", result_dict(res, timing))
     with atomic_write(out / "trajectories.csv") as fh:
         fh.write(trajectories_csv(res))
-    from .compare import PATH_NOTE, panel_title
-
     # how the run ended in its title, and large enough to read the robots' numbers (a new
     # user's trial: 647 x 551 px and no outcome, where compare's panels say it)
     title = (f"{res.scenario.name} - {res.planner}, seed {res.seed}, noise {res.noise:g}\n"
