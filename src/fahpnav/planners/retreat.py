@@ -219,9 +219,9 @@ def _tick(path, k, est, radii, goals, closest, since, left, to, crumb, active, a
     it is. Returns (N,) the robots giving way and (N,) the active others that may start
     to (stalled ``after`` cycles; ``able``). The expressions and their order are the
     numpy ones it replaced (``norms``: sqrt(x * x + y * y)), so the values are the same
-    bit for bit (tests/test_retreat.py checks them against that numpy code); one call
-    for what was two dozen array calls a cycle, a quarter of a lone fahp-cgt robot's
-    decision (docs/benchmarks.md)."""
+    bit for bit (tests/test_retreat.py checks them against that numpy code, kept in
+    benchmarks/numpy_route.py); one call for what was two dozen array calls a cycle,
+    x5-12 cheaper a call (benchmarks/bench_route_glue.py; docs/benchmarks.md)."""
     trail, n = path.shape[0], len(est)
     back = np.empty(n, dtype=np.bool_)
     maybe = np.empty(n, dtype=np.bool_)

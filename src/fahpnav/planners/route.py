@@ -155,9 +155,10 @@ def _slack(raster, p, w, need, a, b, slack):
     (clearance >= lb) or by the tube (within ``slack`` of a -> b, a segment need + slack
     clear). Samples COARSE h apart first; only where one cannot vouch for its stretch is
     that stretch resampled min(h, slack) apart (so open space costs few look-ups).
-    Compiled (``route_kernels.slack``; ``need`` a float): the numpy formulas cost 20-30
-    times as much a call for 1-12 robots, asked every PERIOD cycles by each robot with a
-    vertex ahead (docs/benchmarks.md, "Route and give-way bookkeeping compiled")."""
+    Compiled (``route_kernels.slack``; ``need`` a float, as numpy's float32 raster
+    arithmetic of a Python float): the numpy formulas cost 7-18 times as much a call,
+    asked every PERIOD cycles by each robot with a vertex ahead (bench_route_glue.py;
+    docs/benchmarks.md, "The route layer's and the candidates' glue compiled")."""
     if not len(p):
         return np.zeros(0)
     p, w, a, b = (np.ascontiguousarray(x, float).reshape(-1, 2) for x in (p, w, a, b))

@@ -7,8 +7,9 @@ the test of segments against parked robots (``route_blockers.Blockers.blocked``)
 The one implementation of each. They evaluate ``route_geometry.seg_dist``'s expressions in
 the same order (``core.kernels._point_segment``, as the world queries do), with no
 fast-math, so the results are numpy's bit for bit (tests/test_route.py checks the
-waypoints and the certificate against the numpy code they replaced, kept there as the
-reference, and the blocked segments against a brute-force numpy definition). For one
+waypoints and the certificate against the numpy code they replaced, kept as the reference
+in benchmarks/numpy_route.py, and the blocked segments against a brute-force numpy
+definition). For one
 robot numpy's per-call overhead was a quarter of a decision: two ``seg_dist`` calls and a
 dozen index operations per round of up to ``ADVANCE``, thirty array calls a certificate;
 the blocked-segment test built lists of candidate pairs (docs/benchmarks.md).
@@ -112,8 +113,8 @@ def slack(lb, origin, h, p, w, need, a, b, sl, coarse):  # pragma: no cover - co
     least margin over samples ``coarse`` apart (``coarse``: COARSE x the raster's cell
     ``h``), each sample that cannot vouch for its stretch replaced by the stretch
     resampled min(h, slack) apart; -inf where it is negative. The samples, their
-    spacings and their margins are the numpy code's (tests/test_route.py keeps it as
-    the reference), and a minimum does not depend on the order it is taken in."""
+    spacings and their margins are the numpy code's (benchmarks/numpy_route.py keeps
+    it as the reference), and a minimum does not depend on the order it is taken in."""
     nx, ny = lb.shape[0], lb.shape[1]
     ox, oy = origin[0], origin[1]
     need32 = np.float32(need)

@@ -68,12 +68,10 @@ def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=(),
                     ms=max(9 - 1.5 * k, 3), ls=_DASHES[k % len(_DASHES)], capsize=4, lw=1.5,
                     mfc="none" if k else None, clip_on=False,  # markers on the 0 line whole
                     label=None if hue is None else f"{hue} = {h}")
-    low = [m - (sd or 0) for _, _, means, stds, _ in series
-           for m, sd in zip(means, stds, strict=True)]
-    if METRIC_UNITS.get(y) in _COUNTS and low and min(low) >= 0:  # from 0, not -0.04 robots
-        top = max(m + (sd or 0) for _, _, means, stds, _ in series
-                  for m, sd in zip(means, stds, strict=True))
-        ax.set_ylim(0, None if top > 0 else 1)
+    bars = [(m - (sd or 0), m + (sd or 0)) for _, _, means, stds, _ in series
+            for m, sd in zip(means, stds, strict=True)]
+    if METRIC_UNITS.get(y) in _COUNTS and bars and min(lo for lo, _ in bars) >= 0:
+        ax.set_ylim(0, None if max(hi for _, hi in bars) > 0 else 1)  # not -0.04 robots
     if not numeric:
         ax.set_xticks(range(len(values)), [str(v) for v in values])
     elif len(values) <= 12:
