@@ -235,6 +235,22 @@ def test_a_directory_given_as_a_scenario_and_an_uncreatable_output_are_named(cli
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d"]
 
 
+def test_an_interrupt_before_the_first_write_leaves_no_temporary_file(monkeypatch, tmp_path):
+    # a Ctrl-C between the temporary file's creation and the first write (its chmod)
+    # left a .tmp beside a sweep's parts (CI, test_ctrl_c_exits_130_with_a_resume_hint)
+    import os
+
+    from fahpnav.io.files import atomic_write
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "chmod", interrupted)
+    with pytest.raises(KeyboardInterrupt), atomic_write(tmp_path / "x.json") as fh:
+        fh.write("x")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_only_a_gone_stdout_is_quiet(monkeypatch, tmp_path, capsys):
     """A broken pipe of stdout's reader ends quietly; one from elsewhere (a child process's
     pipe) is said as an error (the review: every BrokenPipeError was silenced)."""

@@ -29,12 +29,14 @@ def atomic_write(path, mode="w", durable: bool = False):
     once this returns the file survives a crash or power loss (the sweep's per-run parts).
     """
     path = Path(path)
-    with _named(path):
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; outputs get ordinary permissions
-    try:
+    tmp, fh = None, None
+    try:  # from the file's creation on: a Ctrl-C during the chmod left it behind (CI)
+        with _named(path):
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                       suffix=".tmp")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; outputs get ordinary permissions
         with os.fdopen(fd, mode) as fh:
             yield fh
             if durable:
@@ -49,8 +51,12 @@ def atomic_write(path, mode="w", durable: bool = False):
             finally:
                 os.close(dfd)
     except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        if tmp is not None:
+            if fh is None:  # not yet the file object's to close
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
         raise
 
 
