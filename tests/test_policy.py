@@ -87,3 +87,33 @@ def test_choose_moves_is_fahp_choose_per_robot():
 class _Scored:  # the two fields of policy.Candidates that choose_moves reads
     def __init__(self, scores, feasible):
         self.scores, self.feasible = scores, feasible
+
+
+@pytest.mark.parametrize("scene", ["sim1-dist", "sim1-safety"])
+def test_a_robot_alone_scores_as_if_its_own_disk_were_seen_and_excluded(scene):
+    """A robot alone skips the scan of the robots' disks and the swept test against them
+    (its own disk, which it ignores, is the only one): the candidates are those of the
+    general path, every robot's disk given to ``scan`` and ``evaluate`` with itself
+    excluded, bit for bit (noise on, so the readings are not all infinite)."""
+    from dataclasses import fields
+
+    from fahpnav.io.scenarios import load_scenario
+    from fahpnav.planners import make_planner
+    from fahpnav.sim import State
+
+    s = load_scenario(scene)
+    p = make_planner("fahp")
+    p.reset(s)
+    state = State(0.0, 0, s.starts(), np.array([r.heading for r in s.robots]),
+                  np.ones(s.n, dtype=bool), s.starts(), 0.03)
+    idx = np.arange(s.n)
+    got = p.candidates(state, np.random.default_rng(5), idx, idx)
+    angles = ray_angles(state.headings, p.rays, p.fov)
+    readings = scan(s.world, state.est, angles, p.ranges, others=state.est, radii=p.radii,
+                    exclude=idx, sigma=0.03, rng=np.random.default_rng(5))
+    want = policy.evaluate(s.world, state.est, state.headings, p.aims, p.radii, p.reach,
+                           angles, readings, p.ranges, p.w_obj, s.goal_tolerance,
+                           (state.est, p.radii, idx), margin=p.config.sweep_margin)
+    assert s.n == 1 and np.isfinite(readings).any()
+    for f in fields(got):
+        np.testing.assert_array_equal(getattr(got, f.name), getattr(want, f.name), f.name)

@@ -306,11 +306,13 @@ class FahpPlanner(RouteMixin):
         angles = ray_angles(state.headings[idx], self.rays, self.fov)
         dirs = ray_directions(angles)  # once: the scan's rays are the candidates'
         noise = None if state.range_noise is None else state.range_noise[idx]
-        if cfg.safety == "all":  # every robot is seen
+        if cfg.safety == "all" and s.n > 1:  # every other robot is seen
             readings = scan(s.world, est, angles, self.ranges[idx], others=state.est,
                             radii=self.radii, exclude=idx, sigma=state.sigma, rng=rng,
                             noise=noise, dirs=dirs)
-        else:  # the parked robots only: the others are the game's (ray feasibility too)
+        else:  # the parked robots only: the others are the game's (ray feasibility too);
+            # a robot alone has none (its own disk, excluded, cost a lone decision 5 us in
+            # the scan and 5 in the swept test: docs/benchmarks.md)
             parked = ~np.asarray(state.active)
             readings = scan(s.world, est, angles, self.ranges[idx], others=state.est[parked],
                             radii=self.radii[parked], sigma=state.sigma, rng=rng,
@@ -324,7 +326,7 @@ class FahpPlanner(RouteMixin):
     def _disks(self, state, idx, static_others):
         """The robots ``static_others`` as disks a move of robots ``idx`` keeps clear of
         (``evaluate``'s ``static_disks``), or None."""
-        if not len(static_others):
+        if not len(static_others) or self.s.n == 1:  # alone: only its own disk
             return None
         where = np.full(self.s.n, -1)  # where robot i itself is among the disks, or -1
         where[static_others] = np.arange(len(static_others))
