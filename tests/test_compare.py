@@ -121,3 +121,49 @@ def test_a_failed_panel_says_what_failed():
     assert panel_title(late) == "FAIL, 0/2 arrived"
     pairs = jam.summary()["collisions"]
     assert pairs > 1 and panel_title(jam).startswith(f"FAIL: {pairs} colliding pairs, ")
+
+
+@pytest.fixture
+def orca_scene(tmp_path):
+    """sim2-2 with ORCA as its own planner: a scenario whose planner takes no FAHP key."""
+    import yaml
+
+    d = load_scenario("sim2-2").to_dict()
+    d["planner"] = {"name": "orca"}
+    d.pop("fahp", None)
+    path = tmp_path / "orca2.yaml"
+    path.write_text(yaml.safe_dump(d))
+    return path
+
+
+@needs_pyrvo
+def test_cli_compare_gives_a_key_the_scenarios_planner_lacks_to_those_that_take_it(
+        cli, orca_scene, tmp_path):
+    """``--set planner.rule`` on a scenario whose own planner (ORCA) has no rule: fahp-cgt
+    runs with it, ORCA without (it was refused because ORCA lacks it); each row's config is
+    echoed in compare.json."""
+    out = tmp_path / "cmp"
+    code, _, err = cli("compare", str(orca_scene), "--planners", "orca,fahp-cgt", "--seeds",
+                       "1", "--set", "planner.rule=nash-loss", "--set",
+                       "fahp.preference=safety", "--out", str(out), "--quiet")
+    assert code == 0, err
+    rows = {r["planner"]: r for r in json.loads((out / "compare.json").read_text())["planners"]}
+    cgt, orca = rows["fahp-cgt"]["config"], rows["orca"]["config"]
+    assert cgt["rule"] == "nash-loss" and cgt["preference"] == "safety"
+    assert "rule" not in orca and "preference" not in orca and orca["route"] == "geodesic"
+    assert rows["fahp-cgt"]["status"] == rows["orca"]["status"] == "ok"
+
+
+@pytest.mark.parametrize("sets, needle", [
+    (["planner.rule=bogus"], "fahp-cgt: planner.rule: unknown value 'bogus'"),
+    # d_min goes to ORCA in the file and on to fahp-cgt, which refuses it at start-up: a
+    # line before any run, not a failed row after the others ran
+    (["planner.d_min=1"], "fahp-cgt: planner.d_min 1 is below two robot radii 40"),
+    (["planner.rule=nash-loss", "fahp.rule=utilitarian"],
+     "--set fahp.rule and --set planner.rule both set planner.rule; give one"),
+])
+def test_cli_compare_refuses_a_value_a_compared_planner_refuses(cli, orca_scene, sets, needle):
+    args = [a for s in sets for a in ("--set", s)]
+    code, out, err = cli("compare", str(orca_scene), "--planners", "orca,fahp-cgt", *args)
+    assert code == 2 and out == ""
+    assert needle in err and len(err.strip().splitlines()) == 1, err

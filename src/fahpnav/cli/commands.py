@@ -336,11 +336,13 @@ def cmd_compare(args) -> int:
 
     names = parse_planners(args.planners)
     _taken_by_some(names, args.set or [])
-    s = scenario_from_args(args)
+    extra: dict = {}  # planner parameters the scenario's own planner does not take
+    s = scenario_from_args(args, elsewhere=extra)
+    _check_configs(s, names, extra)
     video = _video_format(args)
     out = OutDir(args.out, force=args.force) if args.out else None
     with Bar(len(names) * (1 + args.seeds), f"compare {s.name}", not args.quiet) as bar:
-        c = compare(s, names, seeds=args.seeds,
+        c = compare(s, names, seeds=args.seeds, params=extra,
                     progress=lambda done, total, name: bar.update(done, name))
     written = ["compare.json", "compare.md", "compare.png"]
     if out is not None:
@@ -356,12 +358,31 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def _check_configs(s, names, extra) -> None:
+    """Every compared planner's config, built as ``compare`` builds it: the scenario's
+    parameters it takes and ``extra`` (the ``--set`` planner parameters the scenario's own
+    planner does not take, ``scenario_from_args``' ``elsewhere``). A value one of them
+    refuses (``--set planner.d_min=1``, below two radii for fahp-cgt) is refused here as
+    one line, not reported as a failed row after the others ran."""
+    from ..planners.config import ConfigError
+    from ..planners.registry import planner_for, planner_keys
+
+    for name in names:
+        mine = {k: v for k, v in extra.items() if k in planner_keys(name)}
+        try:
+            base = getattr(planner_for(s, name, **mine), "base", None)
+            if base is not None:  # what depends on the scenario (d_min against the radii)
+                base.resolve(s)
+        except ConfigError as exc:
+            raise UsageError(f"{name}: {exc}") from None
+
+
 def _taken_by_some(names, sets) -> None:
     """A planner parameter (``--set planner.K`` or ``fahp.K``) that none of the planners
     compared takes is refused (``compare`` ran ``--planners orca,hrvo --set
     planner.rule=nash-loss`` as if the rule were not there), as ``sweep`` refuses it; one
-    that some take goes to those. (The scenario's own planner must take it too:
-    ``scenario_from_args`` sets it there.)"""
+    that some take goes to those (``scenario_from_args`` sets it in the scenario when the
+    scenario's own planner takes it, else ``compare`` gives it to them alone)."""
     from ..experiments.sweep import parse_set
     from ..planners.registry import key_owners, planner_keys
 

@@ -67,13 +67,16 @@ PLANNER_OPTIONS = {"rule": "rule", "preference": "preference", "method": "method
                    "profile": "profile"}
 
 
-def scenario_from_args(args):
+def scenario_from_args(args, elsewhere: dict | None = None):
     """The scenario of ``args.scenario`` with the command's options applied: ``--planner``
     (the file's planner parameters that the new planner takes carry over), ``--rule``,
     ``--preference``, ``--method``, ``--profile``, ``--noise``, ``--kinematics`` (every robot's
     model, its limits kept) and each ``--set KEY=VALUE`` (any scenario key by its dotted
     name). An option that sets a parameter the planner does
-    not take is refused naming the option: ``--rule: planner orca has no parameter 'rule'``.
+    not take is refused naming the option: ``--rule: planner orca has no parameter 'rule'``;
+    with ``elsewhere`` (a dict, ``compare``'s), a ``--set planner.K`` or ``fahp.K`` the
+    scenario's planner does not take goes into it instead (K -> value), for the other
+    planners that take it.
     """
     from ..experiments.sweep import parse_set
     from ..io.scenarios import apply_override, load_scenario, parse_scenario
@@ -130,6 +133,12 @@ def scenario_from_args(args):
         if len(values) != 1:
             raise UsageError(f"--set {key}: one value here, got {len(values)} (a sweep takes "
                              f"several; write a point as [x, y])")
+        k = key.split(".", 1)[1] if key.startswith(("planner.", "fahp.")) else None
+        if elsewhere is not None and k is not None and "." not in k and k not in keys:
+            once(f"--set {key}", f"planner.{k}")  # fahp.K and planner.K are one value
+            elsewhere[k] = values[0]
+            given.append(f"--set {key}")
+            continue
         if key.startswith("planner."):
             takes(f"--set {key}", key.split(".")[1])
             d.get("fahp", {}).pop(key.split(".", 1)[1], None)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core.errors import InputError
 from ..io.files import atomic_write, jsonable, write_json
-from ..planners.registry import PLANNERS, planner_for
+from ..planners.registry import PLANNERS, planner_for, planner_keys
 from .metrics import ci95, row
 from .run import PATH_NOTE, panel_title, timed_run
 
@@ -100,9 +100,11 @@ def _reason(exc: BaseException) -> str:
     return msg or type(exc).__name__
 
 
-def compare(scenario, planners, seeds: int = 5, progress=None) -> Comparison:
+def compare(scenario, planners, seeds: int = 5, progress=None,
+            params: dict | None = None) -> Comparison:
     """Run every planner (names of ``fahpnav.planners.registry.PLANNERS``) on
-    ``scenario``."""
+    ``scenario``; ``params`` (key -> value) go to each planner that takes the key, on top
+    of the scenario's (those its own planner does not take: ``compare --set``)."""
     if int(seeds) < 1:
         raise InputError(f"--seeds: expected an integer >= 1, got {seeds}")
     names = parse_planners(planners if isinstance(planners, str) else ",".join(planners))
@@ -111,19 +113,25 @@ def compare(scenario, planners, seeds: int = 5, progress=None) -> Comparison:
     total = len(names) * (1 + seeds)
     for idx, name in enumerate(names):
         base = idx * (1 + seeds)
+        keys = planner_keys(name)
+        mine = {k: v for k, v in (params or {}).items() if k in keys}
         try:
-            exact = timed_run(scenario, seed=0, noise=0.0, planner=planner_for(scenario, name))
+            exact = timed_run(scenario, seed=0, noise=0.0,
+                              planner=planner_for(scenario, name, **mine))
             _tick(progress, base + 1, total, name)
             seeded = []
             for k in range(seeds):
-                seeded.append(timed_run(scenario, seed=k, planner=planner_for(scenario, name)))
+                seeded.append(timed_run(scenario, seed=k,
+                                        planner=planner_for(scenario, name, **mine)))
                 _tick(progress, base + k + 2, total, name)
         except Exception as exc:  # a planner that cannot run is a row, not a crash
             _tick(progress, base + 1 + seeds, total, name)
             rows.append({"planner": name, "status": "failed", "reason": _reason(exc)})
             continue
         exact_runs[name] = exact[0]
-        rows.append({"planner": name, "status": "ok", **_aggregate(exact, seeded),
+        rows.append({"planner": name, "status": "ok",
+                     # the resolved config in full, as result.json echoes it
+                     "config": jsonable(exact[0].planner_config), **_aggregate(exact, seeded),
                      "exact": exact[0].summary() | exact[1].to_dict(),
                      "seeds": [r.summary() | t.to_dict() for r, t in seeded],
                      "stats": jsonable(exact[0].extras)})
