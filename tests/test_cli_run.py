@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -37,7 +38,16 @@ def test_run_writes_outputs_and_loadable_parameters(cli, tmp_path):
     assert planner_for(again).base.resolve(again) == planner_for(want).base.resolve(want)
     assert set(p["planner"]) == {"name", *planner_for(want).Config.keys()}
     lines = (out / "trajectories.csv").read_text().splitlines()
-    assert lines[0] == "step,t,robot,x,y" and len(lines) == r["summary"]["steps"] + 2
+    assert lines[0] == "step,t,robot,x,y,heading" and len(lines) == r["summary"]["steps"] + 2
+    # the heading column: the start's, then (a holonomic robot faces the way it moves) the
+    # direction of each step it moved, from the positions of the same file
+    rows = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert rows[0, 5] == pytest.approx(want.robots[0].heading, abs=1e-6)  # 6 decimals
+    step = np.diff(rows[:, 3:5], axis=0)
+    moved = np.hypot(*step.T) > 1e-6
+    assert moved.sum() > 10
+    np.testing.assert_allclose(rows[1:, 5][moved], np.arctan2(step[moved, 1], step[moved, 0]),
+                               atol=1e-5)
 
 
 def test_run_json_and_noise_override(cli):

@@ -269,6 +269,29 @@ def test_animation_frames_and_formats(jam, tmp_path):
     assert mp4.read_bytes()[4:8] == b"ftyp"
 
 
+def test_animation_draws_each_robots_heading(jam):
+    """Each robot's heading line runs from half its radius to its rim in the direction the
+    run recorded (``SimResult.headings``), and turning the headings changes the frame; a
+    result without headings draws none and its legend does not name them."""
+    frames = _Frames(jam, max_frames=5, dpi=60)
+    first = frames.render(0)
+    k = frames.idx[0]
+    seg = np.asarray(frames.noses.get_segments())
+    u = np.stack([np.cos(jam.headings[k]), np.sin(jam.headings[k])], axis=1)
+    r = jam.scenario.radii()[:, None]
+    np.testing.assert_allclose(seg[:, 1] - jam.trajectories[k], r * u, atol=1e-9)
+    np.testing.assert_allclose(seg[:, 0] - jam.trajectories[k], 0.45 * r * u, atol=1e-9)
+    labels = [t.get_text() for t in frames.fig.legends[0].get_texts()]
+    assert "its heading (the line in it)" in labels
+    turned = _Frames(replace(jam, headings=jam.headings + np.pi / 2), max_frames=5, dpi=60)
+    assert not np.array_equal(turned.render(0), first)
+    bare = _Frames(replace(jam, headings=None), max_frames=5, dpi=60)
+    bare.render(0)
+    assert not len(bare.noses.get_segments())
+    assert "its heading (the line in it)" not in \
+        [t.get_text() for t in bare.fig.legends[0].get_texts()]
+
+
 def test_a_robot_number_at_the_worlds_edge_is_drawn_whole(swap):
     # a start on the right wall puts its number outside the panel: the layout makes room
     # for it and the saved picture holds it (not clipped to the panel)

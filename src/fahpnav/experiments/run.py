@@ -139,12 +139,18 @@ def result_dict(res: SimResult, timing: Timing | None = None) -> dict:
 
 
 def trajectories_csv(res: SimResult) -> str:
+    """One row per robot and step: the true position and, where the run kept them, the
+    true heading (radians, counter-clockwise from +x: a unicycle turning in place shows
+    only there)."""
     buf = _io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["step", "t", "robot", "x", "y"])
+    heads = res.headings
+    w.writerow(["step", "t", "robot", "x", "y"] + (["heading"] if heads is not None else []))
     for k, frame in enumerate(res.trajectories):
+        t = f"{k * res.scenario.dt:.6g}"
         for i, (x, y) in enumerate(frame):
-            w.writerow([k, f"{k * res.scenario.dt:.6g}", i, f"{x:.6f}", f"{y:.6f}"])
+            w.writerow([k, t, i, f"{x:.6f}", f"{y:.6f}"]
+                       + ([f"{heads[k, i]:.6f}"] if heads is not None else []))
     return buf.getvalue()
 
 

@@ -122,6 +122,7 @@ class Simulation:
         self.best = norms(self.goals - self.pos)
         self.best_k = np.zeros(n, dtype=int)
         self.traj = [self.pos.copy()]
+        self.heads = [self.headings.copy()]  # the true headings, as the positions
         self.safety = SafetyMonitor(s)
         self.drive = Drive(s.robots, s.dt, s.substeps)
         self.planner.reset(s)
@@ -195,6 +196,7 @@ class Simulation:
         self.pos = new
         self.k += 1
         self.traj.append(self.pos.copy())
+        self.heads.append(self.headings.copy())
         self._bookkeep()
         self._state = None
         self.timing.steps = self.k
@@ -244,6 +246,7 @@ class Simulation:
         return SimResult(
             scenario=self.scenario, planner=getattr(p, "name", type(p).__name__),
             seed=self.seed, noise=self.sigma, trajectories=np.array(self.traj),
+            headings=np.array(self.heads),
             arrived=self.arrived.copy(), arrival_time=self.arrival.copy(),
             stuck=self.stuck.copy(), path_length=self.length.copy(),
             min_clearance=self.safety.min_clear.copy(),

@@ -67,6 +67,7 @@ class SimResult:
     game_log: list = field(default_factory=list)       # (cycle, robots in one game)
     planner_config: dict = field(default_factory=dict)  # the planner's resolved config
     min_time_to_collision: float = math.inf  # s, least over the run (safety.TTC_HORIZON)
+    headings: np.ndarray | None = None  # (T+1, N) true headings, radians (None: not kept)
 
     @property
     def straight_line(self) -> np.ndarray:

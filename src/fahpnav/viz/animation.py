@@ -75,8 +75,10 @@ class _Frames:
         draw_markers(ax, s, colors)
         late = np.flatnonzero(~np.asarray(result.arrived, dtype=bool))
         events = result.collisions + result.obstacle_collisions
+        heads = self.heads = getattr(result, "headings", None)
         kinds = {"path", "start", "goal", "game", "robot", "lidar"} \
-            | ({"collision"} if events else set()) | ({"not_arrived"} if len(late) else set())
+            | ({"collision"} if events else set()) | ({"not_arrived"} if len(late) else set()) \
+            | ({"heading"} if heads is not None else set())
         handles = legend_handles(kinds)
         fig.legend(*zip(*handles, strict=True), loc="outside lower center", ncol=3,
                    fontsize=7, frameon=False)
@@ -94,9 +96,14 @@ class _Frames:
         thin = 0.6 if s.n >= 40 else 1.0
         self.trail = LineCollection([], colors=colors, linewidths=thin, zorder=2)
         self.links = LineCollection([], colors="black", linewidths=0.6, alpha=0.7, zorder=6)
+        # each robot's heading: a line on its outer half (its number is at the centre), in
+        # the ink of its number; a unicycle turning in place shows only by it
+        self.radii = radii
+        self.noses = LineCollection([], colors=[_ink(c) for c in colors], linewidths=1.6,
+                                    zorder=7)
         self.hits = ax.plot([], [], zorder=7, **MARK["collision"])[0]
         self.late = ax.plot([], [], zorder=7, **MARK["not_arrived"])[0]
-        for col in (self.disks, self.rings, self.trail, self.links):
+        for col in (self.disks, self.rings, self.trail, self.links, self.noses):
             ax.add_collection(col, autolim=False)
         self.title = ax.set_title(self._clock(len(traj) - 1, 99), fontsize=9)
         # each robot's number on it, as the tables and the start and goal markers give it
@@ -104,7 +111,7 @@ class _Frames:
         self.ids = [ax.text(start[i, 0], start[i, 1], str(i), fontsize=6, ha="center", va="center",
                             color=_ink(colors[i]), fontweight="bold", zorder=8)
                     for i in range(s.n if s.n <= LABEL_MAX else 0)]
-        self.dynamic = (self.disks, self.rings, self.trail, self.links, self.hits,
+        self.dynamic = (self.disks, self.rings, self.trail, self.links, self.noses, self.hits,
                         self.late, self.title, *self.ids)
         for a in self.dynamic:
             a.set_animated(True)
@@ -160,6 +167,9 @@ class _Frames:
         self.title.set_text(self._clock(k, len(games)))
         for a in (self.rings, self.disks, self.links, self.title):
             draw(a)
+        if self.heads is not None:
+            self.noses.set_segments(list(_noses(traj[k], self.heads[k], self.radii)))
+            draw(self.noses)
         for i, label in enumerate(self.ids):
             label.set_position(traj[k, i])
             draw(label)
@@ -167,6 +177,12 @@ class _Frames:
             self.late.set_data(traj[k, self.late_ids, 0], traj[k, self.late_ids, 1])
             draw(self.late)
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
+def _noses(centers, headings, radii) -> np.ndarray:
+    """(N, 2, 2) each robot's heading line: from half its radius out to its rim."""
+    u = np.stack([np.cos(headings), np.sin(headings)], axis=1) * radii[:, None]
+    return np.stack([centers + 0.45 * u, centers + u], axis=1)
 
 
 def save_animation(result, path, fmt: str | None = None, *, fps: int = 15,

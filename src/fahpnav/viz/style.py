@@ -92,7 +92,8 @@ MARK: dict[str, dict[str, Any]] = {
 
 def legend_handles(kinds, *, poses: str = "robot to scale at a few instants") -> list:
     """Proxy artists (in grey, the robot colours vary) for the marker kinds present:
-    ``path``, ``start``, ``goal``, ``pose``, ``collision``, ``not_arrived``, ``game``."""
+    ``path``, ``start``, ``goal``, ``pose``, ``collision``, ``not_arrived``, ``game``; the
+    animation's ``robot``, ``lidar`` and ``heading``."""
     grey = "0.35"
     proto = {
         "path": (Line2D([], [], color=grey, lw=1.4), "path"),
@@ -108,6 +109,7 @@ def legend_handles(kinds, *, poses: str = "robot to scale at a few instants") ->
                          ls="none"), "robot now"),
         "lidar": (Line2D([], [], marker="o", ms=11, mfc="none", mec=grey, mew=0.6,
                          ls="none"), "its LiDAR range (dotted ring)"),
+        "heading": (Line2D([], [], color=grey, lw=1.6), "its heading (the line in it)"),
     }
     return [proto[k] for k in proto if k in set(kinds)]
 
