@@ -148,9 +148,11 @@ a move is movable only if the robot could still brake to rest after it (its turn
 as it brakes, cycle by cycle as the simulator does it) clear of the static world and the
 parked robots; a command more than pi/2 off the heading (which only turns the robot) is no
 move, and a robot with none turns in place and goes on turning while it holds until it
-faces that way; the game checks each strategy's stopping path (this cycle's chord, then
-braking to rest), so a pair meets in a game while both can still stop, and over its
-horizon the move at the speed the robot can reach, a hold as braking to rest. Holonomic
+faces that way; the game checks each strategy's chord of this cycle (the robot's true
+displacement: turning, it does not go where it is asked) and its stopping path (that chord,
+then braking to rest), so a pair meets in a game while both can still stop, and over its
+horizon the move at the speed the robot can reach, a hold as braking to rest. Unicycles
+give way in a one-lane passage as holonomic robots do (docs/crowds.md). Holonomic
 robots are planned exactly as before (the golden tests hold bit for bit). On unicycles,
 {seeds} noise seeds:
 
@@ -173,11 +175,13 @@ arrival, a stuck robot or the time limit; *us/robot-step*: planner and simulator
 
 ## What is not met or not done
 
-- fahp-cgt on unicycle crowds: not every robot arrives and some pairs overlap (the crowd
-  table above; ORCA, given the true velocities, brings all home with a few overlaps and
-  more obstacle hits). A cause seen: pairs whose moves never conflicted over the horizon
-  meet too late to stop; the game checks stopping paths as one straight motion of the pair
-  over one interval, an approximation in time.
+- fahp-cgt on unicycle crowds: the crowd table above gives how many arrive and whether a
+  pair overlaps (generated on 2026-12-25: no pair, and 2 of the warehouses' 200 robots
+  stuck). Until the game tested each unicycle's chord of the cycle, some pairs overlapped
+  (random swap 2 pairs, warehouse 4 in 2 seeds at 100 robots; a 16-robot circle and an
+  8-robot doorway one each): the horizon's move runs along the direction asked, not the
+  arc a turning unicycle drives, and the stopping path is one interval of the pair timed
+  only roughly. The stopping path stays that approximation in time.
 
 - The limits of the KMP 1500 itself: not in our references (above).
 - Planners other than fahp-cgt and fahp plan as if holonomic; the simulator holds them to

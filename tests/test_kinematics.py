@@ -140,13 +140,14 @@ def test_planner_predicts_what_the_simulator_does():
     cmd = np.array([[[0.0, 5.0]]])
     chord = Motion(s).chords(state, np.array([0]), cmd)
     hold = np.zeros((1, 1, 2))
-    _, _, stopping = Motion(s).predict(state, np.array([0]), hold)
+    _, _, (_, cycle) = Motion(s).predict(state, np.array([0]), cmd)  # the game's chord
     before = sim.pos[0].copy()
     sim.step(cmd[:, 0])
     np.testing.assert_allclose(chord[0, 0], sim.pos[0] - before, atol=1e-9)
+    np.testing.assert_allclose(cycle[0, 0], sim.pos[0] - before, atol=1e-9)
     # asked to hold from there on, the robot brakes to rest where the planner says
     state, before = sim.observe(), sim.pos[0].copy()
-    _, _, stopping = Motion(s).predict(state, np.array([0]), hold)
+    _, _, (stopping, _) = Motion(s).predict(state, np.array([0]), hold)
     for _ in range(20):
         sim.step(hold[:, 0])
     assert sim.drive.v[0] == 0.0 and sim.drive.w[0] == 0.0
@@ -253,3 +254,18 @@ def test_reproduce_shows_both_kinematics(tmp_path):
     assert set(data["sim2-2"]["kinematics"]) == {"holonomic", "unicycle"}
     assert (tmp_path / "r" / "sim2-2-unicycle.png").exists()
     assert data["sim2-2"]["planners"] == data["sim2-2"]["kinematics"]["holonomic"]["planners"]
+
+
+@pytest.mark.parametrize("scene, seed", [("circle", 1), ("doorway", 1)])
+def test_the_game_keeps_turning_unicycles_apart_within_the_cycle(scene, seed):
+    """Unicycles of a 16-robot circle and an 8-robot doorway (noise 3%): no pair overlaps.
+    Before the game tested each unicycle's chord of the cycle besides the horizon's move
+    (along the direction asked) and the stopping path (one interval, timed roughly), each
+    of these runs had a colliding pair (docs/kinematics.md)."""
+    from fahpnav.sim import generate, passages
+
+    d = generate.circle(16) if scene == "circle" else passages.doorway(8)
+    s = from_dict(d).with_kinematics("unicycle")
+    r = simulate(s, planner_for(s, "fahp-cgt"), seed=seed, noise=0.03)
+    assert not r.collisions and not r.obstacle_collisions
+    assert r.arrived.sum() >= (16 if scene == "circle" else 1)

@@ -102,18 +102,24 @@ def test_a_stalled_robots_rocking_neither_lengthens_its_way_back_nor_fills_its_t
     assert length == pytest.approx((rock[-1][0] - to[0]), abs=0.6 * R)
 
 
-def test_unicycles_never_give_way():
-    # backing out, a unicycle turns round in the passage, and the game's braking model of
-    # that let pairs overlap (docs/crowds.md): the rule leaves them alone, to the bit
+@pytest.mark.parametrize("seed", [1, 2])
+def test_unicycles_give_way_in_a_corridor_and_none_overlaps(seed):
+    """Four unicycles head-on in the generated corridor (noise 3%): they give way and all
+    come home with no overlap. Before the game tested each unicycle's chord of the cycle
+    (``Motion.predict``), seed 2 had a pair 0.5 px deep, a unicycle turning behind one
+    that backed out, and unicycles were left out of the rule, which brought none of the
+    four home (docs/crowds.md)."""
     from fahpnav.planners import planner_for
-    from fahpnav.sim import Simulation
+    from fahpnav.sim import simulate
 
     s = from_dict(passages.corridor(4)).with_kinematics("unicycle")
     p = planner_for(s, "fahp-cgt")
-    r = Simulation(s, p).run(1)
-    off = Simulation(s, planner_for(s, "fahp-cgt", retreat_after=0)).run(1)
-    assert not p.retreats.on and p.stats.get("retreats", 0) == 0
-    assert r.trajectories.tobytes() == off.trajectories.tobytes()
+    r = simulate(s, p, seed=seed, noise=0.03)
+    assert p.retreats.on and p.stats["retreats"] >= 1
+    assert not r.collisions and not r.obstacle_collisions
+    assert r.arrived.all()
+    off = simulate(s, planner_for(s, "fahp-cgt", retreat_after=0), seed=seed, noise=0.03)
+    assert not off.arrived.any()  # the standstill the rule breaks
 
 
 def test_the_compiled_tick_is_the_numpy_code_bit_for_bit():

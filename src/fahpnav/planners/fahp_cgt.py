@@ -134,8 +134,9 @@ class FahpCgtConfig(FahpConfig):
         40, "a robot that has not come R/4 closer to its goal for this many cycles, in a "
         "narrow place, head-on with a robot just ahead, gives way if its way back is the "
         "shorter (the lower index keeps the way on a tie): it backs out along its own path, "
-        "and the robots it holds behind it do too (planners/retreat.py; unicycles never "
-        "do); 40 by measurement "
+        "and the robots it holds behind it do too (planners/retreat.py; unicycles too: "
+        "their corridors 2 -> 48 of 88 home, benchmarks/unicycle_passages.py); 40 by "
+        "measurement "
         "(corridors of 2-14 robots, 65 runs: 335 -> 365 of 371 home; on the first 44, 24 "
         "cycles brought 243 of 250 and 40 cycles 249, docs/crowds.md); 0: never", "int",
         lo=0, unit="cycles")
@@ -262,12 +263,11 @@ class FahpCgtPlanner(FahpPlanner):
         self.prev = np.zeros((s.n, 2))  # last cycle's displacements: the current motion
         self.game_log: list[tuple[int, list[int]]] = []  # (cycle, robots of one game)
         cfg = self.config
-        # unicycles never give way: one must turn round in the passage to back out, and
-        # the game's braking model of that let 3 pairs overlap in one of 8 corridor runs
-        # (docs/crowds.md); holonomic robots of a mixed fleet still do
+        # unicycles give way too since the game tests their chord of this cycle
+        # (``Motion.predict``): before, backing out (turning round in the passage) let 3
+        # pairs overlap in one of 8 corridor runs, and they were left out (docs/crowds.md)
         self.retreats = Retreats(self.goals, self.radii, cfg.retreat_after,
-                                 cfg.retreat_cycles, cfg.retreat_width, cfg.retreat_extra,
-                                 able=~self.motion.uni)
+                                 cfg.retreat_cycles, cfg.retreat_width, cfg.retreat_extra)
 
         self.stats = {"games": 0, "largest_game": 0, "infeasible_games": 0, "inexact_games": 0,
                       "inexact_solves": 0, "anytime_games": 0, "game_robot_steps": 0,

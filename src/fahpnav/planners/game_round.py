@@ -153,11 +153,12 @@ class Round:
         self.limits, self.batch_elems, self.endpoints = limits, batch_elems, endpoints
         self.jam = jam  # (robots, limits): a game of more robots is solved within those
         self.extent = extent  # (n, S) cycles each strategy can go on before the world
-        # (n, S, 2) each strategy's stopping path where it differs from ``step`` (a
-        # unicycle's chord this cycle, then braking to rest): checked too, as one straight
-        # simultaneous motion over [0, 1] -- an approximation in time (the braking takes
-        # up to a few cycles, and two robots' differ), not a timed or untimed exact test
-        self.first = first
+        # motions (n, S, 2) checked too, each as one straight simultaneous motion over
+        # [0, 1] (``Motion.predict``'s ``first``): a unicycle's chord this cycle, exact but
+        # for the arc's bulge; and its stopping path, that chord then braking to rest, an
+        # approximation in time (the braking takes up to a few cycles, and two robots'
+        # differ), not a timed or untimed exact test
+        self.first = () if first is None else tuple(first)
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)
@@ -189,9 +190,9 @@ class Round:
             hi = np.minimum(self.h[ps], self.extent[i, cur[i]])[:, None]
             hj = np.minimum(self.h[ps], self.extent[j, cur[j]])[:, None]
             out = game.clipped_conflicts(r0, di[:, None], dj[:, None], hi, hj, d)[:, 0, 0]
-        if self.first is not None:
-            fi, fj = self.first[i, cur[i]], self.first[j, cur[j]]
-            out |= game.pair_conflicts(r0, fi[:, None], fj[:, None], d)[:, 0, 0]
+        for f in self.first:
+            out |= game.pair_conflicts(r0, f[i, cur[i]][:, None], f[j, cur[j]][:, None],
+                                       d)[:, 0, 0]
         wrong = ~out & ~game.pair_sides_ok(r0, di[:, None], dj[:, None], self.sides[ps])[:, 0, 0]
         if wrong.any():  # the side rule binds only pairs that can meet at all
             k = np.flatnonzero(wrong)
@@ -204,8 +205,8 @@ class Round:
         self.table[new] = _conflicts(self.origin, self.step, self.strat, self.radii,
                                      self.pairs[new], self.d_min, self.endpoints, self.h[new],
                                      self.extent)
-        if self.first is not None:
-            self.table[new] |= _conflicts(self.origin, self.first, self.strat, self.radii,
+        for f in self.first:
+            self.table[new] |= _conflicts(self.origin, f, self.strat, self.radii,
                                           self.pairs[new], self.d_min)
         self.known[new] = True
         return self.table[ps]

@@ -86,9 +86,14 @@ class Motion(FleetLimits):
     def predict(self, state, idx, step):
         """What robots ``idx`` do with each strategy's command ``step`` (n, S, 2): this
         cycle's displacement (n, S, 2) and for how many cycles it goes on (n, S; inf: for
-        good) -- the model FAHP-CGT's game checks over its horizon -- and the stopping
-        path, this cycle's true displacement (the chord of its arc) followed by braking to
-        rest (None when it is ``step``), checked as well.
+        good) -- the model FAHP-CGT's game checks over its horizon -- and the motions of
+        this cycle checked as well (None when they are ``step``): the stopping path, this
+        cycle's true displacement followed by braking to rest, and that true displacement
+        alone (the chord of its arc, ``chords``'). The horizon's move runs along the
+        direction asked, where the robot is turning, and the stopping path's braking makes
+        it one straight interval of the pair timed only roughly: a unicycle turning behind
+        another met it within the cycle by neither (a corridor of 4 unicycles, seed 2:
+        a pair 0.5 px deep), which the chord's own test sees.
 
         A unicycle's displacement is as long as its forward speed allows (the braking or
         acceleration limit, and slower the further it must turn), along the direction
@@ -118,7 +123,8 @@ class Motion(FleetLimits):
         # checks it as one straight motion of the pair over one interval (its timing and
         # curve approximated), so that a pair meets in a game while both can still stop
         first = np.where(uni[:, None, None], stopping, step)
-        return moves, np.where(stop, cycles, forever), first
+        return moves, np.where(stop, cycles, forever), (first, np.where(uni[:, None, None],
+                                                                        chord, step))
 
     def stopping_ends(self, state, idx, step):
         """Where robots ``idx`` get to carrying out ``step`` (n, K, 2) this cycle (the

@@ -66,7 +66,7 @@ class Retreats:
     def __init__(self, goals, radii, after: int, cycles: int, width: float,
                  extra: float, able=None):
         self.after, self.cycles = int(after), int(cycles)
-        # who may give way (default all): holonomic robots only, in FahpCgtPlanner
+        # who may give way (default all; FahpCgtPlanner lets every robot)
         self.able = np.ones(len(goals), bool) if able is None else np.asarray(able, bool)
         self.goals, self.radii = np.asarray(goals, float), np.asarray(radii, float)
         n = len(self.goals)
