@@ -251,6 +251,9 @@ def _crowded_polygons(rng, count=40):
             obs.append(Rect((x, y), (x + size * rng.uniform(0.2, 1), y + size)))
         else:
             a = np.sort(rng.uniform(0, 2 * np.pi, 7))
+            while np.diff(np.append(a, a[0] + 2 * np.pi)).max() >= np.pi:
+                # a gap of pi or more can make the ring cross itself, which Polygon refuses
+                a = np.sort(rng.uniform(0, 2 * np.pi, 7))
             r = size * rng.uniform(0.3, 1.0, 7)
             obs.append(Polygon(tuple((x + ri * np.cos(ai), y + ri * np.sin(ai))
                                      for ai, ri in zip(a, r, strict=True))))

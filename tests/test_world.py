@@ -433,3 +433,48 @@ def test_unit_vectors_are_the_division_with_zero_where_no_length():
     assert (u[ok] == v[ok] / n[ok][:, None]).all() and (u[~ok] == 0).all()
     h = np.hypot(v[:, 0], v[:, 1])  # another caller's lengths: its own division
     assert (unit_vectors(v, h)[ok] == v[ok] / h[ok][:, None]).all()
+
+
+@pytest.mark.parametrize("vertices, edges", [
+    # a bow-tie (a new user's trial: accepted, then the route search read it as a wall)
+    ([(300, 60), (520, 260), (450, 60), (300, 230)],
+     "vertex 0 to 1 and its edge from vertex 2 to 3"),
+    # a symmetric one has zero area: it was refused as "collinear or repeated vertices"
+    ([(0, 0), (2, 2), (2, 0), (0, 2)], "vertex 0 to 1 and its edge from vertex 2 to 3"),
+    # an edge that touches another's end, the user's own indices though vertex 1 repeats
+    ([(0, 0), (4, 0), (4, 0), (4, 4), (2, 0), (0, 4)],
+     "vertex 0 to 1 and its edge from vertex 3 to 4"),
+])
+def test_self_intersecting_polygons_are_refused_naming_two_edges(vertices, edges):
+    with pytest.raises(ValueError, match="self-intersecting") as err:
+        Polygon(tuple(vertices))
+    assert edges in str(err.value)
+
+
+@pytest.mark.parametrize("vertices", [
+    [(0, 0), (4, 0), (4, 4), (0, 4)],
+    [(0, 0), (4, 0), (4, 4), (0, 4), (0, 0)],          # closed by repeating the first
+    [(0, 0), (4, 0), (4, 4), (2, 1), (0, 4)],          # concave
+    [(0, 0), (4, 0), (2, 3)],
+])
+def test_simple_polygons_stay_accepted(vertices):
+    assert Polygon(tuple(vertices)).signed_area > 0
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4)), min_size=4, max_size=6,
+                unique=True))
+def test_self_intersection_agrees_with_shapely(vertices):
+    """On a 5 x 5 grid (many touching and collinear edges), a ring is refused as
+    self-intersecting exactly when shapely's ``LinearRing.is_simple`` (the independent
+    reference) says it is not simple."""
+    from shapely.geometry import LinearRing
+
+    try:
+        Polygon(tuple(vertices))
+        crossed = False
+    except ValueError as exc:
+        crossed = "self-intersecting" in str(exc)
+        if not crossed:  # zero area, after the crossing test: shapely calls it simple
+            return
+    assert crossed == (not LinearRing(vertices).is_simple), vertices

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.geometry import _cross
+from ..core.geometry import _cross, segment_segment_distance
 
 __all__ = ["Circle", "Rect", "Polygon", "Obstacle", "AREA_REL_EPS"]
 
@@ -68,7 +68,9 @@ class Rect:
 
 @dataclass(frozen=True)
 class Polygon:
-    """Simple polygon (not self-intersecting; not checked), vertices in either orientation."""
+    """Simple polygon, vertices in either orientation and in order around it: edges that
+    cross or touch other than at their shared corner are refused (a bow-tie was accepted,
+    and the route search then read it as a wall round a goal: a new user's trial)."""
 
     vertices: tuple[tuple[float, float], ...]
 
@@ -77,6 +79,7 @@ class Polygon:
         if len(vs) < 3:
             raise ValueError(f"Polygon needs at least 3 vertices, got {len(vs)}")
         object.__setattr__(self, "vertices", vs)
+        _check_simple(np.asarray(vs))
         v = np.asarray(vs)
         diag2 = float(((v.max(0) - v.min(0)) ** 2).sum())
         if abs(self.signed_area) <= AREA_REL_EPS * diag2:
@@ -97,6 +100,30 @@ class Polygon:
         v = np.asarray(self.vertices)
         (x0, y0), (x1, y1) = v.min(0), v.max(0)
         return (float(x0), float(y0), float(x1), float(y1))
+
+
+def _check_simple(v: np.ndarray) -> None:
+    """Raise ValueError naming two edges of the ring ``v`` that cross or touch, not next
+    to each other (repeated consecutive vertices, a closing copy of the first included,
+    are merged first: they make no edge)."""
+    keep = np.any(v != np.roll(v, 1, axis=0), axis=1)
+    where = np.flatnonzero(keep) if keep.any() else np.zeros(1, int)  # the user's indices
+    ring = v[where]
+    n = len(ring)
+    if n < 4:  # a triangle's edges all meet their neighbours (zero area is refused after)
+        return
+    i, j = np.triu_indices(n, 2)
+    far = (j - i) % n != n - 1  # the last edge and the first are neighbours too
+    i, j = i[far], j[far]
+    a0, a1 = ring[i], ring[(i + 1) % n]
+    b0, b1 = ring[j], ring[(j + 1) % n]
+    hit = np.flatnonzero(segment_segment_distance(a0, a1, b0, b1) <= 0.0)
+    if len(hit):
+        k, m = int(i[hit[0]]), int(j[hit[0]])
+        a, b, c, d = (int(where[x % n]) for x in (k, k + 1, m, m + 1))
+        raise ValueError(f"Polygon is self-intersecting: its edge from vertex {a} to {b} "
+                         f"and its edge from vertex {c} to {d} cross or touch; give its "
+                         "vertices in order around it")
 
 
 Obstacle = Circle | Rect | Polygon
