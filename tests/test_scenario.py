@@ -80,6 +80,12 @@ def test_round_trip_is_identical():
     (lambda d: d.update(planner={"horizon": 0}), "planner.horizon: must be >= 1, got 0"),
     (lambda d: d.update(planner={"profile": "papr"}), "did you mean 'paper'"),
     (lambda d: d.update(planner={"d_min": 30}), "below two robot radii"),
+    # the range the user set is named: the LiDAR's, not the interaction range it defaults
+    # to (a new user's trial: --set robot.lidar.range=0.001 named interaction_range)
+    (lambda d: d.update(robot={**d.get("robot", {}), "lidar": {"range": 1.0}}),
+     "the LiDAR range 1 (planner.interaction_range's default) is below 2 x step + d_min"),
+    (lambda d: d.update(planner={"interaction_range": 5}),
+     "planner.interaction_range 5 is below 2 x step + d_min"),
     (lambda d: d.update(planner={"name": "orca", "horizon": 6}),
      "planner 'orca' takes no 'horizon'"),
     (lambda d: d.update(noise={"sigma": -0.1}), "noise.sigma: expected a number in [0, 0.5]"),

@@ -240,8 +240,12 @@ class FahpCgtConfig(FahpConfig):
                else self.interaction_range)
         need = 2 * float(scenario.steps().max()) + d_min
         if rng < need:
+            # name what the user gave: the LiDAR range (the default), or the range itself
+            what = (f"the LiDAR range {rng:g} (planner.interaction_range's default)"
+                    if isauto(self.interaction_range) else
+                    f"planner.interaction_range {rng:g}")
             raise ConfigError(
-                f"planner.interaction_range {rng:g} is below 2 x step + d_min = {need:g}: "
+                f"{what} is below 2 x step + d_min = {need:g} (step: max_speed x sim.dt): "
                 "robots in different games could collide within one step")
         return self.replace(d_min=d_min, interaction_range=rng)
 
