@@ -44,7 +44,11 @@ def test_no_two_robot_colours_are_near_identical(n):
 
 
 def test_palettes_are_okabe_ito_then_tol_then_a_colormap():
-    assert style.robot_colors(8) == list(style.OKABE_ITO)
+    assert style.robot_colors(7) == list(style.OKABE_ITO[:7])
+    # not Okabe-Ito's black at 8: the "did not arrive" mark is black
+    assert "#000000" not in style.robot_colors(8) and style.MARK["not_arrived"]["color"] in \
+        ("black", "k", "#000000")
+    assert style.robot_colors(8) == style.robot_colors(9)[:8]  # Tol's n = 8 scheme
     assert style.robot_colors(12)[0] == "#D1BBD7" and len(set(style.robot_colors(23))) == 23
     many = style.robot_colors(60)
     assert len(many) == 60 and len({tuple(c) for c in many}) == 60

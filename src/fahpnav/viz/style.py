@@ -47,6 +47,7 @@ TOL_RAINBOW = (
     "#CAE0AB", "#F7F056", "#F7CB45", "#F6C141", "#F4A736", "#F1932D", "#EE8026", "#E8601C",
     "#E65518", "#DC050C", "#A5170E", "#72190E", "#42150A")
 _TOL_N = {
+    8: (8, 9, 13, 14, 16, 17, 22, 25),
     9: (8, 9, 13, 14, 16, 17, 22, 25, 27),
     10: (8, 9, 13, 14, 16, 17, 20, 23, 25, 27),
     11: (8, 9, 11, 13, 14, 16, 17, 20, 23, 25, 27),
@@ -68,11 +69,13 @@ LABEL_MAX = 12
 
 
 def robot_colors(n: int) -> list:
-    """One colour per robot, no two alike: Okabe-Ito for n <= 8, Tol's discrete rainbow
-    scheme of exactly n colours for 9 <= n <= 23; for more robots no palette keeps them
+    """One colour per robot, no two alike: Okabe-Ito for n <= 7 (its eighth, black, is the
+    mark of a robot that did not arrive: a new user read robot 7's path as one), Tol's
+    discrete rainbow scheme of exactly n colours for 8 <= n <= 23; for more robots no
+    palette keeps them
     apart, so the rule is a continuous colour-blind-safe map by robot index (cividis,
     Nunez et al. 2018), with thin lines and no labels (``plot_result``)."""
-    if n <= len(OKABE_ITO):
+    if n < len(OKABE_ITO):
         return list(OKABE_ITO[:n])
     if n in _TOL_N:
         return [TOL_RAINBOW[i] for i in _TOL_N[n]]
