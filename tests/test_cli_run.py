@@ -199,3 +199,12 @@ def test_gif_animation_marks_games(cli, tmp_path):
 def test_gif_needs_out(cli):
     code, out, err = cli("run", "sim2-2", "--gif")
     assert code == 2 and "--gif needs --out" in err and out == ""
+
+
+def test_the_summary_line_starts_with_the_outcome(cli):
+    # a new user read the same line for a success and for a run out of time
+    code, out, _ = cli("run", "sim2-2", "--set", "sim.time_limit=5")
+    assert code == 0 and out.splitlines()[-1].startswith("FAIL: arrived 0/2")
+    assert "timed out [0, 1]" in out.splitlines()[-1]
+    code, out, _ = cli("run", "sim2-2")
+    assert code == 0 and out.splitlines()[-1].startswith("success: arrived 2/2")

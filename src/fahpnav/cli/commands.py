@@ -290,7 +290,9 @@ def print_run_table(res, timing) -> None:
         over = f" ({sm['mean_increase_over_alone_pct']:.2f}% over driving alone)"
     inc = ("- (nobody arrived)" if sm["mean_increase_pct"] is None
            else f"{sm['mean_increase_pct']:.2f}%")
-    print(f"arrived {sm['arrived']}/{sm['robots']}, collisions {sm['collisions']} robot pairs "
+    # the outcome first (a new user read the same line for a success and a failure)
+    print(f"{'success' if res.success else 'FAIL'}: arrived {sm['arrived']}/{sm['robots']}, "
+          f"collisions {sm['collisions']} robot pairs "
           f"+ {sm['obstacle_collisions']} with obstacles, mean increase over the straight line "
           f"of the robots that arrived {inc}{over}, makespan "
           f"{'-' if sm['makespan'] is None else format(sm['makespan'], '.2f') + ' s'}, "

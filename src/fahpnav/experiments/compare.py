@@ -175,7 +175,8 @@ def markdown_table(c: Comparison) -> str:
         unit = f"; lengths in {units(next(iter(c.exact.values())).scenario)}, times in s"
     lines = [f"{c.scenario}: exact run + {c.seeds} noise seed(s) (sigma {c.noise:g}) per "
              "planner, common random numbers; path figures over the robots that arrived"
-             + unit,
+             + unit + "; +- is the 95% confidence half-width of the seeds' mean (Student t: "
+             "wide at few seeds), the exact run in brackets",
              "", HEADER, "|" + "---|" * cols]
     for r in c.rows:
         if r["status"] != "ok":
