@@ -167,3 +167,17 @@ def test_cli_compare_refuses_a_value_a_compared_planner_refuses(cli, orca_scene,
     code, out, err = cli("compare", str(orca_scene), "--planners", "orca,fahp-cgt", *args)
     assert code == 2 and out == ""
     assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_key_read_in_different_units_gets_a_note(capsys):
+    """``--set planner.horizon=6`` is 6 cycles to fahp-cgt and 6 R to HRVO (a new user's
+    trial: no word of it); a key read alike, or by one planner only, gets none."""
+    from fahpnav.cli.options import note_units
+    from fahpnav.planners.registry import planner_keys
+
+    assert "horizon" in planner_keys("fahp-cgt") and "horizon" in planner_keys("hrvo")
+    note_units(["fahp-cgt", "orca", "hrvo"], ["planner.horizon", "planner.d_min",
+                                               "planner.rule", "sim.dt"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["fahpnav: note: --set planner.horizon: the planners read it differently: "
+                   "fahp-cgt in cycles, hrvo in R"]

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from ..core import ahp as fahp
 from ..core.errors import did_you_mean
 from .errors import UsageError
-from .options import check_startup, scenario_from_args
+from .options import check_startup, note_units, scenario_from_args
 from .outputs import OutDir, OutFile
 
 # --------------------------------------------------------------------------- planners
@@ -398,6 +398,7 @@ def _taken_by_some(names, sets) -> None:
             raise UsageError(f"--set {key}: none of the planners compared ({', '.join(names)})"
                              f" takes {k!r}" + (f" (a parameter of {', '.join(owners)})" if owners
                                                   else ""))
+    note_units(names, [parse_set(text)[0] for text in sets])
 
 
 def cmd_generate(args) -> int:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from ..core.errors import did_you_mean
 from ..sim.parsing import MAX_NOISE
@@ -187,3 +188,27 @@ def check_startup(scenario, source: str) -> None:
         text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UsageError(f"{source}: planner {scenario.planner} cannot start on this "
                          f"scenario: {text}") from None
+
+
+def note_units(names, keys) -> None:
+    """A note on stderr for each planner key (``planner.K`` or ``fahp.K``) that planners
+    ``names`` read in different units: one number, two meanings (``--set
+    planner.horizon=6`` is 6 cycles to fahp-cgt and 6 R to HRVO: a new user's trial)."""
+    import dataclasses
+
+    from ..planners.registry import PLANNERS
+
+    def unit(name: str, key: str) -> str | None:
+        cfg = getattr(PLANNERS[name], "Config", None)
+        fields = {f.name: f for f in dataclasses.fields(cfg)} if cfg is not None else {}
+        return str(fields[key].metadata.get("unit", "")) if key in fields else None
+
+    for key in dict.fromkeys(keys):
+        section, _, k = key.partition(".")
+        if section not in ("planner", "fahp") or not k or "." in k:
+            continue
+        units = {n: u for n in dict.fromkeys(names) if (u := unit(n, k)) is not None}
+        if len(set(units.values())) > 1:
+            read = ", ".join(f"{n} in {u or 'its own terms'}" for n, u in units.items())
+            print(f"fahpnav: note: --set {key}: the planners read it differently: {read}",
+                  file=sys.stderr)

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from .errors import UsageError
+from .options import note_units
 from .outputs import OutDir, OutFile
 
 __all__ = ["cmd_sweep", "cmd_plot_sweep", "cmd_ablate"]
@@ -56,6 +57,7 @@ def cmd_sweep(args) -> int:
     planners = parse_planners(args.planners) if args.planners else None
     specs = expand([(ref, scenario_mapping(ref)[0]) for ref in args.scenario], sets, args.seeds,
                    planners)
+    note_units([r.planner for r in specs], [k for k, _ in sets])
     describe = {"scenarios": args.scenario, "planners": planners, "seeds": args.seeds,
                 "set": [[k, v] for k, v in sets]}
     where = Path(args.out)
