@@ -115,6 +115,23 @@ def test_validate_warns_of_a_goal_walled_in(cli, tmp_path):
     assert len(err.strip().splitlines()) == 1
 
 
+def test_validate_warns_of_an_obstacle_off_the_map(cli, tmp_path):
+    # a circle at (3000, 3000) on a 800 x 400 map was accepted without a word (a new
+    # user's trial); one touching the map from outside is not warned of
+    f = tmp_path / "off.yaml"
+    f.write_text(yaml.safe_dump({
+        "name": "off", "world": {"bounds": [0, 0, 800, 400], "obstacles": [
+            {"circle": {"center": [3000, 3000], "radius": 30}},
+            {"rect": {"min": [300, 100], "max": [340, 300]}},
+            {"circle": {"center": [820, 200], "radius": 30}}]},
+        "robot": {"radius": 20},
+        "robots": [{"start": [60, 200], "goal": [740, 200]}]}))
+    code, out, err = cli("validate", str(f))
+    assert code == 0 and ": ok - 1 robot(s), 3 obstacle(s)" in out
+    assert err.strip() == (f"fahpnav: warning: {f}: obstacle 0 of world.obstacles lies "
+                           "wholly outside the world's bounds: no robot can meet it")
+
+
 @pytest.mark.parametrize("args, needle", [
     (["run", "nonexistent.yaml"], "no such file"),
     (["run", "sim1-dist", "--planner", "magic"], "unknown planner 'magic'"),

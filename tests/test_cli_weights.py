@@ -47,10 +47,11 @@ def test_table_shows_zero_weight_warning(cli):
         (["--matrix", "1,0;1,1"], "cell (1,2) must be positive"),
         (["--matrix", "1,-2;-1/2,1"], "cell (1,2) must be positive"),
         (["--matrix", "1,x;1,1"], "cell (1,2) is not a number"),
-        (["--matrix", "1,9,1/9;1/9,1,9;9,1/9,1"], "not below the limit 0.1"),
+        (["--matrix", "1,9,1/9;1/9,1,9;9,1/9,1"],
+         "--matrix: preference matrix is inconsistent: CR = "),
         (["--preset", "dist", "--spread", "-1"], "--spread: expected a finite number >= 0"),
-        (["--preset", "dist", "--method", "topsis"], "unknown weighting method 'topsis'"),
-        (["--preset", "speed"], "unknown preset 'speed'"),
+        (["--preset", "dist", "--method", "topsis"], "--method: unknown weighting method 'topsis'"),
+        (["--preset", "speed"], "--preset: unknown preset 'speed'"),
     ],
 )
 def test_bad_input_one_line_exit_2(cli, args, needle):
@@ -61,6 +62,14 @@ def test_bad_input_one_line_exit_2(cli, args, needle):
     assert len(lines) == 1, err
     assert needle in lines[0]
     assert "Traceback" not in err
+
+
+def test_crisp_prints_no_spread(cli):
+    # crisp has no spread: it printed "spread 1" (a new user's trial)
+    code, out, _ = cli("weights", "--preset", "dist")
+    assert code == 0 and out.splitlines()[0] == "method crisp, no spread"
+    code, out, _ = cli("weights", "--preset", "dist", "--method", "chang", "--spread", "0.5")
+    assert code == 0 and out.splitlines()[0] == "method chang, spread 0.5"
 
 
 def test_inconsistent_reports_cr_value(cli):

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -274,3 +275,13 @@ def test_a_long_run_shows_cycles_of_the_time_limit(monkeypatch, capsys):
     assert "\r" not in err
     assert cli.main(["--quiet", "run", "sim2-2", "--noise", "0"]) == 0
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc (Linux)")
+def test_an_out_in_proc_names_the_option(cli):
+    """mkdir fails in /proc even for root, whom the access test lets through: the message
+    named only '/proc/nope: No such file or directory' (a new user's trial)."""
+    code, out, err = cli("run", "sim2-2", "--out", "/proc/nope/x")
+    assert code == 2
+    assert err.strip().splitlines() == [err.strip()]
+    assert "--out /proc/nope/x: cannot create output directory" in err

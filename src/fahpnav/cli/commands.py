@@ -92,14 +92,16 @@ def _matrix_from_args(preset: str | None, matrix: str | None):
         except fahp.FAHPError as exc:  # name the option the matrix came from
             raise fahp.FAHPError(f"--matrix: {exc}") from None
     if preset not in fahp.PRESETS:
-        raise UsageError(f"unknown preset {preset!r}; choose one of {', '.join(fahp.PRESETS)}")
+        raise UsageError(f"--preset: unknown preset {preset!r}; choose one of "
+                         f"{', '.join(fahp.PRESETS)}")
     return fahp.validate_matrix(fahp.PRESETS[preset])
 
 
 def weights_table(result: fahp.WeightResult, names=None) -> str:
     n = len(result.weights)
     names = names or (OBJECTIVES if n == 3 else [f"objective {i + 1}" for i in range(n)])
-    lines = [f"method {result.method}, spread {result.spread:g}"]
+    spread = "no spread" if result.method == "crisp" else f"spread {result.spread:g}"
+    lines = [f"method {result.method}, {spread}"]  # crisp has none (it printed 'spread 1')
     lines += [f"  {name:<18} {w:.4f}" for name, w in zip(names, result.weights, strict=True)]
     # CI = (lambda_max - n) / (n - 1) >= 0; a consistent matrix's rounding (-1e-16) is 0,
     # not "-0.0000"
@@ -115,9 +117,16 @@ OBJECTIVES = list(fahp.OBJECTIVE_NAMES)
 
 def cmd_weights(args) -> int:
     matrix = _matrix_from_args(args.preset, args.matrix)
+    if args.method not in fahp.METHODS:
+        raise UsageError(f"--method: unknown weighting method {args.method!r}; choose one of "
+                         f"{', '.join(fahp.METHODS)}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", fahp.ZeroWeightWarning)  # reported in the output
-        result = fahp.weights(matrix, args.method, args.spread)
+        try:
+            result = fahp.weights(matrix, args.method, args.spread)
+        except fahp.FAHPError as exc:  # the CR test: name the option the matrix came from
+            raise fahp.FAHPError(f"{'--matrix' if args.matrix else '--preset'}: {exc}") \
+                from None
     if args.method == "crisp" and args.spread != 1.0:  # a new user's trial: silently unused
         print("fahpnav: note: --spread has no effect with --method crisp (it shapes the "
               "fuzzy methods buckley and chang)", file=sys.stderr)
@@ -202,7 +211,24 @@ def cmd_validate(args) -> int:
               f"robot{'s' * (len(shut) > 1)} {', '.join(map(str, shut))} from start to goal (a "
               f"disk of its radius; the other robots aside): it will end stuck",
               file=sys.stderr)
+    outside = _outside(s)
+    if outside:  # accepted (harmless), but rarely what was meant: a typo in its position
+        print(f"fahpnav: warning: {args.scenario}: obstacle{'s' * (len(outside) > 1)} "
+              f"{', '.join(map(str, outside))} of world.obstacles "
+              f"{'lie' if len(outside) > 1 else 'lies'} wholly outside the world's bounds: no "
+              f"robot can meet {'them' if len(outside) > 1 else 'it'}", file=sys.stderr)
     return 0
+
+
+def _outside(s) -> list[int]:
+    """Indices of ``s``'s obstacles whose bounding box misses the world's bounds."""
+    x0, y0, x1, y1 = s.world.bounds
+    out = []
+    for k, o in enumerate(s.world.obstacles):
+        a0, b0, a1, b1 = o.bbox
+        if a1 < x0 or a0 > x1 or b1 < y0 or b0 > y1:
+            out.append(k)
+    return out
 
 
 def _shut_in(s) -> list[int]:

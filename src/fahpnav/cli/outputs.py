@@ -72,7 +72,11 @@ class OutDir:
                 f"{'s' * (len(old) > 1)}, not from this run: {shown}")
 
     def make(self) -> Path:
-        self.path.mkdir(parents=True, exist_ok=True)
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:  # what the access test above cannot tell (/proc as root)
+            raise UsageError(f"{self.option} {self.path}: cannot create output directory: "
+                             f"{exc.strerror or exc}") from None
         return self.path
 
     @contextlib.contextmanager

@@ -222,9 +222,9 @@ def _add_generate(sub) -> None:
              "obstacles\n(circles and rects, 1-3 R) leave room for two robots to pass; each "
              "trip is at least\na third of the side."),
             ("warehouse", "shelf-to-shelf tasks in a grid of shelves",
-             "Shelf-to-shelf tasks: one 8 R x 4 R shelf per robot, aisles 8 R wide, two "
-             "pick slots per\nshelf face; each task goes from a slot to a slot of another "
-             "shelf.")):
+             "Shelf-to-shelf tasks: 8 R x 4 R shelves, about one per robot (the grid filled\n"
+             "out), aisles 8 R wide, two pick slots per shelf face; each task goes from a\n"
+             "slot to a slot of another shelf.")):
         k = kinds.add_parser(kind, help=text, description=rule + " Lengths in robot radii "
                              "R.", formatter_class=_Help, parents=[_common()])
         k.add_argument("--robots", type=positive_int, required=True,
