@@ -476,3 +476,20 @@ def test_one_pipe_under_two_names_is_refused_before_it_is_read(tmp_path, capsys,
     assert "are the same stream" in err and str(link) in err and not out.exists()
     assert cli.main([command, str(fifo), str(fifo), "--out", str(out), "--quiet"]) == 2
     assert "is given twice" in capsys.readouterr().err and not out.exists()
+
+
+def test_force_removes_the_previous_sweeps_plots_not_the_users_files(tmp_path):
+    """A new sweep (--force) over an old one removed its rows but left plot-sweep's
+    figures of them (a new user's trial); a PNG of another name is the user's and stays."""
+    out = tmp_path / "grid"
+    args = ["sweep", "sim2-2", "--seeds", "1", "--out", str(out), "--quiet"]
+    assert cli.main([*args, "--set", "planner.rule=utilitarian,nash-loss"]) == 0
+    assert cli.main(["plot-sweep", str(out), "--x", "planner.rule", "--y",
+                     "mean_increase_pct", "--hue", "scenario", "--quiet"]) == 0
+    plot = out / "mean_increase_pct-vs-planner.rule-by-scenario.png"
+    mine = out / "my-vs-notes.png"
+    mine.write_bytes(b"mine")
+    assert plot.exists()
+    assert cli.main([*args, "--force"]) == 0
+    assert not plot.exists() and mine.read_bytes() == b"mine"
+    assert (out / "runs.parquet").exists()

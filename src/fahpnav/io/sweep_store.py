@@ -146,7 +146,7 @@ class SweepStore:
         previous sweep's files removed first (``force``); a resumed sweep's half-written
         parts removed."""
         if self.fresh:
-            for name in (*OWN_FILES, "sweep.json"):
+            for name in (*OWN_FILES, "sweep.json", *self._plots()):
                 with contextlib.suppress(FileNotFoundError):
                     (self.out / name).unlink()
             shutil.rmtree(self.parts, ignore_errors=True)
@@ -159,6 +159,16 @@ class SweepStore:
             tmp.unlink()
         self.fresh = False
         return self
+
+    def _plots(self) -> list[str]:
+        """The figures ``plot-sweep`` drew here of the previous sweep under its default
+        names (``Y-vs-X[-by-HUE].png``, Y a metric column): stale beside a new sweep's
+        rows, they stayed (a new user's trial); a figure of another name is the user's."""
+        if not self.out.is_dir():
+            return []
+        metrics = set(self.manifest.get("columns", {}))
+        return [p.name for p in self.out.glob("*-vs-*.png")
+                if p.name.split("-vs-", 1)[0] in metrics]
 
     @classmethod
     def open(cls, out, specs, columns: dict, *, resume: bool, describe: dict | None = None,
