@@ -118,7 +118,7 @@ def test_a_failed_panel_says_what_failed():
     late = fahpnav.run(fahpnav.load_scenario("sim2-2").with_(time_limit=2.0), noise=0.0)
     jam = fahpnav.run("sim2-8", planner="fahp", noise=0.0)  # FAHP alone: robots overlap
     assert panel_title(home).startswith("success, path +")
-    assert panel_title(late) == "FAIL, 0/2 arrived"
+    assert panel_title(late) == "FAIL: 2 timed out, 0/2 arrived"  # it said only FAIL
     pairs = jam.summary()["collisions"]
     assert pairs > 1 and panel_title(jam).startswith(f"FAIL: {pairs} colliding pairs, ")
 

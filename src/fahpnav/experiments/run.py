@@ -173,8 +173,11 @@ def _outcome(res) -> str:
         return "success"
     sm = res.summary()
     pairs, hits = sm["collisions"], sm["obstacle_collisions"]
+    late, stuck = len(sm["timed_out"] or ()), len(sm["stuck"] or ())
+    # what kept robots from home too: "FAIL, 0/8 arrived" did not say the time ran out
     why = [f"{pairs} colliding pair{'s' * (pairs != 1)}" if pairs else "",
-           f"{hits} obstacle hit{'s' * (hits != 1)}" if hits else ""]
+           f"{hits} obstacle hit{'s' * (hits != 1)}" if hits else "",
+           f"{stuck} stuck" if stuck else "", f"{late} timed out" if late else ""]
     return "FAIL: " + ", ".join(w for w in why if w) if any(why) else "FAIL"  # (k/n arrived)
 
 
@@ -199,7 +202,8 @@ def write_run(res: SimResult, out, gif: bool = False, timing: Timing | None = No
     # user's trial: 647 x 551 px and no outcome, where compare's panels say it)
     title = (f"{res.scenario.name} - {res.planner}, seed {res.seed}, noise {res.noise:g}\n"
              f"{panel_title(res)}")
-    save_figure(plot_results([res], ncols=1, size=8, titles=[title], suptitle=PATH_NOTE),
+    note = PATH_NOTE if res.arrived.any() else None  # no path figure without an arrival
+    save_figure(plot_results([res], ncols=1, size=8, titles=[title], suptitle=note),
                 out / "trajectory.png")
     names = ["result.json", "trajectories.csv", "trajectory.png"]
     video = video or ("gif" if gif else None)
