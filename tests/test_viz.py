@@ -539,3 +539,13 @@ def test_the_zoom_note_of_a_one_panel_figure_stays_inside_it():
         assert text.count("\n") == (2 if title else 1) and "zoomed to where" in text
         box = fig._suptitle.get_window_extent(canvas.get_renderer())
         assert box.x0 >= 0 and box.x1 <= fig.bbox.width
+
+
+def test_sweep_plot_joins_numbers_but_not_categories():
+    # fahp.method's crisp, buckley and chang were joined by a line as if ordered (a new
+    # user's trial); numbers stay joined
+    cats = [(None, ["crisp", "buckley", "chang"], [1.0, 2.0, 1.5], [0.1, 0.1, 0.1], [3] * 3)]
+    nums = [(None, [1, 2, 4], [1.0, 2.0, 1.5], [0.1, 0.1, 0.1], [3] * 3)]
+    styles = [{ln.get_linestyle() for ln in plot_sweep(s, "x", "makespan").axes[0].get_lines()
+               if ln.get_marker() == "o"} for s in (cats, nums)]
+    assert styles == [{"None"}, {"-"}]

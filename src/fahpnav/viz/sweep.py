@@ -54,7 +54,8 @@ _COUNTS = {"robots", "robot pairs", "events", "games", "fraction", "fraction of 
 def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=(),
                length: str | None = None, note: str | None = None):
     """A sweep's ``y`` against ``x``: the mean with std error bars, one line per ``hue``
-    value (``metrics.series`` gives the points). Non-numeric x values are categories.
+    value (``metrics.series`` gives the points). Non-numeric x values are categories, their
+    points not joined by lines.
     ``length``: the scenarios' length unit (px or m), for the labels of lengths; ``note``:
     a line under the title (what is not shown). A count or a rate that no point takes below
     0 has its axis from 0."""
@@ -64,8 +65,10 @@ def plot_sweep(series, x: str, y: str, hue: str | None = None, pooled=(),
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
     for k, (h, xs, means, stds, _) in enumerate(series):
         pos = xs if numeric else [values.index(v) for v in xs]
+        # categories are not in an order a line could follow: markers only for them
+        style = _DASHES[k % len(_DASHES)] if numeric else "none"
         ax.errorbar(pos, means, yerr=stds, marker=_MARKERS[k % len(_MARKERS)],
-                    ms=max(9 - 1.5 * k, 3), ls=_DASHES[k % len(_DASHES)], capsize=4, lw=1.5,
+                    ms=max(9 - 1.5 * k, 3), ls=style, capsize=4, lw=1.5,
                     mfc="none" if k else None, clip_on=False,  # markers on the 0 line whole
                     label=None if hue is None else f"{hue} = {h}")
     bars = [(m - (sd or 0), m + (sd or 0)) for _, _, means, stds, _ in series
