@@ -159,8 +159,12 @@ def test_cli_compare_gives_a_key_the_scenarios_planner_lacks_to_those_that_take_
     # d_min goes to ORCA in the file and on to fahp-cgt, which refuses it at start-up: a
     # line before any run, not a failed row after the others ran
     (["planner.d_min=1"], "fahp-cgt: planner.d_min 1 is below two robot radii 40"),
-    (["planner.rule=nash-loss", "fahp.rule=utilitarian"],
-     "--set fahp.rule and --set planner.rule both set planner.rule; give one"),
+    (["fahp.preference=dist", "planner.preference=safety"],
+     "--set planner.preference and --set fahp.preference both set planner.preference; give "
+     "one"),
+    # fahp.K only for the fahp: section's keys, whatever the scenario's planner (a review:
+    # fahp.rule ran on an ORCA scenario and was refused on a fahp-cgt one)
+    (["fahp.rule=nash-loss"], "fahp: unknown key 'rule'"),
 ])
 def test_cli_compare_refuses_a_value_a_compared_planner_refuses(cli, orca_scene, sets, needle):
     args = [a for s in sets for a in ("--set", s)]

@@ -441,6 +441,10 @@ def test_unit_vectors_are_the_division_with_zero_where_no_length():
      "vertex 0 to 1 and its edge from vertex 2 to 3"),
     # a symmetric one has zero area: it was refused as "collinear or repeated vertices"
     ([(0, 0), (2, 2), (2, 0), (0, 2)], "vertex 0 to 1 and its edge from vertex 2 to 3"),
+    # closed by a copy of the first vertex: the user's indices still (a review: 2 to 3
+    # and 4 to 1)
+    ([(300, 60), (520, 260), (450, 60), (300, 230), (300, 60)],
+     "vertex 0 to 1 and its edge from vertex 2 to 3"),
     # an edge that touches another's end, the user's own indices though vertex 1 repeats
     ([(0, 0), (4, 0), (4, 0), (4, 4), (2, 0), (0, 4)],
      "vertex 0 to 1 and its edge from vertex 3 to 4"),
@@ -462,12 +466,12 @@ def test_simple_polygons_stay_accepted(vertices):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4)), min_size=4, max_size=6,
-                unique=True))
+@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 4)), min_size=4, max_size=7))
 def test_self_intersection_agrees_with_shapely(vertices):
-    """On a 5 x 5 grid (many touching and collinear edges), a ring is refused as
-    self-intersecting exactly when shapely's ``LinearRing.is_simple`` (the independent
-    reference) says it is not simple."""
+    """On a 5 x 5 grid (many touching and collinear edges, repeated vertices and rings
+    closed by a copy of the first among them), a ring is refused as self-intersecting
+    exactly when shapely's ``LinearRing.is_simple`` (the independent reference) says it
+    is not simple."""
     from shapely.geometry import LinearRing
 
     try:

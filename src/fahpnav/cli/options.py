@@ -10,6 +10,7 @@ import sys
 
 from ..core.errors import did_you_mean
 from ..sim.parsing import MAX_NOISE
+from ..sim.scenario import FAHP_SECTION
 from .errors import UsageError
 
 __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
@@ -135,6 +136,8 @@ def scenario_from_args(args, elsewhere: dict | None = None):
             raise UsageError(f"--set {key}: one value here, got {len(values)} (a sweep takes "
                              f"several; write a point as [x, y])")
         k = key.split(".", 1)[1] if key.startswith(("planner.", "fahp.")) else None
+        if key.startswith("fahp.") and k not in FAHP_SECTION:
+            k = None  # not a fahp: key anywhere: refused below as by run (a review)
         if elsewhere is not None and k is not None and "." not in k and k not in keys:
             once(f"--set {key}", f"planner.{k}")  # fahp.K and planner.K are one value
             elsewhere[k] = values[0]

@@ -158,7 +158,8 @@ class Round:
         # for the arc's bulge; and its stopping path, that chord then braking to rest, an
         # approximation in time (the braking takes up to a few cycles, and two robots'
         # differ), not a timed or untimed exact test
-        self.first = () if first is None else tuple(first)
+        self.first = () if first is None else (first,) if isinstance(first, np.ndarray) \
+            else tuple(first)  # one (n, S, 2) array is one motion, not n of them
         s = step.shape[1]
         self.table = np.zeros((len(pairs), s, s), bool)  # horizon conflicts, where known
         self.known = np.zeros(len(pairs), bool)

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from ..core.geometry import norms
+from ..core.geometry import norms, wrap_angle
 from .kinematics import Drive
 from .result import SimResult
 from .safety import TTC_HORIZON, SafetyMonitor
@@ -246,7 +246,7 @@ class Simulation:
         return SimResult(
             scenario=self.scenario, planner=getattr(p, "name", type(p).__name__),
             seed=self.seed, noise=self.sigma, trajectories=np.array(self.traj),
-            headings=np.array(self.heads),
+            headings=wrap_angle(np.array(self.heads)),  # an asked heading may be unwrapped
             arrived=self.arrived.copy(), arrival_time=self.arrival.copy(),
             stuck=self.stuck.copy(), path_length=self.length.copy(),
             min_clearance=self.safety.min_clear.copy(),

@@ -102,28 +102,54 @@ class Polygon:
         return (float(x0), float(y0), float(x1), float(y1))
 
 
+#: Edge pairs tested at a time by ``_check_simple`` (its memory stays bounded).
+_BLOCK = 256
+
+
 def _check_simple(v: np.ndarray) -> None:
-    """Raise ValueError naming two edges of the ring ``v`` that cross or touch, not next
-    to each other (repeated consecutive vertices, a closing copy of the first included,
-    are merged first: they make no edge)."""
-    keep = np.any(v != np.roll(v, 1, axis=0), axis=1)
-    where = np.flatnonzero(keep) if keep.any() else np.zeros(1, int)  # the user's indices
+    """Raise ValueError naming two edges of the ring ``v`` that cross or touch (exactly),
+    not next to each other. Repeated consecutive vertices, and a closing copy of the
+    first, are merged first (they make no edge); the message names the user's vertices.
+    Edge pairs are pruned by their bounding boxes, a block of edges at a time: a circle
+    of 4,000 vertices is checked in a fraction of a second, not 6 s and 2 GB (a review)."""
+    n0 = len(v)
+    keep = np.ones(n0, bool)
+    keep[1:] = np.any(v[1:] != v[:-1], axis=1)
+    where = np.flatnonzero(keep)
+    while len(where) > 1 and np.array_equal(v[where[-1]], v[0]):
+        where = where[:-1]  # a closing copy of the first vertex
     ring = v[where]
     n = len(ring)
     if n < 4:  # a triangle's edges all meet their neighbours (zero area is refused after)
         return
-    i, j = np.triu_indices(n, 2)
-    far = (j - i) % n != n - 1  # the last edge and the first are neighbours too
-    i, j = i[far], j[far]
-    a0, a1 = ring[i], ring[(i + 1) % n]
-    b0, b1 = ring[j], ring[(j + 1) % n]
-    hit = np.flatnonzero(segment_segment_distance(a0, a1, b0, b1) <= 0.0)
-    if len(hit):
-        k, m = int(i[hit[0]]), int(j[hit[0]])
-        a, b, c, d = (int(where[x % n]) for x in (k, k + 1, m, m + 1))
-        raise ValueError(f"Polygon is self-intersecting: its edge from vertex {a} to {b} "
-                         f"and its edge from vertex {c} to {d} cross or touch; give its "
-                         "vertices in order around it")
+    a0, a1 = ring, np.roll(ring, -1, axis=0)
+    lo, hi = np.minimum(a0, a1), np.maximum(a0, a1)
+    for s in range(0, n, _BLOCK):
+        i = np.arange(s, min(s + _BLOCK, n))
+        # boxes that meet (touching counts), of edges j > i + 1 not wrapping round to i
+        meet = ((lo[None, :, 0] <= hi[i, None, 0]) & (lo[i, None, 0] <= hi[None, :, 0])
+                & (lo[None, :, 1] <= hi[i, None, 1]) & (lo[i, None, 1] <= hi[None, :, 1]))
+        j = np.arange(n)[None, :]
+        meet &= (j > i[:, None] + 1) & ~((i[:, None] == 0) & (j == n - 1))
+        pi, pj = np.nonzero(meet)
+        if not len(pi):
+            continue
+        pi = i[pi]
+        hit = np.flatnonzero(segment_segment_distance(a0[pi], a1[pi], a0[pj], a1[pj]) <= 0.0)
+        if len(hit):
+            k, m = int(pi[hit[0]]), int(pj[hit[0]])
+            a, b, c, d = (int(where[x % n]) for x in (k, k + 1, m, m + 1))
+            raise ValueError(f"Polygon is self-intersecting: its edge from vertex {a} to {b} "
+                             f"and its edge from vertex {c} to {d} cross or touch; give its "
+                             "vertices in order around it")
+
+
+def _reversed(p: Polygon) -> Polygon:
+    """``p`` with its vertices counter-clockwise (``Polygon.ccw``), not checked again:
+    reversing a simple ring keeps it simple."""
+    q = object.__new__(Polygon)
+    object.__setattr__(q, "vertices", p.ccw())
+    return q
 
 
 Obstacle = Circle | Rect | Polygon

@@ -44,7 +44,8 @@ from .parsing import num as _num
 from .parsing import point as _point
 from .world import World
 
-__all__ = ["ScenarioError", "Scenario", "RobotSpec", "Lidar", "from_dict", "to_dict", "AUTO"]
+__all__ = ["ScenarioError", "Scenario", "RobotSpec", "Lidar", "from_dict", "to_dict", "AUTO",
+           "FAHP_SECTION"]
 
 DT = 0.25                 # s, the decision cycle
 SPEED_R = 2.0             # max speed in R per second: a step of R/2 per cycle at DT
@@ -198,6 +199,8 @@ _ROBOT_ITEM = _ROBOT | {"start", "goal"}
 _LIDAR = {"range", "rays", "fov"}
 _SIM = {"dt", "time_limit", "goal_tolerance", "stuck_steps", "substeps"}
 _FAHP = {"preference", "method", "spread"}
+#: The keys of a scenario's ``fahp:`` section.
+FAHP_SECTION = frozenset(_FAHP)
 _NOISE = {"sigma"}
 
 

@@ -21,7 +21,7 @@ from ..core.geometry import (
     _polygon_edges,
     _readonly,
 )
-from .obstacles import Circle, Obstacle, Polygon, Rect
+from .obstacles import Circle, Obstacle, Polygon, Rect, _reversed
 from .world_near import RAY_EPS, NearQueries, _kernels, _per_segment
 
 __all__ = ["World", "Circle", "Rect", "Polygon", "Obstacle"]
@@ -82,7 +82,7 @@ class World(NearQueries):
     @staticmethod
     def _polygons(obs: tuple[Obstacle, ...]) -> tuple[Polygon, ...]:
         polys = (o.as_polygon() if isinstance(o, Rect) else o for o in obs)
-        return tuple(Polygon(p.ccw()) for p in polys if isinstance(p, Polygon))
+        return tuple(_reversed(p) for p in polys if isinstance(p, Polygon))
 
     @property
     def polygon_obstacles(self) -> tuple[Polygon, ...]:
