@@ -181,8 +181,14 @@ arrival, a stuck robot or the time limit; *us/robot-step*: planner and simulator
   (random swap 2 pairs, warehouse 4 in 2 seeds at 100 robots; a 16-robot circle and an
   8-robot doorway one each): the horizon's move runs along the direction asked, not the
   arc a turning unicycle drives, and the stopping path is one interval of the pair timed
-  only roughly. The stopping path stays that approximation in time.
+  only roughly. The stopping path stays that approximation in time, and the chord is a
+  straight segment: in one cycle a unicycle turning at 1.5 rad/s bows up to 0.023 R from
+  it, which the d_min margin (0.1 R) covers but for a pair already closer than d_min
+  (noise), held only to "no closer than now, never under R_i + R_j".
 
+- Unicycles through a door one robot wide: 5 of 12 home in the 4-robot doorway (seeds
+  0-2; 8 before the chord test) and 23 of 48 in the 8-robot one (seeds 0-5), no pair
+  overlapping (`python benchmarks/unicycle_passages.py`, docs/crowds.md).
 - The limits of the KMP 1500 itself: not in our references (above).
 - Planners other than fahp-cgt and fahp plan as if holonomic; the simulator holds them to
   the limits all the same, and ORCA and navground are given the true velocities.

@@ -55,7 +55,7 @@ def unchanged_rows(quick: bool) -> list[dict]:
     scenes = [(name, load_scenario(name), 3) for name in
               ("sim2-4", "sim2-8", "sim2-12", "sim3-1", "sim3-2", "sim3-3")]
     scenes += [("doorway 4", from_dict(passages.doorway(4)), 3),
-               ("doorway 8", from_dict(passages.doorway(8)), 2),
+               ("doorway 8", from_dict(passages.doorway(8)), 6),
                ("circle 16", from_dict(generate.circle(16)), 2),
                ("random swap 50", from_dict(generate.random_swap(50, 10, seed=0)), 2),
                ("warehouse 50", from_dict(generate.warehouse(50, seed=0)), 2)]
@@ -63,11 +63,14 @@ def unchanged_rows(quick: bool) -> list[dict]:
     for label, s, seeds in scenes:
         s = s.with_kinematics("unicycle")
         seeds = 1 if quick else seeds
-        same = 0
+        same = home = pairs = 0
         for seed in range(seeds):
-            (_, a), (_, b) = _run(s, seed, retreat_after=0), _run(s, seed)
+            (_, a), (r, b) = _run(s, seed, retreat_after=0), _run(s, seed)
             same += a == b
-        rows.append({"scene": label, "seeds": seeds, "the same trajectories": same})
+            home += int(r.arrived.sum())
+            pairs += r.summary()["collisions"]
+        rows.append({"scene": label, "seeds": seeds, "the same trajectories": same,
+                     "home": f"{home} of {s.n * seeds}", "colliding pairs": pairs})
         say(f"{label}: {same} of {seeds} the same")
     return rows
 
@@ -79,7 +82,8 @@ def main(argv=None) -> int:
     print(markdown_table(("corridor", "seeds", "home, no give-way", "home, giving way",
                           "colliding pairs (both)"), corridor_rows(a.quick)))
     print()
-    print(markdown_table(("scene", "seeds", "the same trajectories"), unchanged_rows(a.quick)))
+    print(markdown_table(("scene", "seeds", "the same trajectories", "home",
+                          "colliding pairs"), unchanged_rows(a.quick)))
     return 0
 
 
