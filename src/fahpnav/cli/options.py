@@ -10,7 +10,6 @@ import sys
 
 from ..core.errors import did_you_mean
 from ..sim.parsing import MAX_NOISE
-from ..sim.scenario import FAHP_SECTION
 from .errors import UsageError
 
 __all__ = ["non_negative_int", "positive_int", "noise_sigma", "positive_float",
@@ -83,6 +82,7 @@ def scenario_from_args(args, elsewhere: dict | None = None):
     from ..experiments.sweep import parse_set
     from ..io.scenarios import apply_override, load_scenario, parse_scenario
     from ..planners.registry import PLANNERS, key_owners, planner_keys
+    from ..sim.scenario import FAHP_SECTION  # here: the CLI's light import stays light
 
     s = load_scenario(args.scenario)
     d = s.to_dict()
