@@ -185,3 +185,13 @@ def test_a_key_read_in_different_units_gets_a_note(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["fahpnav: note: --set planner.horizon: the planners read it differently: "
                    "fahp-cgt in cycles, hrvo in R"]
+
+
+def test_compare_on_a_scene_without_noise_says_its_seeds_repeat_the_exact_run(cli):
+    # "3 noise seed(s) (sigma 0)" and +- 0.00 read as replicates (a new user's trial)
+    code, _, err = cli("compare", "sim2-2", "--planners", "fahp-cgt", "--seeds", "1",
+                       "--set", "noise.sigma=0", "--quiet")
+    assert code == 0 and "has no noise (noise.sigma 0): its --seeds runs repeat" in err
+    code, _, err = cli("compare", "sim2-2", "--planners", "fahp-cgt", "--seeds", "1",
+                       "--quiet")
+    assert code == 0 and "has no noise" not in err

@@ -367,6 +367,11 @@ def cmd_compare(args) -> int:
     extra: dict = {}  # planner parameters the scenario's own planner does not take
     s = scenario_from_args(args, elsewhere=extra)
     _check_configs(s, names, extra)
+    if s.noise == 0:  # a new user's trial: "3 noise seed(s) (sigma 0)", +- 0.00 as replicates
+        print(f"fahpnav: note: {s.name} has no noise (noise.sigma 0): its --seeds runs repeat "
+              "the exact run but for the random draws of planners that perturb their "
+              "velocities (ORCA, navground's); --set noise.sigma=0.03 gives the paper's 3%",
+              file=sys.stderr)
     video = _video_format(args)
     out = OutDir(args.out, force=args.force) if args.out else None
     with Bar(len(names) * (1 + args.seeds), f"compare {s.name}", not args.quiet) as bar:
