@@ -419,8 +419,8 @@ def _taken_by_some(names, sets) -> None:
     from ..experiments.sweep import parse_set
     from ..planners.registry import key_owners, planner_keys
 
-    for text in sets:
-        key = parse_set(text)[0]
+    keys = [parse_set(text)[0] for text in sets]
+    for key in keys:
         if key.split(".")[0] not in ("planner", "fahp") or "." not in key:
             continue
         k = key.split(".")[1]
@@ -429,7 +429,7 @@ def _taken_by_some(names, sets) -> None:
             raise UsageError(f"--set {key}: none of the planners compared ({', '.join(names)})"
                              f" takes {k!r}" + (f" (a parameter of {', '.join(owners)})" if owners
                                                   else ""))
-    note_units(names, [parse_set(text)[0] for text in sets])
+    note_units(names, keys)
 
 
 def cmd_generate(args) -> int:

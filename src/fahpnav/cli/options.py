@@ -197,20 +197,17 @@ def note_units(names, keys) -> None:
     """A note on stderr for each planner key (``planner.K`` or ``fahp.K``) that planners
     ``names`` read in different units: one number, two meanings (``--set
     planner.horizon=6`` is 6 cycles to fahp-cgt and 6 R to HRVO: a new user's trial)."""
-    import dataclasses
-
     from ..planners.registry import PLANNERS
 
-    def unit(name: str, key: str) -> str | None:
-        cfg = getattr(PLANNERS[name], "Config", None)
-        fields = {f.name: f for f in dataclasses.fields(cfg)} if cfg is not None else {}
-        return str(fields[key].metadata.get("unit", "")) if key in fields else None
-
+    read_in: dict[str, dict[str, str]] = {}  # planner -> its keys' units
+    for n in dict.fromkeys(names):
+        cfg = getattr(PLANNERS[n], "Config", None)
+        read_in[n] = cfg.units() if cfg is not None else {}
     for key in dict.fromkeys(keys):
         section, _, k = key.partition(".")
         if section not in ("planner", "fahp") or not k or "." in k:
             continue
-        units = {n: u for n in dict.fromkeys(names) if (u := unit(n, k)) is not None}
+        units = {n: u[k] for n, u in read_in.items() if k in u}
         if len(set(units.values())) > 1:
             read = ", ".join(f"{n} in {u or 'its own terms'}" for n, u in units.items())
             print(f"fahpnav: note: --set {key}: the planners read it differently: {read}",

@@ -109,6 +109,11 @@ class Config:
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
+    def units(cls) -> dict[str, str]:
+        """The unit each field is read in ('' for none), as ``describe`` prints it."""
+        return {f.name: str(f.metadata.get("unit", "")) for f in dataclasses.fields(cls)}
+
+    @classmethod
     def from_params(cls: type[C], params: Mapping[str, Any] | None = None,
                     where: str = "planner", sections: Mapping[str, str] | None = None) -> C:
         """Validate ``params`` (a mapping of field names) into a config (module docstring).
@@ -163,7 +168,7 @@ class Config:
         for f in dataclasses.fields(cls):
             d = "AUTO" if _is_auto(f.default) else repr(f.default)
             p = repr(paper[f.name]) if f.name in paper else "same"
-            unit = f" [{f.metadata['unit']}]" if f.metadata.get("unit") else ""
+            unit = f" [{u}]" if (u := cls.units()[f.name]) else ""
             doc = f.metadata["doc"]
             if f.name == "profile" and not any(cls.PROFILES.values()):  # ORCA, HRVO, ...
                 doc = ("'fahpnav' or 'paper': the same defaults for this planner (a baseline: "
