@@ -79,8 +79,8 @@ class Polygon:
         if len(vs) < 3:
             raise ValueError(f"Polygon needs at least 3 vertices, got {len(vs)}")
         object.__setattr__(self, "vertices", vs)
-        _check_simple(np.asarray(vs))
         v = np.asarray(vs)
+        _check_simple(v)
         diag2 = float(((v.max(0) - v.min(0)) ** 2).sum())
         if abs(self.signed_area) <= AREA_REL_EPS * diag2:
             raise ValueError("Polygon has zero area (collinear or repeated vertices)")
